@@ -1,0 +1,38 @@
+//! `flexhex`: the command line of the flexhex toolkit for flexure-jointed hexapods.
+//!
+//! One verb per job; every verb has `--json` for machines and a readable table for people.
+//! Errors in the user's input exit with status 2 and leave no partial output.
+#![deny(missing_docs)]
+#![warn(clippy::unwrap_used, clippy::expect_used)]
+
+mod commands;
+mod error;
+mod output;
+
+use clap::{Parser, Subcommand};
+
+/// flexhex: model, decouple, identify, control and simulate flexure-jointed hexapods.
+#[derive(Parser, Debug)]
+#[command(name = "flexhex", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The verbs.
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Geometry, Jacobian, Mp, modes, precondition checks.
+    Model(commands::model::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Model(a) => commands::model::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("flexhex: error: {e}");
+        std::process::exit(e.exit_code());
+    }
+}

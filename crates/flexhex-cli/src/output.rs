@@ -1,0 +1,72 @@
+//! Output helpers: atomic file writes (temp file then rename) and JSON printing.
+//!
+//! Nothing is ever left half-written: every file goes to `NAME.tmp-PID` first and is renamed
+//! into place only when complete.
+
+use crate::error::{CliError, CliResult};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Write `bytes` to `path` atomically (temp file in the same directory, then rename).
+///
+/// # Errors
+/// [`CliError::Runtime`] naming the path when the directory or file cannot be written.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
+    if let Some(dir) = path.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::runtime(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    let tmp = temp_path(path);
+    let res = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = res {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(CliError::runtime(format!(
+            "cannot write {}: {e}",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The temporary sibling path used by [`write_atomic`].
+pub fn temp_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().map(|s| s.to_os_string()).unwrap_or_default();
+    name.push(format!(".tmp-{}", std::process::id()));
+    path.with_file_name(name)
+}
+
+/// Serialize `value` as pretty JSON.
+///
+/// # Errors
+/// [`CliError::Runtime`] if serialization fails (non-finite floats are written as null by
+/// serde_json, so this is not expected).
+pub fn to_json<T: serde::Serialize>(value: &T) -> CliResult<String> {
+    serde_json::to_string_pretty(value)
+        .map_err(|e| CliError::runtime(format!("cannot serialize JSON: {e}")))
+}
+
+/// Write `value` as pretty JSON to `path`, atomically.
+///
+/// # Errors
+/// As [`write_atomic`] and [`to_json`].
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> CliResult<()> {
+    let mut s = to_json(value)?;
+    s.push('\n');
+    write_atomic(path, s.as_bytes())
+}
+
+/// A 6x6 (or any) nalgebra matrix as nested rows for JSON.
+pub fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
