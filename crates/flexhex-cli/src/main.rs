@@ -24,12 +24,15 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// Re-run a figure or table of the papers (`flexhex reproduce list`).
+    Reproduce(commands::reproduce::Args),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");
