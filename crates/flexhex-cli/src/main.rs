@@ -6,8 +6,12 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
 mod commands;
+#[allow(dead_code)]
 mod error;
+#[allow(dead_code)] // used by the verbs as they land
 mod output;
+#[allow(dead_code)] // used by the reproduce targets as they land
+mod plot;
 
 use clap::{Parser, Subcommand};
 
