@@ -4,6 +4,7 @@
 //! Errors in the user's input exit with status 2 and leave no partial output.
 #![deny(missing_docs)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod commands;
 #[allow(dead_code)]
