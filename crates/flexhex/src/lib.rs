@@ -35,10 +35,16 @@
 //! Units are SI everywhere (m, kg, s, N, rad); a name ending in `_hz` is in hertz. Struts are
 //! numbered 1..6 in documents and output, 0..5 in code.
 #![deny(missing_docs)]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod geometry;
+pub mod kinematics;
 pub mod lti;
+pub mod model;
+pub mod reference;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).

@@ -1,0 +1,459 @@
+//! Hexapod geometry: attachment points, struts, payload rigid body, and validation.
+//!
+//! A [`Hexapod`] follows Chen 2001 Sec. 1.2: the payload frame {P} has its origin at the
+//! payload's centre of mass, the base frame {B} is attached to the base. Six struts join base
+//! joint `q_i` (in {B}) to payload joint `p_i` (in {P}); each strut has a moving mass
+//! (`Ms`), an axial stiffness (`K`) and an axial damping (`B`), all diagonal.
+//!
+//! Struts are numbered 1..6 in documents and messages, 0..5 in code.
+
+mod cubic;
+
+pub(crate) use cubic::cubic_layout;
+pub use cubic::{CubicDesign, cubic_hexapod};
+
+use crate::spatial::Pose;
+use nalgebra::{Matrix3, Point3, Vector3};
+
+/// Errors of hexapod validation (geometry, masses, stiffnesses).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    /// A parameter is NaN or infinite.
+    #[error("{field} is not finite ({value})")]
+    NonFinite {
+        /// The parameter, e.g. `base joint 3 (y)` or `strut 2 stiffness`.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A parameter that must be positive (or non-negative) is not.
+    #[error("{field} must be {requirement}, got {value}")]
+    OutOfRange {
+        /// The parameter.
+        field: String,
+        /// What it must be (`positive`, `non-negative`).
+        requirement: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A strut has (nearly) zero length: its two joints coincide.
+    #[error("strut {strut}: base and payload joints coincide (length {length:e} m)")]
+    ZeroLengthStrut {
+        /// Strut number (1..6).
+        strut: usize,
+        /// Its length at home (m).
+        length: f64,
+    },
+    /// All base (or payload) joints lie on one line: the Jacobian is singular.
+    #[error(
+        "the {which} joints are collinear (spread across the line {spread:e} m): singular geometry"
+    )]
+    Collinear {
+        /// `base` or `payload`.
+        which: &'static str,
+        /// The largest distance of a joint from the best-fit line (m).
+        spread: f64,
+    },
+    /// The payload inertia tensor is not symmetric.
+    #[error("payload inertia is not symmetric: |I - I^T| = {asymmetry:e} kg m^2")]
+    InertiaAsymmetric {
+        /// Largest asymmetric entry.
+        asymmetry: f64,
+    },
+    /// The payload inertia tensor is not positive definite.
+    #[error(
+        "payload inertia is not positive definite: smallest principal moment {min_moment:e} kg m^2"
+    )]
+    InertiaNotPositive {
+        /// Smallest eigenvalue.
+        min_moment: f64,
+    },
+    /// The strut Jacobian at home is singular.
+    #[error("singular geometry: the strut Jacobian at home has condition number {condition:e}")]
+    SingularJacobian {
+        /// Its 2-norm condition number.
+        condition: f64,
+    },
+}
+
+/// One strut's axial properties (Chen 2001 Sec. 1.2: diagonal entries of Ms, K, B).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strut {
+    /// Moving mass along the strut axis (kg), an entry of `Ms`.
+    pub moving_mass: f64,
+    /// Axial stiffness (N/m), an entry of `K`.
+    pub stiffness: f64,
+    /// Axial damping (N s/m), an entry of `B`.
+    pub damping: f64,
+}
+
+/// The payload rigid body: mass and inertia tensor about its centre of mass, in {P} axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidBody {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Inertia tensor about the centre of mass in {P} axes (kg m^2).
+    pub inertia_c: Matrix3<f64>,
+}
+
+/// A flexure-jointed hexapod (Chen 2001 Fig. 1.3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hexapod {
+    /// A short name (`uw`, `cubic`, a config's name).
+    pub name: String,
+    /// Base joint centres `q_i` in {B} (m).
+    pub base_b: [Point3<f64>; 6],
+    /// Payload joint centres `p_i` in {P}, whose origin is the payload centre of mass (m).
+    pub payload_p: [Point3<f64>; 6],
+    /// Home pose of {P} in {B} (`x_bp`).
+    pub home_bp: Pose,
+    /// The six struts.
+    pub struts: [Strut; 6],
+    /// The payload (mass and inertia about its centre of mass).
+    pub payload: RigidBody,
+}
+
+/// Result of [`Hexapod::validate`]: warnings that do not stop a computation.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Validation {
+    /// Human-readable warnings (e.g. a principal-moment triangle inequality violated).
+    pub warnings: Vec<String>,
+}
+
+fn finite(field: impl FnOnce() -> String, value: f64) -> Result<(), GeometryError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(GeometryError::NonFinite {
+            field: field(),
+            value,
+        })
+    }
+}
+
+fn check_point(what: &str, i: usize, p: &Point3<f64>) -> Result<(), GeometryError> {
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        finite(|| format!("{what} joint {} ({axis})", i + 1), p[k])?;
+    }
+    Ok(())
+}
+
+/// Largest distance of the points from their best-fit line (0 when collinear).
+fn line_spread(points: &[Point3<f64>; 6]) -> f64 {
+    let mean = points.iter().map(|p| p.coords).sum::<Vector3<f64>>() / 6.0;
+    let mut cov = Matrix3::zeros();
+    for p in points {
+        let d = p.coords - mean;
+        cov += d * d.transpose();
+    }
+    // The best-fit line is along the principal eigenvector; the distance from it is
+    // governed by the two smaller eigenvalues.
+    let eig = cov.symmetric_eigen();
+    let mut ev: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+    ev.sort_by(f64::total_cmp);
+    (ev[0].max(0.0) + ev[1].max(0.0)).sqrt()
+}
+
+impl Hexapod {
+    /// Build a hexapod from points given at the home pose in {B}: base joints, payload joints
+    /// and the payload centre of mass, with the payload inertia about the centre of mass in
+    /// {B} axes. {P} is placed at the centre of mass with the orientation of {B}.
+    ///
+    /// # Errors
+    /// Whatever [`Hexapod::validate`] reports.
+    pub fn from_home_points(
+        name: impl Into<String>,
+        base_b: [Point3<f64>; 6],
+        payload_home_b: [Point3<f64>; 6],
+        com_home_b: Point3<f64>,
+        payload: RigidBody,
+        struts: [Strut; 6],
+    ) -> Result<(Self, Validation), GeometryError> {
+        let hex = Self::assemble(name, base_b, payload_home_b, com_home_b, payload, struts);
+        let v = hex.validate()?;
+        Ok((hex, v))
+    }
+
+    /// As [`Hexapod::from_home_points`] without validation (for the built-in presets, whose
+    /// validity is a test).
+    pub(crate) fn assemble(
+        name: impl Into<String>,
+        base_b: [Point3<f64>; 6],
+        payload_home_b: [Point3<f64>; 6],
+        com_home_b: Point3<f64>,
+        payload: RigidBody,
+        struts: [Strut; 6],
+    ) -> Self {
+        Hexapod {
+            name: name.into(),
+            base_b,
+            payload_p: payload_home_b.map(|p| Point3::from(p - com_home_b)),
+            home_bp: Pose::translation(com_home_b.x, com_home_b.y, com_home_b.z),
+            struts,
+            payload,
+        }
+    }
+
+    /// Payload joints in {B} at the home pose.
+    pub fn payload_home_b(&self) -> [Point3<f64>; 6] {
+        self.payload_p.map(|p| self.home_bp * p)
+    }
+
+    /// The payload centre of mass in {B} at home.
+    pub fn com_home_b(&self) -> Point3<f64> {
+        Point3::from(self.home_bp.translation.vector)
+    }
+
+    /// Strut lengths at home `|p_i - q_i|` (m).
+    pub fn home_lengths(&self) -> [f64; 6] {
+        let p = self.payload_home_b();
+        std::array::from_fn(|i| (p[i] - self.base_b[i]).norm())
+    }
+
+    /// Check the hexapod: finite values, positive masses and stiffnesses, non-negative
+    /// damping, struts of non-zero length, non-collinear joints, a symmetric positive
+    /// definite inertia, and a non-singular strut Jacobian at home.
+    ///
+    /// A violated triangle inequality of the principal moments (`I1 + I2 >= I3`, which no
+    /// physical body violates) is a warning, not an error, because a paper's own data does it
+    /// (Yang 2016 Table 2).
+    ///
+    /// # Errors
+    /// The first [`GeometryError`] found.
+    pub fn validate(&self) -> Result<Validation, GeometryError> {
+        let mut warnings = Vec::new();
+        for i in 0..6 {
+            check_point("base", i, &self.base_b[i])?;
+            check_point("payload", i, &self.payload_p[i])?;
+            let s = &self.struts[i];
+            let n = i + 1;
+            finite(|| format!("strut {n} moving_mass"), s.moving_mass)?;
+            finite(|| format!("strut {n} stiffness"), s.stiffness)?;
+            finite(|| format!("strut {n} damping"), s.damping)?;
+            if s.moving_mass < 0.0 {
+                return Err(GeometryError::OutOfRange {
+                    field: format!("strut {n} moving_mass"),
+                    requirement: "non-negative",
+                    value: s.moving_mass,
+                });
+            }
+            if s.stiffness <= 0.0 {
+                return Err(GeometryError::OutOfRange {
+                    field: format!("strut {n} stiffness"),
+                    requirement: "positive",
+                    value: s.stiffness,
+                });
+            }
+            if s.damping < 0.0 {
+                return Err(GeometryError::OutOfRange {
+                    field: format!("strut {n} damping"),
+                    requirement: "non-negative",
+                    value: s.damping,
+                });
+            }
+        }
+        let t = self.home_bp.translation.vector;
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            finite(|| format!("home pose translation ({axis})"), t[k])?;
+        }
+        let q = self.home_bp.rotation.quaternion().coords;
+        for k in 0..4 {
+            finite(|| "home pose rotation".to_string(), q[k])?;
+        }
+        finite(|| "payload mass".to_string(), self.payload.mass)?;
+        if self.payload.mass <= 0.0 {
+            return Err(GeometryError::OutOfRange {
+                field: "payload mass".into(),
+                requirement: "positive",
+                value: self.payload.mass,
+            });
+        }
+        let inertia = &self.payload.inertia_c;
+        for r in 0..3 {
+            for c in 0..3 {
+                finite(|| format!("payload inertia[{r}][{c}]"), inertia[(r, c)])?;
+            }
+        }
+        let asym = (inertia - inertia.transpose()).abs().max();
+        if asym > 1e-9 * inertia.abs().max().max(1e-300) {
+            return Err(GeometryError::InertiaAsymmetric { asymmetry: asym });
+        }
+        let mut moments: Vec<f64> = inertia
+            .symmetric_eigen()
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        moments.sort_by(f64::total_cmp);
+        if moments[0] <= 0.0 {
+            return Err(GeometryError::InertiaNotPositive {
+                min_moment: moments[0],
+            });
+        }
+        if moments[0] + moments[1] < moments[2] * (1.0 - 1e-12) {
+            warnings.push(format!(
+                "payload principal moments {:.6}, {:.6}, {:.6} kg m^2 violate the triangle \
+                 inequality I1 + I2 >= I3 (no rigid body does this; kept as given)",
+                moments[0], moments[1], moments[2]
+            ));
+        }
+        let lengths = self.home_lengths();
+        for (i, &l) in lengths.iter().enumerate() {
+            if l < 1e-9 {
+                return Err(GeometryError::ZeroLengthStrut {
+                    strut: i + 1,
+                    length: l,
+                });
+            }
+        }
+        let scale = lengths.iter().copied().fold(0.0, f64::max);
+        for (which, pts) in [("base", self.base_b), ("payload", self.payload_home_b())] {
+            let spread = line_spread(&pts);
+            if spread < 1e-9 * scale.max(1e-300) {
+                return Err(GeometryError::Collinear { which, spread });
+            }
+        }
+        let j = crate::kinematics::jacobian_unchecked(self, &self.home_bp);
+        let sv = j.singular_values();
+        let (mx, mn) = (sv.max(), sv.min());
+        let condition = if mn > 0.0 { mx / mn } else { f64::INFINITY };
+        if !(condition < 1e10) {
+            return Err(GeometryError::SingularJacobian { condition });
+        }
+        Ok(Validation { warnings })
+    }
+
+    /// Strut moving masses as the diagonal matrix `Ms` (kg).
+    pub fn ms(&self) -> crate::Matrix6 {
+        crate::Matrix6::from_diagonal(&crate::Vector6::from_fn(|i, _| self.struts[i].moving_mass))
+    }
+
+    /// Strut stiffnesses as the diagonal matrix `K` (N/m).
+    pub fn k(&self) -> crate::Matrix6 {
+        crate::Matrix6::from_diagonal(&crate::Vector6::from_fn(|i, _| self.struts[i].stiffness))
+    }
+
+    /// Strut dampings as the diagonal matrix `B` (N s/m).
+    pub fn b(&self) -> crate::Matrix6 {
+        crate::Matrix6::from_diagonal(&crate::Vector6::from_fn(|i, _| self.struts[i].damping))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference;
+
+    #[test]
+    fn nan_joint_is_named() {
+        let mut h = reference::uw();
+        h.base_b[2].y = f64::NAN;
+        let e = h.validate().unwrap_err();
+        assert_eq!(e.to_string(), "base joint 3 (y) is not finite (NaN)");
+    }
+
+    #[test]
+    fn negative_stiffness_is_named() {
+        let mut h = reference::uw();
+        h.struts[4].stiffness = -1.0;
+        let e = h.validate().unwrap_err();
+        assert_eq!(e.to_string(), "strut 5 stiffness must be positive, got -1");
+    }
+
+    #[test]
+    fn negative_mass_is_named() {
+        let mut h = reference::uw();
+        h.struts[0].moving_mass = -0.1;
+        assert!(
+            h.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("strut 1 moving_mass must be non-negative")
+        );
+        let mut h = reference::uw();
+        h.payload.mass = 0.0;
+        assert!(
+            h.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("payload mass must be positive, got 0")
+        );
+    }
+
+    #[test]
+    fn coincident_joints_rejected() {
+        let mut h = reference::uw();
+        h.base_b[1] = h.home_bp * h.payload_p[1];
+        let e = h.validate().unwrap_err();
+        assert!(
+            matches!(e, GeometryError::ZeroLengthStrut { strut: 2, .. }),
+            "{e}"
+        );
+        assert!(
+            e.to_string()
+                .contains("strut 2: base and payload joints coincide")
+        );
+    }
+
+    #[test]
+    fn collinear_base_rejected() {
+        let mut h = reference::uw();
+        for i in 0..6 {
+            h.base_b[i] = Point3::new(0.1 * i as f64, 0.0, -0.3);
+        }
+        let e = h.validate().unwrap_err();
+        assert!(
+            e.to_string().starts_with("the base joints are collinear"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn singular_jacobian_rejected() {
+        // All six struts through one payload point: the payload can rotate freely about it.
+        let mut h = reference::uw();
+        let p0 = h.payload_p[0];
+        h.payload_p = [p0; 6];
+        let e = h.validate().unwrap_err();
+        // Payload joints all coincide, which the collinearity test catches first.
+        assert!(
+            e.to_string().contains("payload joints are collinear"),
+            "{e}"
+        );
+        // A planar but degenerate case: rotate every strut to be vertical.
+        let mut h = reference::uw();
+        for i in 0..6 {
+            let p = h.home_bp * h.payload_p[i];
+            h.base_b[i] = Point3::new(p.x, p.y, p.z - 0.4);
+        }
+        let e = h.validate().unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("singular geometry: the strut Jacobian"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn inertia_checks() {
+        let mut h = reference::uw();
+        h.payload.inertia_c[(0, 1)] = 0.1;
+        assert!(matches!(
+            h.validate(),
+            Err(GeometryError::InertiaAsymmetric { .. })
+        ));
+        let mut h = reference::uw();
+        h.payload.inertia_c = Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, -0.3));
+        let e = h.validate().unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("not positive definite: smallest principal moment -3e-1"),
+            "{e}"
+        );
+        let mut h = reference::uw();
+        h.payload.inertia_c = Matrix3::from_diagonal(&Vector3::new(0.1, 0.1, 0.3));
+        let v = h.validate().unwrap();
+        assert_eq!(v.warnings.len(), 1);
+        assert!(v.warnings[0].contains("triangle inequality"));
+    }
+}

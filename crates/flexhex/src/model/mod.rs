@@ -1,0 +1,439 @@
+//! The joint-space model of a flexure-jointed hexapod (Chen 2001 Sec. 1.2; Chen & McInroy
+//! Sec. II): `Mp`, `Mq`, `Ms`, `B`, `K`, natural modes, Cartesian stiffness, and the LTI
+//! models (quiet box, dirty box, pointing) as state space and frequency responses.
+//!
+//! With `J` and `^B_P R` constant (small workspace) and gravity absorbed by the springs:
+//!
+//! ```text
+//! f_b = f_m - K (p_s - q_s) - B (p_s' - q_s')                         (1.6)
+//! Mp p_s'' + B p_s' + K p_s = f_m + Mq q_s'' + B q_s' + K q_s + J^-T F_e   (1.9)
+//! Mp = J^-T  ^B M_x  J^-1 + Ms                                        (1.10)
+//! Mq = J^-T  ^B M_x  J^-1 - J^-T  ^B M_x  J_c J_B^-1                  (1.11)
+//! ```
+//!
+//! with `^B M_x = diag(R I_c R^T, m I)` in `[angular; linear]` order (our `chi` order; the
+//! papers' block order differs but the product is the same). The base frame is taken
+//! aligned with {U} (`^U_B R = I`).
+//!
+//! **`Mq` vanishes for a rigid base.** With `J_B` and `J_c` computed exactly from the
+//! geometry ([`crate::kinematics::base_jacobian`], [`crate::kinematics::base_to_com_jacobian`]),
+//! `J J_c = J_B` (a payload locked to the base moves with it), so `J_c J_B^-1 = J^-1` and
+//! `Mq = 0`: base accelerations reach the payload only through the struts' springs and
+//! dampers, as for a mass on a spring in absolute coordinates. We compute `Mq` by eq. (1.11)
+//! anyway and keep it in every model.
+//!
+//! **State-space form.** The state is the strut extension and its rate, `x = [l; l']` with
+//! `l = p_s - q_s` (12 states). Inputs `[f_m; q_s''; F_e]` (18: motor forces N, base
+//! accelerations along the struts m/s^2, payload wrench `[torque; force]` at the centre of mass),
+//! outputs `[l; p_s''; f_b; chi]` (24: strut extension m, strut-axis payload accelerations
+//! m/s^2, base forces N, payload Cartesian motion relative to the base `chi = J^-1 l`). From
+//! (1.9): `Mp l'' + B l' + K l = f_m + (Mq - Mp) q_s'' + J^-T F_e`. The base input is an
+//! acceleration, not the displacement `q_s` of eq. (1.9), because the payload acceleration's
+//! response to a base displacement is improper when `B != 0`; the transmissibility
+//! `p_s / q_s = p_s'' / q_s''` is the same ratio.
+
+use crate::Matrix6;
+use crate::geometry::{GeometryError, Hexapod};
+use crate::kinematics::{self, KinematicsError};
+use crate::lti::{Continuous, LtiError, StateSpace};
+use crate::spatial::{Pose, rigid_body_inertia};
+use nalgebra::{Complex, DMatrix, Point3};
+
+/// A complex 6x6 matrix (frequency responses).
+pub type CMatrix6 = nalgebra::Matrix6<Complex<f64>>;
+
+/// Errors of the joint-space model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// The hexapod failed validation.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// Kinematics failed (singular pose).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// A matrix that must be symmetric positive definite is not.
+    #[error("{matrix} is not symmetric positive definite: {detail}")]
+    NotSpd {
+        /// Which matrix.
+        matrix: &'static str,
+        /// Asymmetry or smallest eigenvalue.
+        detail: String,
+    },
+    /// A symmetric eigendecomposition did not converge.
+    #[error("eigendecomposition of {0} did not converge")]
+    Eigen(&'static str),
+    /// Building a state-space model failed.
+    #[error(transparent)]
+    Lti(#[from] LtiError),
+    /// A frequency is not finite or negative.
+    #[error("frequency must be finite and non-negative, got {0} Hz")]
+    BadFrequency(f64),
+}
+
+/// The joint-space model at one pose (usually home).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSpaceModel {
+    /// Strut Jacobian about the payload centre of mass (`dl = J dchi`).
+    pub jacobian: Matrix6,
+    /// Payload spatial inertia in {B} axes about its centre of mass, `[angular; linear]`.
+    pub mx: Matrix6,
+    /// Joint-space mass-inertia matrix `Mp` (kg), eq. (1.10).
+    pub mp: Matrix6,
+    /// Base-motion mass matrix `Mq` (kg), eq. (1.11).
+    pub mq: Matrix6,
+    /// Strut moving masses `Ms` (kg, diagonal).
+    pub ms: Matrix6,
+    /// Strut damping `B` (N s/m, diagonal).
+    pub b: Matrix6,
+    /// Strut stiffness `K` (N/m, diagonal).
+    pub k: Matrix6,
+}
+
+/// Natural modes: `K v = w^2 Mp v`, `v^T Mp v = 1`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Modes {
+    /// Undamped natural frequencies (Hz), ascending.
+    pub natural_frequencies_hz: [f64; 6],
+    /// Mode shapes in joint space (columns, Mp-normalized), same order.
+    pub shapes: Matrix6,
+}
+
+/// Which transfer of the f_m-driven model ([`JointSpaceModel::frequency_response`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Problem {
+    /// Quiet box: motor forces to payload strut-axis displacement `p_s` (stationary base),
+    /// `(Mp s^2 + B s + K)^-1`.
+    Quiet,
+    /// Dirty box: motor forces to base forces `f_b`, `Mp s^2 (Mp s^2 + B s + K)^-1`
+    /// (Chen 2001 eq. 2.10).
+    Dirty,
+    /// Pointing: motor forces to payload Cartesian motion `chi`, `J^-1 (Mp s^2 + B s + K)^-1`
+    /// (eq. 1.13).
+    Pointing,
+}
+
+impl Problem {
+    /// Parse `quiet`, `dirty` or `pointing`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "quiet" => Some(Problem::Quiet),
+            "dirty" => Some(Problem::Dirty),
+            "pointing" => Some(Problem::Pointing),
+            _ => None,
+        }
+    }
+}
+
+/// Check that `m` is symmetric (to round-off) and positive definite.
+///
+/// # Errors
+/// [`ModelError::NotSpd`] with the asymmetry or the smallest eigenvalue.
+pub fn check_spd(name: &'static str, m: &Matrix6) -> Result<(), ModelError> {
+    let scale = m.amax().max(f64::MIN_POSITIVE);
+    let asym = (m - m.transpose()).amax();
+    if !(asym <= 1e-10 * scale) {
+        return Err(ModelError::NotSpd {
+            matrix: name,
+            detail: format!("|M - M^T| = {asym:e}"),
+        });
+    }
+    let ev = sorted_eigen(name, m)?.0;
+    if !(ev[0] > 0.0) {
+        return Err(ModelError::NotSpd {
+            matrix: name,
+            detail: format!("smallest eigenvalue {:e}", ev[0]),
+        });
+    }
+    Ok(())
+}
+
+/// Symmetric eigendecomposition with eigenvalues ascending and eigenvectors as columns in the
+/// same order.
+///
+/// # Errors
+/// [`ModelError::Eigen`] when the iteration does not converge.
+pub fn sorted_eigen(name: &'static str, m: &Matrix6) -> Result<([f64; 6], Matrix6), ModelError> {
+    let sym = (m + m.transpose()) * 0.5;
+    let eig =
+        nalgebra::SymmetricEigen::try_new(sym, 1e-15, 10_000).ok_or(ModelError::Eigen(name))?;
+    let mut idx: [usize; 6] = [0, 1, 2, 3, 4, 5];
+    idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let vals = idx.map(|i| eig.eigenvalues[i]);
+    let mut vecs = Matrix6::zeros();
+    for (c, &i) in idx.iter().enumerate() {
+        vecs.set_column(c, &eig.eigenvectors.column(i));
+    }
+    Ok((vals, vecs))
+}
+
+fn inv(name: &'static str, m: &Matrix6) -> Result<Matrix6, ModelError> {
+    m.try_inverse().ok_or(ModelError::NotSpd {
+        matrix: name,
+        detail: "singular".into(),
+    })
+}
+
+impl JointSpaceModel {
+    /// The model at the hexapod's home pose.
+    ///
+    /// # Errors
+    /// Validation errors of the hexapod, a singular Jacobian, or a non-SPD `Mp`.
+    pub fn new(hex: &Hexapod) -> Result<Self, ModelError> {
+        hex.validate()?;
+        Self::at_pose(hex, &hex.home_bp)
+    }
+
+    /// The model linearized at pose `x_bp` (eqs. 1.10-1.11 with `J`, `J_B`, `J_c` there).
+    ///
+    /// # Errors
+    /// A singular Jacobian, or a non-SPD `Mp`.
+    pub fn at_pose(hex: &Hexapod, x_bp: &Pose) -> Result<Self, ModelError> {
+        let j = kinematics::jacobian(hex, x_bp)?;
+        let jb = kinematics::base_jacobian(hex, x_bp)?;
+        let jc = kinematics::base_to_com_jacobian(x_bp);
+        let r = x_bp.rotation.to_rotation_matrix();
+        let inertia_b = r.matrix() * hex.payload.inertia_c * r.matrix().transpose();
+        let mx = rigid_body_inertia(hex.payload.mass, &inertia_b);
+        let jinv = inv("J", &j)?;
+        let jbinv = inv("J_B", &jb)?;
+        let jmj = jinv.transpose() * mx * jinv;
+        let ms = hex.ms();
+        let mp = symmetrize(&(jmj + ms));
+        let mq = jmj - jinv.transpose() * mx * jc * jbinv;
+        check_spd("Mp", &mp)?;
+        Ok(Self {
+            jacobian: j,
+            mx,
+            mp,
+            mq,
+            ms,
+            b: hex.b(),
+            k: hex.k(),
+        })
+    }
+
+    /// Natural frequencies and mode shapes: `K v = w^2 Mp v` solved through the Cholesky
+    /// factor `Mp = L L^T` as the symmetric problem `L^-1 K L^-T w = w^2 w`, `v = L^-T w`.
+    ///
+    /// # Errors
+    /// [`ModelError::NotSpd`] if `Mp` has no Cholesky factor; [`ModelError::Eigen`].
+    pub fn modes(&self) -> Result<Modes, ModelError> {
+        let chol = nalgebra::Cholesky::new(self.mp).ok_or(ModelError::NotSpd {
+            matrix: "Mp",
+            detail: "no Cholesky factor".into(),
+        })?;
+        let l = chol.l();
+        let linv = inv("L", &l)?;
+        let a = linv * self.k * linv.transpose();
+        let (vals, w) = sorted_eigen("L^-1 K L^-T", &a)?;
+        let shapes = linv.transpose() * w;
+        Ok(Modes {
+            natural_frequencies_hz: vals.map(|v| v.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)),
+            shapes,
+        })
+    }
+
+    /// Cartesian stiffness about the centre of mass, `J^T K J` (N/m, N m/rad; `[angular;
+    /// linear]`).
+    pub fn cartesian_stiffness(&self) -> Matrix6 {
+        symmetrize(&(self.jacobian.transpose() * self.k * self.jacobian))
+    }
+
+    /// The proportional-damping factor `alpha` with `B = alpha K`, if it holds to relative
+    /// tolerance `tol`: returns `(alpha, spread)` where `spread` is the relative spread
+    /// `(max - min) / mean` of `b_i / k_i`.
+    pub fn damping_ratio_spread(&self) -> (f64, f64) {
+        let r: Vec<f64> = (0..6).map(|i| self.b[(i, i)] / self.k[(i, i)]).collect();
+        let mean = r.iter().sum::<f64>() / 6.0;
+        let (mn, mx) = r
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let spread = if mean != 0.0 {
+            (mx - mn) / mean.abs()
+        } else {
+            0.0
+        };
+        (mean, spread)
+    }
+
+    /// The full state-space model (see the module doc for states, inputs and outputs):
+    /// inputs `[f_m; q_s''; F_e]` (18), outputs `[l; p_s''; f_b; chi]` (24), states `[l; l']`.
+    ///
+    /// # Errors
+    /// [`ModelError::NotSpd`] if `Mp` or `J` is singular.
+    pub fn state_space(&self) -> Result<StateSpace<Continuous>, ModelError> {
+        let mpi = inv("Mp", &self.mp)?;
+        let jinv = inv("J", &self.jacobian)?;
+        let jit = jinv.transpose();
+        let mut a = DMatrix::zeros(12, 12);
+        let mut b = DMatrix::zeros(12, 18);
+        let mut c = DMatrix::zeros(24, 12);
+        let mut d = DMatrix::zeros(24, 18);
+        let i6 = Matrix6::identity();
+        let mk = -mpi * self.k;
+        let mb = -mpi * self.b;
+        let mbase = mpi * (self.mq - self.mp);
+        let mfe = mpi * jit;
+        set(&mut a, 0, 6, &i6);
+        set(&mut a, 6, 0, &mk);
+        set(&mut a, 6, 6, &mb);
+        set(&mut b, 6, 0, &mpi);
+        set(&mut b, 6, 6, &mbase);
+        set(&mut b, 6, 12, &mfe);
+        // l
+        set(&mut c, 0, 0, &i6);
+        // p_s'' = l'' + q_s''
+        set(&mut c, 6, 0, &mk);
+        set(&mut c, 6, 6, &mb);
+        set(&mut d, 6, 0, &mpi);
+        set(&mut d, 6, 6, &(mbase + i6));
+        set(&mut d, 6, 12, &mfe);
+        // f_b = f_m - K l - B l'
+        set(&mut c, 12, 0, &(-self.k));
+        set(&mut c, 12, 6, &(-self.b));
+        set(&mut d, 12, 0, &i6);
+        // chi = J^-1 l
+        set(&mut c, 18, 0, &jinv);
+        Ok(StateSpace::<Continuous>::new(a, b, c, d)?)
+    }
+
+    /// Frequency response from the motor forces `f_m` for `problem` at `freq_hz` (Hz),
+    /// evaluated exactly from the second-order form (a 6x6 complex solve per frequency).
+    ///
+    /// # Errors
+    /// [`ModelError::BadFrequency`] for a negative or non-finite frequency;
+    /// [`ModelError::NotSpd`] when the dynamic stiffness is singular (undamped resonance
+    /// hit exactly, or `J` singular).
+    pub fn frequency_response(
+        &self,
+        problem: Problem,
+        freq_hz: &[f64],
+    ) -> Result<Vec<CMatrix6>, ModelError> {
+        let jinv = match problem {
+            Problem::Pointing => Some(inv("J", &self.jacobian)?.map(|x| Complex::new(x, 0.0))),
+            _ => None,
+        };
+        let mp = self.mp.map(|x| Complex::new(x, 0.0));
+        let b = self.b.map(|x| Complex::new(x, 0.0));
+        let k = self.k.map(|x| Complex::new(x, 0.0));
+        let mut out = Vec::with_capacity(freq_hz.len());
+        for &f in freq_hz {
+            if !(f.is_finite() && f >= 0.0) {
+                return Err(ModelError::BadFrequency(f));
+            }
+            let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+            let z = mp * (s * s) + b * s + k;
+            let h = z.try_inverse().ok_or(ModelError::NotSpd {
+                matrix: "Mp s^2 + B s + K",
+                detail: format!("singular at {f} Hz"),
+            })?;
+            out.push(match problem {
+                Problem::Quiet => h,
+                Problem::Dirty => mp * (s * s) * h,
+                Problem::Pointing => jinv.unwrap_or_else(CMatrix6::identity) * h,
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// Cartesian stiffness `J_o^T K J_o` about a reference point `o_p` in {P} at the home pose
+/// (Jacobian of [`kinematics::jacobian_about`]). A cubic design is diagonal only about the
+/// cube centre.
+///
+/// # Errors
+/// A singular Jacobian.
+pub fn cartesian_stiffness_about(hex: &Hexapod, o_p: &Point3<f64>) -> Result<Matrix6, ModelError> {
+    let j = kinematics::jacobian_about(hex, &hex.home_bp, o_p)?;
+    Ok(symmetrize(&(j.transpose() * hex.k() * j)))
+}
+
+/// Cartesian compliance (inverse of [`cartesian_stiffness_about`]).
+///
+/// # Errors
+/// A singular Jacobian or stiffness.
+pub fn cartesian_compliance_about(hex: &Hexapod, o_p: &Point3<f64>) -> Result<Matrix6, ModelError> {
+    let s = cartesian_stiffness_about(hex, o_p)?;
+    Ok(symmetrize(&inv("Cartesian stiffness", &s)?))
+}
+
+fn symmetrize(m: &Matrix6) -> Matrix6 {
+    (m + m.transpose()) * 0.5
+}
+
+fn set(dst: &mut DMatrix<f64>, r: usize, c: usize, m: &Matrix6) {
+    dst.view_mut((r, c), (6, 6)).copy_from(m);
+}
+
+/// A state-space response evaluated directly: `C (sI - A)^-1 B + D` (used in tests to check
+/// the second-order form against the state-space form).
+#[doc(hidden)]
+pub fn eval_state_space(ss: &StateSpace<Continuous>, f_hz: f64) -> Option<DMatrix<Complex<f64>>> {
+    let n = ss.nstates();
+    let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f_hz);
+    let a = ss.a.map(|x| Complex::new(x, 0.0));
+    let m = DMatrix::<Complex<f64>>::identity(n, n) * s - a;
+    let x = m.lu().solve(&ss.b.map(|x| Complex::new(x, 0.0)))?;
+    Some(ss.c.map(|x| Complex::new(x, 0.0)) * x + ss.d.map(|x| Complex::new(x, 0.0)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference;
+
+    #[test]
+    fn state_space_matches_second_order_form() {
+        let m = JointSpaceModel::new(&reference::uw()).unwrap();
+        let ss = m.state_space().unwrap();
+        for &f in &[0.5, 10.0, 33.0, 200.0] {
+            let g = eval_state_space(&ss, f).unwrap();
+            let dirty = m.frequency_response(Problem::Dirty, &[f]).unwrap()[0];
+            let quiet = m.frequency_response(Problem::Quiet, &[f]).unwrap()[0];
+            let point = m.frequency_response(Problem::Pointing, &[f]).unwrap()[0];
+            for i in 0..6 {
+                for j in 0..6 {
+                    assert!((g[(i, j)] - quiet[(i, j)]).norm() <= 1e-9 * quiet.camax());
+                    assert!((g[(12 + i, j)] - dirty[(i, j)]).norm() <= 1e-9 * dirty.camax());
+                    assert!((g[(18 + i, j)] - point[(i, j)]).norm() <= 1e-9 * point.camax());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mq_vanishes_for_rigid_base() {
+        let m = JointSpaceModel::new(&reference::uw()).unwrap();
+        assert!(m.mq.amax() < 1e-12 * m.mp.amax(), "{}", m.mq.amax());
+    }
+
+    #[test]
+    fn bad_frequency_named() {
+        let m = JointSpaceModel::new(&reference::uw()).unwrap();
+        let e = m
+            .frequency_response(Problem::Dirty, &[f64::NAN])
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "frequency must be finite and non-negative, got NaN Hz"
+        );
+    }
+
+    #[test]
+    fn not_spd_named() {
+        let mut m = Matrix6::identity();
+        m[(2, 2)] = -1.0;
+        let e = check_spd("Mp", &m).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("Mp is not symmetric positive definite: smallest eigenvalue -1"),
+            "{e}"
+        );
+        let mut m = Matrix6::identity();
+        m[(0, 1)] = 0.5;
+        let e = check_spd("Mp", &m).unwrap_err();
+        assert!(e.to_string().contains("|M - M^T| = 5e-1"), "{e}");
+    }
+}
