@@ -40,6 +40,7 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod decouple;
 pub mod geometry;
 pub mod kinematics;
 pub mod lti;
