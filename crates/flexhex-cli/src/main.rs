@@ -7,6 +7,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod commands;
+mod config;
 #[allow(dead_code)]
 mod error;
 #[allow(dead_code)] // used by the verbs as they land
@@ -29,6 +30,8 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
+    Decouple(commands::decouple::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
 }
@@ -37,6 +40,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Decouple(a) => commands::decouple::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {

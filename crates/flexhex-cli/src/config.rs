@@ -1,0 +1,410 @@
+//! Hexapod configuration files (TOML) and the `--preset`/`--config` choice shared by the
+//! verbs.
+//!
+//! Two ways to give the geometry: explicit joints (`[base] joints`, `[payload] joints`, both
+//! in {B} at the home pose, metres) or a `[cubic]` table (cube edge, strut length, azimuth,
+//! centre of mass relative to the cube centre). The payload's mass, centre of mass (in {B} at
+//! home; omitted with `[cubic]`) and inertia about the centre of mass ({B} axes, kg m^2) are
+//! in `[payload]`; strut properties in `[struts]`, each a number (all six struts) or a list
+//! of six. See `examples/uw.toml`.
+//!
+//! Every problem is reported with the key path (`payload.inertia[1][2]`) and the value, exit
+//! status 2.
+
+use crate::error::{CliError, CliResult};
+use flexhex::geometry::{CubicDesign, Hexapod, RigidBody, Strut, cubic_hexapod};
+use nalgebra::{Matrix3, Point3, Vector3};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// `--preset NAME | --config FILE` (exactly one; default `uw`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct HexapodArgs {
+    /// Built-in hexapod: uw (default), cubic.
+    #[arg(long, conflicts_with = "config")]
+    pub preset: Option<String>,
+    /// A TOML file describing the hexapod (see examples/uw.toml).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+}
+
+/// A loaded hexapod with its validation warnings.
+pub struct Loaded {
+    /// The hexapod.
+    pub hexapod: Hexapod,
+    /// Warnings (e.g. principal moments violating the triangle inequality).
+    pub warnings: Vec<String>,
+}
+
+impl HexapodArgs {
+    /// Load the preset or the config file.
+    ///
+    /// # Errors
+    /// Unknown preset, unreadable or malformed file, invalid geometry: [`CliError::Input`].
+    pub fn load(&self) -> CliResult<Loaded> {
+        match (&self.preset, &self.config) {
+            (_, Some(path)) => load_file(path),
+            (Some(name), None) => preset(name),
+            (None, None) => preset("uw"),
+        }
+    }
+}
+
+/// A built-in preset by name.
+///
+/// # Errors
+/// [`CliError::Input`] naming the unknown preset and the known ones.
+pub fn preset(name: &str) -> CliResult<Loaded> {
+    let hexapod = flexhex::reference::preset(name).ok_or_else(|| {
+        CliError::input(format!(
+            "--preset: unknown hexapod {name:?}; known: {}",
+            flexhex::reference::PRESETS.join(", ")
+        ))
+    })?;
+    let warnings = hexapod
+        .validate()
+        .map_err(|e| CliError::input(format!("preset {name}: {e}")))?
+        .warnings;
+    Ok(Loaded { hexapod, warnings })
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct ConfigFile {
+    name: Option<String>,
+    base: Option<Joints>,
+    cubic: Option<CubicTable>,
+    payload: PayloadTable,
+    struts: StrutTable,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct Joints {
+    joints: Vec<Vec<f64>>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct CubicTable {
+    edge: f64,
+    strut_length: Option<f64>,
+    phi0_deg: Option<f64>,
+    com_from_centre: Option<Vec<f64>>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct PayloadTable {
+    joints: Option<Vec<Vec<f64>>>,
+    mass: f64,
+    com: Option<Vec<f64>>,
+    inertia: Vec<Vec<f64>>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(untagged)]
+enum PerStrut {
+    One(f64),
+    Six(Vec<f64>),
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct StrutTable {
+    moving_mass: PerStrut,
+    stiffness: PerStrut,
+    damping: Option<PerStrut>,
+    alpha: Option<f64>,
+}
+
+fn finite(key: &str, v: f64) -> CliResult<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(CliError::input(format!("{key} must be finite, got {v}")))
+    }
+}
+
+fn vec3(key: &str, v: &[f64]) -> CliResult<Vector3<f64>> {
+    if v.len() != 3 {
+        return Err(CliError::input(format!(
+            "{key} must have 3 entries [x, y, z], got {}",
+            v.len()
+        )));
+    }
+    for (i, x) in v.iter().enumerate() {
+        finite(&format!("{key}[{i}]"), *x)?;
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+fn six_points(key: &str, v: &[Vec<f64>]) -> CliResult<[Point3<f64>; 6]> {
+    if v.len() != 6 {
+        return Err(CliError::input(format!(
+            "{key} must list 6 joints, got {}",
+            v.len()
+        )));
+    }
+    let mut out = [Point3::origin(); 6];
+    for (i, p) in v.iter().enumerate() {
+        out[i] = Point3::from(vec3(&format!("{key}[{i}]"), p)?);
+    }
+    Ok(out)
+}
+
+fn per_strut(key: &str, v: &PerStrut) -> CliResult<[f64; 6]> {
+    let vals = match v {
+        PerStrut::One(x) => [*x; 6],
+        PerStrut::Six(xs) => {
+            if xs.len() != 6 {
+                return Err(CliError::input(format!(
+                    "{key} must be one number or a list of 6, got a list of {}",
+                    xs.len()
+                )));
+            }
+            [xs[0], xs[1], xs[2], xs[3], xs[4], xs[5]]
+        }
+    };
+    for (i, x) in vals.iter().enumerate() {
+        finite(&format!("{key}[{i}]"), *x)?;
+    }
+    Ok(vals)
+}
+
+fn nonneg(key: &str, vals: &[f64; 6], strict: bool) -> CliResult<()> {
+    for (i, &x) in vals.iter().enumerate() {
+        if (strict && x <= 0.0) || x < 0.0 {
+            return Err(CliError::input(format!(
+                "{key}[{i}] (strut {}) must be {}, got {x}",
+                i + 1,
+                if strict { "positive" } else { "non-negative" }
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Parse a TOML hexapod description (`origin` names it in messages).
+///
+/// # Errors
+/// [`CliError::Input`] with the key path and the problem.
+pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
+    let cfg: ConfigFile = toml::from_str(text)
+        .map_err(|e| CliError::input(format!("{origin}: {}", e.to_string().trim_end())))?;
+    let p = &cfg.payload;
+    let mass = finite("payload.mass", p.mass)?;
+    if mass <= 0.0 {
+        return Err(CliError::input(format!(
+            "payload.mass must be positive, got {mass}"
+        )));
+    }
+    if p.inertia.len() != 3 || p.inertia.iter().any(|r| r.len() != 3) {
+        return Err(CliError::input(
+            "payload.inertia must be a 3x3 array of rows [[Ixx, Ixy, Ixz], [..], [..]]",
+        ));
+    }
+    let mut inertia = Matrix3::zeros();
+    for r in 0..3 {
+        for c in 0..3 {
+            inertia[(r, c)] = finite(&format!("payload.inertia[{r}][{c}]"), p.inertia[r][c])?;
+        }
+    }
+    let s = &cfg.struts;
+    let ms = per_strut("struts.moving_mass", &s.moving_mass)?;
+    nonneg("struts.moving_mass", &ms, false)?;
+    let k = per_strut("struts.stiffness", &s.stiffness)?;
+    nonneg("struts.stiffness", &k, true)?;
+    let b = match (&s.damping, s.alpha) {
+        (Some(_), Some(_)) => {
+            return Err(CliError::input(
+                "struts: give either damping or alpha (B = alpha K), not both",
+            ));
+        }
+        (Some(d), None) => per_strut("struts.damping", d)?,
+        (None, Some(a)) => {
+            let a = finite("struts.alpha", a)?;
+            k.map(|ki| a * ki)
+        }
+        (None, None) => {
+            return Err(CliError::input(
+                "struts: missing damping (N s/m) or alpha (s, B = alpha K)",
+            ));
+        }
+    };
+    nonneg("struts.damping", &b, false)?;
+    let struts: [Strut; 6] = std::array::from_fn(|i| Strut {
+        moving_mass: ms[i],
+        stiffness: k[i],
+        damping: b[i],
+    });
+    let payload = RigidBody {
+        mass,
+        inertia_c: inertia,
+    };
+    let name = cfg.name.clone().unwrap_or_else(|| origin.to_string());
+    let geometry_err =
+        |e: flexhex::geometry::GeometryError| CliError::input(format!("{origin}: geometry: {e}"));
+    let (hexapod, validation) = match (&cfg.cubic, &cfg.base, &p.joints) {
+        (Some(c), None, None) => {
+            if p.com.is_some() {
+                return Err(CliError::input(
+                    "payload.com: with [cubic] give the centre of mass as cubic.com_from_centre",
+                ));
+            }
+            let edge = finite("cubic.edge", c.edge)?;
+            let design = CubicDesign {
+                name,
+                edge,
+                strut_length: finite("cubic.strut_length", c.strut_length.unwrap_or(edge))?,
+                phi0: finite("cubic.phi0_deg", c.phi0_deg.unwrap_or(0.0))?.to_radians(),
+                com_from_centre: match &c.com_from_centre {
+                    Some(v) => vec3("cubic.com_from_centre", v)?,
+                    None => Vector3::zeros(),
+                },
+                payload,
+                struts,
+            };
+            cubic_hexapod(&design).map_err(geometry_err)?
+        }
+        (None, Some(base), Some(pj)) => {
+            let base_b = six_points("base.joints", &base.joints)?;
+            let top = six_points("payload.joints", pj)?;
+            let com = match &p.com {
+                Some(v) => vec3("payload.com", v)?,
+                None => {
+                    return Err(CliError::input(
+                        "payload.com: missing (centre of mass in {B} at home, m)",
+                    ));
+                }
+            };
+            Hexapod::from_home_points(name, base_b, top, Point3::from(com), payload, struts)
+                .map_err(geometry_err)?
+        }
+        (Some(_), _, _) => {
+            return Err(CliError::input(
+                "config: give the geometry either as [cubic] or as base.joints + payload.joints, not both",
+            ));
+        }
+        _ => {
+            return Err(CliError::input(
+                "config: missing geometry: a [cubic] table, or base.joints and payload.joints",
+            ));
+        }
+    };
+    Ok(Loaded {
+        hexapod,
+        warnings: validation.warnings,
+    })
+}
+
+/// Read and parse a TOML hexapod file.
+///
+/// # Errors
+/// Unreadable file or [`parse`] errors.
+pub fn load_file(path: &Path) -> CliResult<Loaded> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::input(format!("--config {}: {e}", path.display())))?;
+    parse(&text, &path.display().to_string())
+}
+
+/// Render a hexapod as TOML in the explicit-joints form (the inverse of [`parse`]).
+pub fn to_toml(hex: &Hexapod) -> String {
+    let pts = |ps: &[Point3<f64>; 6]| {
+        ps.iter()
+            .map(|p| format!("  [{:?}, {:?}, {:?}]", p.x, p.y, p.z))
+            .collect::<Vec<_>>()
+            .join(",\n")
+    };
+    let com = hex.com_home_b();
+    let i = &hex.payload.inertia_c;
+    let list = |f: fn(&Strut) -> f64| {
+        hex.struts
+            .iter()
+            .map(|s| format!("{:?}", f(s)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "# flexhex hexapod: joints in {{B}} at the home pose (m), inertia about the centre of mass ({{B}} axes)\n\
+         name = {:?}\n\n[base]\njoints = [\n{}\n]\n\n[payload]\njoints = [\n{}\n]\nmass = {:?}\ncom = [{:?}, {:?}, {:?}]\n\
+         inertia = [[{:?}, {:?}, {:?}], [{:?}, {:?}, {:?}], [{:?}, {:?}, {:?}]]\n\n[struts]\nmoving_mass = [{}]\nstiffness = [{}]\ndamping = [{}]\n",
+        hex.name,
+        pts(&hex.base_b),
+        pts(&hex.payload_home_b()),
+        hex.payload.mass,
+        com.x,
+        com.y,
+        com.z,
+        i[(0, 0)],
+        i[(0, 1)],
+        i[(0, 2)],
+        i[(1, 0)],
+        i[(1, 1)],
+        i[(1, 2)],
+        i[(2, 0)],
+        i[(2, 1)],
+        i[(2, 2)],
+        list(|s| s.moving_mass),
+        list(|s| s.stiffness),
+        list(|s| s.damping),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uw_round_trips_through_toml() {
+        let uw = flexhex::reference::uw();
+        let back = parse(&to_toml(&uw), "uw.toml").unwrap().hexapod;
+        for i in 0..6 {
+            assert!((back.base_b[i] - uw.base_b[i]).norm() < 1e-15);
+            assert!((back.payload_p[i] - uw.payload_p[i]).norm() < 1e-15);
+        }
+        assert_eq!(back.struts, uw.struts);
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let good = to_toml(&flexhex::reference::uw());
+        let cases = [
+            (
+                good.replace("mass = 12.031", "mass = -1.0"),
+                "payload.mass must be positive, got -1",
+            ),
+            (
+                good.replace("mass = 12.031", "mass = nan"),
+                "payload.mass must be finite, got NaN",
+            ),
+            (
+                good.replace("moving_mass = [0.4706, ", "moving_mass = ["),
+                "struts.moving_mass must be one number or a list of 6, got a list of 5",
+            ),
+            (
+                good.replace("stiffness = [100000.0, ", "stiffness = [-5.0, "),
+                "struts.stiffness[0] (strut 1) must be positive, got -5",
+            ),
+            (
+                good.replace("[base]", "[base]\ncolour = 1"),
+                "unknown field `colour`",
+            ),
+            (
+                good.replace(
+                    "inertia = [[0.26484, 0.0, 0.0]",
+                    "inertia = [[0.26484, 0.0, inf]",
+                ),
+                "payload.inertia[0][2] must be finite, got inf",
+            ),
+        ];
+        for (text, want) in cases {
+            let e = match parse(&text, "bad.toml") {
+                Err(e) => e,
+                Ok(_) => panic!("accepted: {want}"),
+            };
+            assert_eq!(e.exit_code(), 2);
+            assert!(e.to_string().contains(want), "{e} does not contain {want}");
+        }
+    }
+}
