@@ -14,6 +14,8 @@ mod error;
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land
 mod plot;
+#[allow(dead_code)] // used by calibrate
+mod report;
 
 use clap::{Parser, Subcommand};
 

@@ -10,8 +10,12 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let hex = reference::uw();
-    c.bench_function("jacobian (uw, home)", |b| b.iter(|| jacobian(black_box(&hex), &hex.home_bp)));
-    c.bench_function("joint-space model (Mp, Mq)", |b| b.iter(|| JointSpaceModel::at_pose(black_box(&hex), &hex.home_bp)));
+    c.bench_function("jacobian (uw, home)", |b| {
+        b.iter(|| jacobian(black_box(&hex), &hex.home_bp))
+    });
+    c.bench_function("joint-space model (Mp, Mq)", |b| {
+        b.iter(|| JointSpaceModel::at_pose(black_box(&hex), &hex.home_bp))
+    });
     let mut l = inverse(&hex, &hex.home_bp).unwrap().lengths;
     l[0] += 1e-4;
     c.bench_function("forward kinematics (Newton)", |b| {
@@ -19,9 +23,18 @@ fn bench(c: &mut Criterion) {
     });
     let m = JointSpaceModel::new(&hex).unwrap();
     let grid = log_grid(0.1, 1000.0, 1000);
-    c.bench_function("dirty-box G(jw), 1000 frequencies", |b| b.iter(|| m.frequency_response(Problem::Dirty, black_box(&grid))));
+    c.bench_function("dirty-box G(jw), 1000 frequencies", |b| {
+        b.iter(|| m.frequency_response(Problem::Dirty, black_box(&grid)))
+    });
     c.bench_function("congruence decoupler", |b| {
-        b.iter(|| decouple(black_box(&m), Method::Congruence, Problem::Dirty, DecoupleOptions::default()))
+        b.iter(|| {
+            decouple(
+                black_box(&m),
+                Method::Congruence,
+                Problem::Dirty,
+                DecoupleOptions::default(),
+            )
+        })
     });
 }
 

@@ -1,0 +1,101 @@
+//! Self-contained HTML reports: a title, summary tables and SVG figures inlined, in one file
+//! that opens anywhere without network access.
+
+/// One block of a report.
+pub enum Block {
+    /// A heading.
+    Heading(String),
+    /// A paragraph of plain text.
+    Text(String),
+    /// A table: header cells, then rows.
+    Table {
+        /// Column headings.
+        header: Vec<String>,
+        /// Rows of cells.
+        rows: Vec<Vec<String>>,
+    },
+    /// An SVG figure (the file's text) with a caption.
+    Figure {
+        /// The SVG document.
+        svg: String,
+        /// Caption below the figure.
+        caption: String,
+    },
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Render a report as one HTML page.
+pub fn render(title: &str, blocks: &[Block]) -> String {
+    let mut h = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>\
+         body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}\
+         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:4px 10px;text-align:right}}\
+         th{{background:#eee}}td:first-child{{text-align:left}}figure{{margin:1em 0}}figcaption{{color:#555;font-size:90%}}\
+         svg{{max-width:100%;height:auto}}</style></head><body>\n<h1>{t}</h1>\n",
+        t = escape(title)
+    );
+    for b in blocks {
+        match b {
+            Block::Heading(s) => h.push_str(&format!("<h2>{}</h2>\n", escape(s))),
+            Block::Text(s) => h.push_str(&format!("<p>{}</p>\n", escape(s))),
+            Block::Table { header, rows } => {
+                h.push_str("<table><tr>");
+                for c in header {
+                    h.push_str(&format!("<th>{}</th>", escape(c)));
+                }
+                h.push_str("</tr>\n");
+                for r in rows {
+                    h.push_str("<tr>");
+                    for c in r {
+                        h.push_str(&format!("<td>{}</td>", escape(c)));
+                    }
+                    h.push_str("</tr>\n");
+                }
+                h.push_str("</table>\n");
+            }
+            Block::Figure { svg, caption } => {
+                let body = match svg.find("<svg") {
+                    Some(i) => &svg[i..],
+                    None => svg.as_str(),
+                };
+                h.push_str(&format!(
+                    "<figure>{body}<figcaption>{}</figcaption></figure>\n",
+                    escape(caption)
+                ));
+            }
+        }
+    }
+    h.push_str("</body></html>\n");
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_escaped_tables_and_inline_svg() {
+        let html = render(
+            "a < b",
+            &[
+                Block::Table {
+                    header: vec!["k".into(), "v".into()],
+                    rows: vec![vec!["x&y".into(), "1".into()]],
+                },
+                Block::Figure {
+                    svg: "<?xml version=\"1.0\"?><svg width=\"1\"></svg>".into(),
+                    caption: "fig".into(),
+                },
+            ],
+        );
+        assert!(html.contains("<title>a &lt; b</title>"));
+        assert!(html.contains("<td>x&amp;y</td>"));
+        assert!(html.contains("<figure><svg width=\"1\"></svg>"));
+        assert!(!html.contains("<?xml"));
+    }
+}
