@@ -38,7 +38,9 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod frf;
 pub mod lti;
+pub mod signal;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).

@@ -1,0 +1,486 @@
+//! Frequency-response estimation from measured (or simulated) input/output records:
+//! Welch spectral densities, the MIMO H1 estimator and coherence.
+//!
+//! This is how Chen & McInroy (Sec. V, Figs. 2-4) show decoupling: Bode magnitude of the
+//! estimated transfer functions from one decoupled input `u_5` to all six outputs, with
+//! the coherence beneath.
+//!
+//! ## Method
+//!
+//! Every record is cut into segments of `nperseg` samples overlapping by `noverlap`
+//! (segment `s` starts at `s (nperseg - noverlap)`; `floor((N - noverlap) / (nperseg -
+//! noverlap))` segments, trailing samples dropped), each segment optionally has its mean
+//! removed, is multiplied by the periodic Hann window `w` and transformed once with a real
+//! FFT (`X_c^s[k]` for channel `c`). All spectra are then sums over segments:
+//!
+//! ```text
+//! P_ab[k] = scale[k] / n_seg * sum_s conj(A^s[k]) B^s[k],   scale[k] = c_k / (rate_hz sum w^2)
+//! ```
+//!
+//! with `c_k = 1` at DC and (even `nperseg`) Nyquist and 2 elsewhere: one-sided density
+//! scaling, identical to `scipy.signal.csd(a, b, fs, window='hann', nperseg, noverlap,
+//! detrend='constant' | False)` ([`csd`], [`welch`] for `a = b`).
+//!
+//! **H1**: with `S_uu[j][l] = E[U_j conj(U_l)]` (m x m, Hermitian) and `S_yu[i][j] = E[Y_i
+//! conj(U_j)]` (p x m), `H = S_yu S_uu^{-1}` at every frequency, the estimator that is
+//! unbiased for noise on the outputs. Solved by a Cholesky factorization of `S_uu`.
+//!
+//! **Coherence**: [`Frf::coherence`] is the *ordinary* coherence of each (output, input)
+//! pair, `|S_yu[i][j]|^2 / (S_uu[j][j] S_yy[i][i])`, what the paper plots and what
+//! `scipy.signal.coherence(u_j, y_i)` gives. With several inputs excited at once it is
+//! below 1 even without noise (the other inputs also drive `y_i`); the fit of the whole
+//! MIMO model to output `i` is the *multiple* coherence [`Frf::multiple_coherence`],
+//! `S_yu[i] S_uu^{-1} S_yu[i]^H / S_yy[i][i]`, which is 1 for noise-free linear data.
+
+mod welch;
+
+use num_complex::Complex64;
+use welch::{Engine, accumulate_auto, accumulate_cross, validate};
+
+/// Errors of the `frf` module.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrfError {
+    /// The sample rate is not positive and finite.
+    #[error("sample rate rate_hz must be positive and finite, got {0}")]
+    Rate(f64),
+    /// No input or no output channel was given.
+    #[error("need at least one {0} channel")]
+    NoChannels(&'static str),
+    /// Channels have different lengths.
+    #[error(
+        "{channel} has {len} samples, expected {expected} (all channels must have the same length)"
+    )]
+    Length {
+        /// Which channel (`input j` / `output i`, 0-based).
+        channel: String,
+        /// Its length.
+        len: usize,
+        /// The length of the first channel.
+        expected: usize,
+    },
+    /// A sample is NaN or infinite.
+    #[error("{channel} sample {sample} is {value}")]
+    NonFinite {
+        /// Which channel (`input j` / `output i`, 0-based).
+        channel: String,
+        /// Sample index (0-based).
+        sample: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The segmenting parameters are unusable.
+    #[error("{name} = {value}: {rule}")]
+    Config {
+        /// Which parameter (`nperseg`, `noverlap`).
+        name: &'static str,
+        /// Its value.
+        value: usize,
+        /// What it must satisfy.
+        rule: String,
+    },
+    /// An input channel has no power at all (after mean removal): constant or zero.
+    #[error("input {0} has zero power (constant or dead channel): H1 needs every input excited")]
+    DeadInput(usize),
+    /// The input spectral matrix is singular at every frequency (inputs linearly dependent).
+    #[error(
+        "input spectral matrix is singular at all {0} frequencies: the inputs are linearly \
+         dependent (excite them independently)"
+    )]
+    DependentInputs(usize),
+}
+
+/// Segmenting of a Welch estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WelchConfig {
+    /// Samples per segment (also the FFT length). Resolution is `rate_hz / nperseg`.
+    pub nperseg: usize,
+    /// Overlap between segments; `None` means `nperseg / 2` (50 %, scipy's default).
+    pub overlap: Option<usize>,
+    /// Subtract each segment's mean before windowing (scipy `detrend='constant'`).
+    pub detrend_mean: bool,
+}
+
+impl Default for WelchConfig {
+    /// `nperseg = 4096`, 50 % overlap, mean removed.
+    fn default() -> Self {
+        Self {
+            nperseg: 4096,
+            overlap: None,
+            detrend_mean: true,
+        }
+    }
+}
+
+impl WelchConfig {
+    /// `nperseg` samples per segment, 50 % overlap, mean removed.
+    pub fn new(nperseg: usize) -> Self {
+        Self {
+            nperseg,
+            ..Self::default()
+        }
+    }
+    /// The overlap in samples.
+    pub fn noverlap(&self) -> usize {
+        self.overlap.unwrap_or(self.nperseg / 2)
+    }
+}
+
+/// A one-sided power spectral density (units of x squared per Hz).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Psd {
+    /// Frequencies (Hz), `k rate_hz / nperseg`, `k = 0..=nperseg/2`.
+    pub freq_hz: Vec<f64>,
+    /// Density at each frequency.
+    pub density: Vec<f64>,
+    /// Number of averaged segments.
+    pub segments: usize,
+}
+
+/// A one-sided cross spectral density `P_xy = E[conj(X) Y]` (scipy's `csd(x, y)`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Csd {
+    /// Frequencies (Hz).
+    pub freq_hz: Vec<f64>,
+    /// Complex density at each frequency.
+    pub density: Vec<Complex64>,
+    /// Number of averaged segments.
+    pub segments: usize,
+}
+
+/// A MIMO frequency-response estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frf {
+    /// Frequencies (Hz), `k rate_hz / nperseg`, `k = 0..=nperseg/2`.
+    pub freq_hz: Vec<f64>,
+    /// `h[i][j][k]`: output `i`, input `j`, frequency `k` (output units per input unit).
+    /// NaN at the frequencies listed in [`Frf::singular_bins`].
+    pub h: Vec<Vec<Vec<Complex64>>>,
+    /// `coherence[i][j][k]`: ordinary coherence of input `j` and output `i` (0..=1).
+    pub coherence: Vec<Vec<Vec<f64>>>,
+    /// `multiple_coherence[i][k]`: multiple coherence of output `i` with all inputs.
+    pub multiple_coherence: Vec<Vec<f64>>,
+    /// Frequency indices where the input spectral matrix is numerically singular (its
+    /// normalized Cholesky pivot below 1e-12); `h` and `multiple_coherence` are NaN there.
+    pub singular_bins: Vec<usize>,
+    /// Number of averaged segments.
+    pub segments: usize,
+}
+
+impl Frf {
+    /// Number of outputs p.
+    pub fn noutputs(&self) -> usize {
+        self.h.len()
+    }
+    /// Number of inputs m.
+    pub fn ninputs(&self) -> usize {
+        self.h.first().map_or(0, |r| r.len())
+    }
+    /// `20 log10 |h[output][input]|` over frequency (dB); empty for out-of-range indices.
+    pub fn magnitude_db(&self, output: usize, input: usize) -> Vec<f64> {
+        self.pair(output, input)
+            .iter()
+            .map(|c| 20.0 * c.norm().log10())
+            .collect()
+    }
+    /// Phase of `h[output][input]` over frequency (degrees, in (-180, 180]).
+    pub fn phase_deg(&self, output: usize, input: usize) -> Vec<f64> {
+        self.pair(output, input)
+            .iter()
+            .map(|c| c.arg().to_degrees())
+            .collect()
+    }
+    fn pair(&self, output: usize, input: usize) -> &[Complex64] {
+        self.h
+            .get(output)
+            .and_then(|r| r.get(input))
+            .map_or(&[], |v| v.as_slice())
+    }
+}
+
+/// One-sided power spectral density of `x` (as `scipy.signal.welch(x, fs=rate_hz,
+/// window='hann', nperseg, noverlap, detrend)` with density scaling and mean averaging).
+///
+/// # Errors
+/// [`FrfError::Rate`], [`FrfError::NonFinite`], [`FrfError::Config`] (nperseg < 2, overlap
+/// >= nperseg, nperseg above the record length).
+pub fn welch(x: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Result<Psd, FrfError> {
+    let n = validate(&[("signal", 0, x)], rate_hz, cfg)?;
+    let mut e = Engine::new(n, 1, cfg);
+    let mut acc = vec![0.0; e.nfreq];
+    for s in 0..e.nseg {
+        e.transform(s, &[x]);
+        accumulate_auto(&mut acc, &e.ffts[0]);
+    }
+    let density = acc
+        .iter()
+        .enumerate()
+        .map(|(k, v)| v * e.density_scale(k, rate_hz) / e.nseg as f64)
+        .collect();
+    Ok(Psd {
+        freq_hz: e.freq_hz(rate_hz),
+        density,
+        segments: e.nseg,
+    })
+}
+
+/// One-sided cross spectral density `P_xy = E[conj(X) Y]` (as `scipy.signal.csd(x, y, ...)`).
+///
+/// # Errors
+/// As [`welch`], plus [`FrfError::Length`] when `x` and `y` differ in length.
+pub fn csd(x: &[f64], y: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Result<Csd, FrfError> {
+    let n = validate(&[("x", 0, x), ("y", 0, y)], rate_hz, cfg)?;
+    let mut e = Engine::new(n, 2, cfg);
+    let mut acc = vec![Complex64::new(0.0, 0.0); e.nfreq];
+    for s in 0..e.nseg {
+        e.transform(s, &[x, y]);
+        accumulate_cross(&mut acc, &e.ffts[0], &e.ffts[1]);
+    }
+    let density = acc
+        .iter()
+        .enumerate()
+        .map(|(k, v)| v * (e.density_scale(k, rate_hz) / e.nseg as f64))
+        .collect();
+    Ok(Csd {
+        freq_hz: e.freq_hz(rate_hz),
+        density,
+        segments: e.nseg,
+    })
+}
+
+/// Ordinary coherence `|P_xy|^2 / (P_xx P_yy)` (as `scipy.signal.coherence`); NaN where
+/// `P_xx P_yy = 0`.
+///
+/// # Errors
+/// As [`csd`].
+pub fn coherence(x: &[f64], y: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Result<Psd, FrfError> {
+    let frf = h1(&[x], &[y], rate_hz, cfg).or_else(|e| match e {
+        // A dead x has an undefined coherence everywhere, not an error of the caller.
+        FrfError::DeadInput(_) | FrfError::DependentInputs(_) => {
+            let n = x.len();
+            let e = Engine::new(n, 1, cfg);
+            Ok(Frf {
+                freq_hz: e.freq_hz(rate_hz),
+                h: vec![vec![vec![Complex64::new(f64::NAN, f64::NAN); e.nfreq]]],
+                coherence: vec![vec![vec![f64::NAN; e.nfreq]]],
+                multiple_coherence: vec![vec![f64::NAN; e.nfreq]],
+                singular_bins: (0..e.nfreq).collect(),
+                segments: e.nseg,
+            })
+        }
+        other => Err(other),
+    })?;
+    Ok(Psd {
+        freq_hz: frf.freq_hz,
+        density: frf.coherence.into_iter().flatten().flatten().collect(),
+        segments: frf.segments,
+    })
+}
+
+/// The MIMO H1 frequency-response estimate from `inputs` (m channels) to `outputs`
+/// (p channels), with ordinary and multiple coherence (see the module docs).
+///
+/// Each segment of each channel is transformed once; the m(m+1)/2 input cross spectra,
+/// the p m output-input cross spectra and the p output auto spectra are accumulated from
+/// those transforms into buffers allocated once.
+///
+/// # Errors
+/// [`FrfError::NoChannels`], [`FrfError::Rate`], [`FrfError::Length`],
+/// [`FrfError::NonFinite`], [`FrfError::Config`], [`FrfError::DeadInput`] (an input with
+/// zero power), [`FrfError::DependentInputs`] (input spectral matrix singular at every
+/// frequency).
+///
+/// # Example
+/// ```
+/// use flexhex::frf::{h1, WelchConfig};
+/// // y = 2 u delayed by one sample: |H| = 2 at every frequency.
+/// let u: Vec<f64> = (0..4096).map(|k| ((k * 7919) % 104_729) as f64 / 104_729.0 - 0.5).collect();
+/// let y: Vec<f64> = (0..4096).map(|k| if k == 0 { 0.0 } else { 2.0 * u[k - 1] }).collect();
+/// let frf = h1(&[&u], &[&y], 1000.0, &WelchConfig::new(256)).unwrap();
+/// let mag = frf.h[0][0][40].norm();
+/// assert!((mag - 2.0).abs() < 0.05, "{mag}");
+/// ```
+#[allow(clippy::needless_range_loop)] // index arithmetic over (output, input, bin)
+pub fn h1(
+    inputs: &[&[f64]],
+    outputs: &[&[f64]],
+    rate_hz: f64,
+    cfg: &WelchConfig,
+) -> Result<Frf, FrfError> {
+    if inputs.is_empty() {
+        return Err(FrfError::NoChannels("input"));
+    }
+    if outputs.is_empty() {
+        return Err(FrfError::NoChannels("output"));
+    }
+    let m = inputs.len();
+    let p = outputs.len();
+    let named: Vec<(&str, usize, &[f64])> = inputs
+        .iter()
+        .enumerate()
+        .map(|(j, x)| ("input", j, *x))
+        .chain(outputs.iter().enumerate().map(|(i, x)| ("output", i, *x)))
+        .collect();
+    let n = validate(&named, rate_hz, cfg)?;
+    let all: Vec<&[f64]> = inputs.iter().chain(outputs.iter()).copied().collect();
+    let mut e = Engine::new(n, m + p, cfg);
+    let nf = e.nfreq;
+    let zero = Complex64::new(0.0, 0.0);
+    // guu[j][l] for l >= j holds sum conj(U_j) U_l = conj(S_uu[j][l]).
+    let mut guu: Vec<Vec<Vec<Complex64>>> = (0..m)
+        .map(|j| {
+            (0..m)
+                .map(|l| if l >= j { vec![zero; nf] } else { Vec::new() })
+                .collect()
+        })
+        .collect();
+    // gyu[i][j] holds sum conj(U_j) Y_i = S_yu[i][j].
+    let mut gyu = vec![vec![vec![zero; nf]; m]; p];
+    let mut gyy = vec![vec![0.0; nf]; p];
+    for s in 0..e.nseg {
+        e.transform(s, &all);
+        let (fu, fy) = e.ffts.split_at(m);
+        for j in 0..m {
+            for l in j..m {
+                accumulate_cross(&mut guu[j][l], &fu[j], &fu[l]);
+            }
+        }
+        for i in 0..p {
+            for j in 0..m {
+                accumulate_cross(&mut gyu[i][j], &fu[j], &fy[i]);
+            }
+            accumulate_auto(&mut gyy[i], &fy[i]);
+        }
+    }
+    for (j, row) in guu.iter().enumerate() {
+        if row[j].iter().all(|c| c.re == 0.0) {
+            return Err(FrfError::DeadInput(j));
+        }
+    }
+    let mut h = vec![vec![vec![zero; nf]; m]; p];
+    let mut coh = vec![vec![vec![0.0; nf]; m]; p];
+    let mut mcoh = vec![vec![0.0; nf]; p];
+    let mut singular_bins = Vec::new();
+    let mut g = vec![zero; m * m];
+    let mut x = vec![zero; m * p];
+    let mut d = vec![0.0; m];
+    for k in 0..nf {
+        for i in 0..p {
+            for j in 0..m {
+                let num = gyu[i][j][k].norm_sqr();
+                let den = guu[j][j][k].re * gyy[i][k];
+                coh[i][j][k] = if den > 0.0 { num / den } else { f64::NAN };
+            }
+        }
+        // Normalized input matrix G = D^-1/2 S_uu D^-1/2 (unit diagonal), row-major.
+        for j in 0..m {
+            d[j] = guu[j][j][k].re.sqrt();
+        }
+        let ok = d.iter().all(|&v| v > 0.0) && {
+            for j in 0..m {
+                for l in 0..m {
+                    // S_uu[j][l] = E[U_j conj(U_l)] = conj(guu[j][l]) for l >= j.
+                    let v = if l >= j {
+                        guu[j][l][k].conj()
+                    } else {
+                        guu[l][j][k]
+                    };
+                    g[j * m + l] = v / (d[j] * d[l]);
+                }
+            }
+            cholesky_in_place(&mut g, m)
+        };
+        if !ok {
+            singular_bins.push(k);
+            for i in 0..p {
+                for j in 0..m {
+                    h[i][j][k] = Complex64::new(f64::NAN, f64::NAN);
+                }
+                mcoh[i][k] = f64::NAN;
+            }
+            continue;
+        }
+        // Solve G X = R^H with R = S_yu D^-1/2 scaled: X[:, i] = G^-1 (D^-1/2 S_yu[i]^H).
+        for i in 0..p {
+            for j in 0..m {
+                x[j * p + i] = gyu[i][j][k].conj() / d[j];
+            }
+        }
+        cholesky_solve(&g, m, &mut x, p);
+        for i in 0..p {
+            let mut fit = 0.0;
+            for j in 0..m {
+                // H = S_yu S_uu^-1 = (D^-1/2 X)^H.
+                let hij = (x[j * p + i] / d[j]).conj();
+                h[i][j][k] = hij;
+                fit += (hij * gyu[i][j][k].conj()).re;
+            }
+            mcoh[i][k] = if gyy[i][k] > 0.0 {
+                fit / gyy[i][k]
+            } else {
+                f64::NAN
+            };
+        }
+    }
+    if singular_bins.len() == nf {
+        return Err(FrfError::DependentInputs(nf));
+    }
+    Ok(Frf {
+        freq_hz: e.freq_hz(rate_hz),
+        h,
+        coherence: coh,
+        multiple_coherence: mcoh,
+        singular_bins,
+        segments: e.nseg,
+    })
+}
+
+/// Threshold on the smallest squared pivot of the unit-diagonal input matrix.
+const PIVOT_TOL: f64 = 1e-12;
+
+/// In-place Cholesky `G = L L^H` of an n x n Hermitian row-major matrix with unit diagonal;
+/// `L` in the lower triangle. False when a squared pivot falls below [`PIVOT_TOL`].
+#[allow(clippy::needless_range_loop)] // index arithmetic over (output, input, bin)
+fn cholesky_in_place(g: &mut [Complex64], n: usize) -> bool {
+    for j in 0..n {
+        let mut djj = g[j * n + j].re;
+        for l in 0..j {
+            djj -= g[j * n + l].norm_sqr();
+        }
+        if djj.is_nan() || djj <= PIVOT_TOL {
+            return false;
+        }
+        let ljj = djj.sqrt();
+        g[j * n + j] = Complex64::new(ljj, 0.0);
+        for i in j + 1..n {
+            let mut v = g[i * n + j];
+            for l in 0..j {
+                v -= g[i * n + l] * g[j * n + l].conj();
+            }
+            g[i * n + j] = v / ljj;
+        }
+    }
+    true
+}
+
+/// Solve `L L^H X = B` in place for the n x r row-major `B` (`L` from [`cholesky_in_place`]).
+#[allow(clippy::needless_range_loop)] // index arithmetic over (output, input, bin)
+fn cholesky_solve(l: &[Complex64], n: usize, b: &mut [Complex64], r: usize) {
+    for c in 0..r {
+        // Forward: L z = b.
+        for i in 0..n {
+            let mut v = b[i * r + c];
+            for q in 0..i {
+                v -= l[i * n + q] * b[q * r + c];
+            }
+            b[i * r + c] = v / l[i * n + i].re;
+        }
+        // Back: L^H x = z.
+        for i in (0..n).rev() {
+            let mut v = b[i * r + c];
+            for q in i + 1..n {
+                v -= l[q * n + i].conj() * b[q * r + c];
+            }
+            b[i * r + c] = v / l[i * n + i].re;
+        }
+    }
+}

@@ -1,0 +1,348 @@
+//! Excitation signals for identification experiments: six independent band-limited
+//! channels, one per strut (motor force commands, N).
+//!
+//! Chen & McInroy Sec. V: "six independent random-noise signals pass through six digital
+//! low-pass filters with cutoff frequencies at 80 Hz ... 256K samples" at 5 kHz; the band
+//! follows the Appendix bound ([`super::coriolis`]). [`band_limited_noise`] does exactly
+//! that (Gaussian white noise through a Butterworth low-pass); [`multisine`] is the
+//! alternative with a lower crest factor and exact periodicity (no leakage when the FRF
+//! segment length equals the period).
+//!
+//! Every channel has its own random stream: `ChaCha8Rng::seed_from_u64(seed)` with stream
+//! number = channel index (0..5), so channel `i` does not depend on how many other channels
+//! are generated.
+
+use super::{Band, SignalError, butter, check_freq, check_rate};
+use num_complex::Complex64;
+use rand::RngExt;
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use realfft::RealFftPlanner;
+use std::f64::consts::PI;
+
+/// Number of channels (struts) of an excitation.
+pub const CHANNELS: usize = 6;
+
+/// How each channel is scaled after generation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Amplitude {
+    /// Every channel has exactly this RMS value (N).
+    Rms(f64),
+    /// Every channel has exactly this peak absolute value (N).
+    Peak(f64),
+}
+
+impl Amplitude {
+    fn check(self) -> Result<(), SignalError> {
+        let (name, v) = match self {
+            Amplitude::Rms(v) => ("rms", v),
+            Amplitude::Peak(v) => ("peak", v),
+        };
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(SignalError::Parameter {
+                name,
+                value: v,
+                rule: "amplitude must be positive and finite",
+            })
+        }
+    }
+}
+
+/// Band-limited Gaussian noise: white noise through a Butterworth low-pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoiseConfig {
+    /// Sample rate (Hz). Default 5000 (the UW experiment).
+    pub rate_hz: f64,
+    /// Samples per channel. Default 262,144 (256K, the UW experiment).
+    pub samples: usize,
+    /// Low-pass -3 dB cutoff (Hz). Default 80 (Chen & McInroy Sec. V).
+    pub cutoff_hz: f64,
+    /// Butterworth order. Default 4 (the paper does not state its order).
+    pub order: usize,
+    /// Scaling of each channel. Default RMS 1 N.
+    pub amplitude: Amplitude,
+    /// Seed of the random streams.
+    pub seed: u64,
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 5000.0,
+            samples: 262_144,
+            cutoff_hz: 80.0,
+            order: 4,
+            amplitude: Amplitude::Rms(1.0),
+            seed: 0,
+        }
+    }
+}
+
+/// Random-phase multisine: equal-amplitude cosines on every DFT bin of one period inside
+/// `[low_hz, high_hz]`, phases uniform on `[0, 2 pi)`, independent per channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultisineConfig {
+    /// Sample rate (Hz).
+    pub rate_hz: f64,
+    /// Samples per period `P`; the lines are at `k rate_hz / P`.
+    pub period_samples: usize,
+    /// Number of periods (total samples = `periods * period_samples`).
+    pub periods: usize,
+    /// Lowest line (Hz, >= 0; the DC line is never used).
+    pub low_hz: f64,
+    /// Highest line (Hz, below Nyquist).
+    pub high_hz: f64,
+    /// Scaling of each channel.
+    pub amplitude: Amplitude,
+    /// Seed of the random phases.
+    pub seed: u64,
+}
+
+impl Default for MultisineConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 5000.0,
+            period_samples: 4096,
+            periods: 64,
+            low_hz: 0.0,
+            high_hz: 80.0,
+            amplitude: Amplitude::Rms(1.0),
+            seed: 0,
+        }
+    }
+}
+
+/// A six-channel excitation, with the statistics a user checks before sending it out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excitation {
+    /// Sample rate (Hz).
+    pub rate_hz: f64,
+    /// The signals, `channels[i][k]` = strut `i + 1` at time `k / rate_hz` (N).
+    pub channels: [Vec<f64>; CHANNELS],
+    /// The nominal band `(low_hz, high_hz)` (for noise: `(0, cutoff_hz)`).
+    pub band_hz: (f64, f64),
+    /// RMS of each channel (N).
+    pub rms: [f64; CHANNELS],
+    /// Peak absolute value of each channel (N).
+    pub peak: [f64; CHANNELS],
+    /// Crest factor `peak / rms` of each channel (sqrt 2 for a single sine; about 4-5 for
+    /// Gaussian noise of this length; about 3-4 for a random-phase multisine).
+    pub crest_factor: [f64; CHANNELS],
+    /// Exact period in samples (multisine), `None` for noise.
+    pub period_samples: Option<usize>,
+}
+
+impl Excitation {
+    /// Samples per channel.
+    pub fn len(&self) -> usize {
+        self.channels[0].len()
+    }
+    /// True when there are no samples (never for a generated excitation).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+fn rng_for(seed: u64, channel: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(channel as u64);
+    rng
+}
+
+fn stats(x: &[f64]) -> (f64, f64) {
+    let n = x.len().max(1) as f64;
+    let rms = (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+    let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    (rms, peak)
+}
+
+fn finish(
+    rate_hz: f64,
+    mut channels: [Vec<f64>; CHANNELS],
+    amplitude: Amplitude,
+    band_hz: (f64, f64),
+    period_samples: Option<usize>,
+) -> Result<Excitation, SignalError> {
+    let mut rms = [0.0; CHANNELS];
+    let mut peak = [0.0; CHANNELS];
+    let mut crest_factor = [0.0; CHANNELS];
+    for (i, ch) in channels.iter_mut().enumerate() {
+        let (r, p) = stats(ch);
+        if !(r > 0.0 && r.is_finite()) {
+            return Err(SignalError::Parameter {
+                name: "channel rms before scaling",
+                value: r,
+                rule: "the generated signal is zero or not finite (band too narrow?)",
+            });
+        }
+        let g = match amplitude {
+            Amplitude::Rms(v) => v / r,
+            Amplitude::Peak(v) => v / p,
+        };
+        ch.iter_mut().for_each(|v| *v *= g);
+        rms[i] = r * g;
+        peak[i] = p * g;
+        crest_factor[i] = p / r;
+    }
+    Ok(Excitation {
+        rate_hz,
+        channels,
+        band_hz,
+        rms,
+        peak,
+        crest_factor,
+        period_samples,
+    })
+}
+
+/// Six independent channels of Gaussian white noise through an order-`order` Butterworth
+/// low-pass at `cutoff_hz` ([`butter`]), each scaled to `amplitude`.
+///
+/// The filter runs over `ceil(20 rate_hz / cutoff_hz)` extra leading samples that are
+/// discarded, so the output starts in the filter's stationary regime (no start transient).
+///
+/// # Errors
+/// [`SignalError::Rate`], [`SignalError::Frequency`] (cutoff not in (0, Nyquist)),
+/// [`SignalError::Order`], [`SignalError::Count`] (fewer than 2 samples),
+/// [`SignalError::Parameter`] (amplitude not positive).
+///
+/// # Example
+/// ```
+/// use flexhex::signal::excitation::{band_limited_noise, NoiseConfig, Amplitude};
+/// let cfg = NoiseConfig { samples: 10_000, amplitude: Amplitude::Rms(2.0), seed: 7,
+///                         ..NoiseConfig::default() };
+/// let e = band_limited_noise(&cfg).unwrap();
+/// assert_eq!(e.channels[5].len(), 10_000);
+/// assert!((e.rms[0] - 2.0).abs() < 1e-12);
+/// ```
+pub fn band_limited_noise(cfg: &NoiseConfig) -> Result<Excitation, SignalError> {
+    check_rate(cfg.rate_hz)?;
+    check_freq("cutoff_hz", cfg.cutoff_hz, cfg.rate_hz)?;
+    if cfg.samples < 2 {
+        return Err(SignalError::Count {
+            name: "samples",
+            value: cfg.samples,
+            min: 2,
+        });
+    }
+    cfg.amplitude.check()?;
+    let sos = butter(
+        cfg.order,
+        Band::Lowpass {
+            cutoff_hz: cfg.cutoff_hz,
+        },
+        cfg.rate_hz,
+    )?;
+    let warmup = (20.0 * cfg.rate_hz / cfg.cutoff_hz).ceil() as usize;
+    let channels: [Vec<f64>; CHANNELS] = std::array::from_fn(|i| {
+        let mut rng = rng_for(cfg.seed, i);
+        let mut f = sos.filter();
+        for _ in 0..warmup {
+            let w: f64 = rng.sample(StandardNormal);
+            f.process(w);
+        }
+        (0..cfg.samples)
+            .map(|_| {
+                let w: f64 = rng.sample(StandardNormal);
+                f.process(w)
+            })
+            .collect()
+    });
+    finish(
+        cfg.rate_hz,
+        channels,
+        cfg.amplitude,
+        (0.0, cfg.cutoff_hz),
+        None,
+    )
+}
+
+/// Six independent random-phase multisines, exactly periodic with period
+/// `period_samples`, repeated `periods` times, each scaled to `amplitude`:
+/// `x_i[n] = g_i sum_{k = k_lo}^{k_hi} cos(2 pi k n / P + phi_{ik})`, `phi` uniform.
+///
+/// `k_lo = max(1, ceil(low_hz P / rate_hz))`, `k_hi = floor(high_hz P / rate_hz)`. Built with
+/// one inverse real FFT per channel.
+///
+/// # Errors
+/// [`SignalError::Rate`], [`SignalError::Frequency`] (`high_hz` not in (0, Nyquist)),
+/// [`SignalError::Parameter`] (`low_hz` negative or above `high_hz`, amplitude not
+/// positive), [`SignalError::Count`] (period under 4 samples, zero periods, or no DFT line
+/// inside the band).
+pub fn multisine(cfg: &MultisineConfig) -> Result<Excitation, SignalError> {
+    check_rate(cfg.rate_hz)?;
+    check_freq("high_hz", cfg.high_hz, cfg.rate_hz)?;
+    if !(cfg.low_hz.is_finite() && cfg.low_hz >= 0.0 && cfg.low_hz <= cfg.high_hz) {
+        return Err(SignalError::Parameter {
+            name: "low_hz",
+            value: cfg.low_hz,
+            rule: "must be >= 0 and <= high_hz",
+        });
+    }
+    if cfg.period_samples < 4 {
+        return Err(SignalError::Count {
+            name: "period_samples",
+            value: cfg.period_samples,
+            min: 4,
+        });
+    }
+    if cfg.periods < 1 {
+        return Err(SignalError::Count {
+            name: "periods",
+            value: cfg.periods,
+            min: 1,
+        });
+    }
+    cfg.amplitude.check()?;
+    let p = cfg.period_samples;
+    let df = cfg.rate_hz / p as f64;
+    let k_lo = ((cfg.low_hz / df).ceil() as usize).max(1);
+    let k_hi = ((cfg.high_hz / df).floor() as usize).min((p - 1) / 2);
+    if k_hi < k_lo {
+        return Err(SignalError::Count {
+            name: "multisine lines in band (raise period_samples or widen the band)",
+            value: 0,
+            min: 1,
+        });
+    }
+    let mut planner = RealFftPlanner::<f64>::new();
+    let c2r = planner.plan_fft_inverse(p);
+    let mut spec = c2r.make_input_vec();
+    let mut period = c2r.make_output_vec();
+    let mut scratch = c2r.make_scratch_vec();
+    let mut channels: [Vec<f64>; CHANNELS] = Default::default();
+    for (i, ch) in channels.iter_mut().enumerate() {
+        let mut rng = rng_for(cfg.seed, i);
+        spec.iter_mut().for_each(|c| *c = Complex64::new(0.0, 0.0));
+        for c in &mut spec[k_lo..=k_hi] {
+            let phi: f64 = rng.random::<f64>() * 2.0 * PI;
+            *c = Complex64::from_polar(0.5, phi);
+        }
+        // DC and Nyquist bins are zero, so the inverse transform cannot fail.
+        if c2r
+            .process_with_scratch(&mut spec, &mut period, &mut scratch)
+            .is_err()
+        {
+            return Err(SignalError::Count {
+                name: "period_samples (inverse FFT failed)",
+                value: p,
+                min: 4,
+            });
+        }
+        let mut x = Vec::with_capacity(p * cfg.periods);
+        for _ in 0..cfg.periods {
+            x.extend_from_slice(&period);
+        }
+        *ch = x;
+    }
+    finish(
+        cfg.rate_hz,
+        channels,
+        cfg.amplitude,
+        (k_lo as f64 * df, k_hi as f64 * df),
+        Some(p),
+    )
+}
