@@ -4,10 +4,16 @@
 //! Errors in the user's input exit with status 2 and leave no partial output.
 #![deny(missing_docs)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod commands;
+mod config;
+#[allow(dead_code)]
 mod error;
+#[allow(dead_code)] // used by the verbs as they land
 mod output;
+#[allow(dead_code)] // used by the reproduce targets as they land
+mod plot;
 
 use clap::{Parser, Subcommand};
 
@@ -24,6 +30,8 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
+    Decouple(commands::decouple::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
 }
@@ -32,6 +40,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Decouple(a) => commands::decouple::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {
