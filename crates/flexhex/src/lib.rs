@@ -41,11 +41,13 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod decouple;
+pub mod frf;
 pub mod geometry;
 pub mod kinematics;
 pub mod lti;
 pub mod model;
 pub mod reference;
+pub mod signal;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).
