@@ -315,10 +315,16 @@ pub fn spde(gram: &Gram) -> Result<SpdeEstimate, IdentifyError> {
 }
 
 /// SPDE for rank-deficient `B` (Chen 2001 Corollary 3.8): with `P` SPD and `Q = B^T B`
-/// positive semidefinite of rank r, eq. (3.11) with the eigenvalues of `Q~` below the rank
-/// tolerance set to zero gives the rank-r positive semidefinite minimizer of
-/// `Tr(P X + X^+ Q)`; its minimum is `2 Tr(Sigma_Q~)`, so the area criterion (with `X^+`)
-/// attains `2 Tr(Sigma_Q~ - A^T B)`. With full-rank B it equals [`spde`].
+/// positive semidefinite of rank r, eq. (3.11) with the singular values of `Q~` below the rank
+/// tolerance set to zero gives a rank-r positive semidefinite X with `X P X = Q` and
+/// `Tr(P X + X^+ Q) = 2 Tr(Sigma_Q~)`, so the area criterion (with `X^+`) is
+/// `2 Tr(Sigma_Q~ - A^T B)`. With full-rank B it equals [`spde`].
+///
+/// **Deviation from the dissertation.** Corollary 3.8 states that X minimizes
+/// `Tr(P X + X^+ Q)` over *all* rank-r PSD matrices. That is false: a rank-r X whose range
+/// avoids `range(Q)` has `X^+ Q = 0`, so the criterion tends to 0 as X -> 0
+/// (tests/paper_chen2001_corollary3_8.rs). What holds, and is tested, is the minimum over
+/// rank-r PSD X with `range(X) = range(Q) = range(B^T)`, which is the range of this X.
 ///
 /// # Errors
 /// As [`spde`] for `A`; [`IdentifyError::RankDeficient`] for `B` only when `B` has rank 0.
@@ -335,59 +341,111 @@ fn spde_core(p: &Prepared) -> Result<SpdeEstimate, IdentifyError> {
     let n = p.n;
     let u = &p.eig_p.vectors;
     let sigma_p: Vec<f64> = p.eig_p.values.iter().map(|l| l.sqrt()).collect();
-    // W = U_P Sigma_P (columns scaled); Q~ = W^T Q W.
+    // Q~ = Sigma_P U_P^T Q U_P Sigma_P (3.13) = M^T M with M = Lq^T U_P Sigma_P and
+    // Q = Lq Lq^T (Lq = U_Q Lambda_Q^1/2). The SVD M = Y S V^T gives U_Q~ = V and
+    // Sigma_Q~ = S without forming Q~, whose condition number is cond(P) cond(Q): forming it
+    // would square the conditioning and lose the small part of Sigma_Q~.
     let mut w = u.clone();
     for (c, s) in sigma_p.iter().enumerate() {
         for r in 0..n {
             w[(r, c)] *= s;
         }
     }
-    let qt = w.transpose() * &p.m.btb * &w;
-    let eq = sym_eig(&qt, "Q~ = Sigma_P U_P^T Q U_P Sigma_P")?;
-    // Rank of Q~ = rank of Q; Q~ eigenvalues are squared singular values of B U_P Sigma_P.
-    let sv_qt = singular_values(&eq.values); // descending sqrt(mu)
-    let rank = numerical_rank(&singular_values(&p.eig_q.values), rank_tolerance(n));
-    let smax = sv_qt.first().copied().unwrap_or(0.0);
-    let tol = rank_tolerance(n) * smax;
-    // Sigma_Q~ aligned with eq.vectors (ascending mu): zero below the tolerance.
-    let sq: Vec<f64> = eq
-        .values
-        .iter()
-        .map(|&mu| {
-            let s = mu.max(0.0).sqrt();
-            if s > tol { s } else { 0.0 }
-        })
-        .collect();
-    // Keep exactly `rank` nonzero values (the largest ones).
-    let mut sq = sq;
-    let zeros = n.saturating_sub(rank);
-    for s in sq.iter_mut().take(zeros) {
-        *s = 0.0;
-    }
-    // X = Z diag(sq) Z^T with Z = U_P Sigma_P^-1 U_Q~.
-    let mut z = u.clone();
-    for (c, s) in sigma_p.iter().enumerate() {
+    let mut lq = p.eig_q.vectors.clone();
+    for (c, l) in p.eig_q.values.iter().enumerate() {
+        let s = l.max(0.0).sqrt();
         for r in 0..n {
-            z[(r, c)] /= s;
+            lq[(r, c)] *= s;
         }
     }
-    let z = z * &eq.vectors;
+    let mm = lq.transpose() * w;
+    let (sv, vmat) = jacobi_svd(mm)?;
+    // Singular values descending; keep the `rank` largest (rank of Q = rank of Q~).
+    let rank = numerical_rank(&singular_values(&p.eig_q.values), rank_tolerance(n));
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| sv[j].total_cmp(&sv[i]));
+    let sigma_q: Vec<f64> = order
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| if k < rank { sv[i] } else { 0.0 })
+        .collect();
+    // X = Z diag(Sigma_Q~) Z^T with Z = U_P Sigma_P^-1 U_Q~ (3.11).
+    let mut zp = u.clone();
+    for (c, s) in sigma_p.iter().enumerate() {
+        for r in 0..n {
+            zp[(r, c)] /= s;
+        }
+    }
+    let vq = DMatrix::from_fn(n, n, |r, k| vmat[(r, order[k])]);
+    let z = zp * vq;
     let mut zs = z.clone();
-    for (c, s) in sq.iter().enumerate() {
+    for (c, s) in sigma_q.iter().enumerate() {
         for r in 0..n {
             zs[(r, c)] *= s;
         }
     }
     let x = zs * z.transpose();
     let x = (&x + x.transpose()) * 0.5;
-    let sum_sq: f64 = sq.iter().sum();
-    let mut sigma_q: Vec<f64> = sq.clone();
-    sigma_q.reverse();
+    let sum_sq: f64 = sigma_q.iter().sum();
     Ok(SpdeEstimate {
         diagnostics: diagnostics(p, &x)?,
         area_minimum: 2.0 * (sum_sq - p.m.atb.trace()),
         rank,
         sigma_q,
         x,
+    })
+}
+
+/// Singular values and right singular vectors (columns of `V`) of a square matrix by one-sided
+/// (Hestenes) Jacobi rotations: `M V = U diag(s)`. Jacobi computes small singular values to
+/// high relative accuracy when `M` is a scaled well-conditioned matrix, which the
+/// bidiagonalizing SVD does not (it lost 30% of the small singular values of a graded
+/// `M = Lq^T U_P Sigma_P` with condition 1e9 in testing).
+fn jacobi_svd(mut g: DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), IdentifyError> {
+    let n = g.ncols();
+    let rows = g.nrows();
+    let mut v = DMatrix::<f64>::identity(n, n);
+    const MAX_SWEEPS: usize = 100;
+    let tol = f64::EPSILON * (rows as f64);
+    // Columns below this squared norm are numerically zero (rank-deficient M): leave them.
+    let negligible = (f64::EPSILON * g.norm()).powi(2);
+    for _ in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for pcol in 0..n {
+            for qcol in pcol + 1..n {
+                let alpha = g.column(pcol).norm_squared();
+                let beta = g.column(qcol).norm_squared();
+                let gamma = g.column(pcol).dot(&g.column(qcol));
+                if gamma == 0.0
+                    || alpha.min(beta) <= negligible
+                    || gamma.abs() <= tol * (alpha * beta).sqrt()
+                {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                for r in 0..rows {
+                    let (gp, gq) = (g[(r, pcol)], g[(r, qcol)]);
+                    g[(r, pcol)] = c * gp - s * gq;
+                    g[(r, qcol)] = s * gp + c * gq;
+                }
+                for r in 0..n {
+                    let (vp, vq) = (v[(r, pcol)], v[(r, qcol)]);
+                    v[(r, pcol)] = c * vp - s * vq;
+                    v[(r, qcol)] = s * vp + c * vq;
+                }
+            }
+        }
+        if !rotated {
+            let sv = (0..n).map(|c| g.column(c).norm()).collect();
+            return Ok((sv, v));
+        }
+    }
+    Err(IdentifyError::NoConvergence {
+        what: "M = Lq^T U_P Sigma_P (Jacobi SVD)",
+        max_iter: MAX_SWEEPS,
     })
 }
