@@ -4,10 +4,15 @@
 //! Errors in the user's input exit with status 2 and leave no partial output.
 #![deny(missing_docs)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod commands;
+#[allow(dead_code)]
 mod error;
+#[allow(dead_code)] // used by the verbs as they land
 mod output;
+#[allow(dead_code)] // used by the reproduce targets as they land
+mod plot;
 
 use clap::{Parser, Subcommand};
 
