@@ -43,6 +43,7 @@
 pub mod decouple;
 pub mod frf;
 pub mod geometry;
+pub mod identify;
 pub mod kinematics;
 pub mod lti;
 pub mod model;
