@@ -157,3 +157,62 @@ fn fsm_general_weights_dispatch_picks_the_theorem() {
     let sec = velocity::optimal_velocity_mapping(&jm, &js, &w).unwrap();
     assert_eq!(sec.theorem, Theorem::T5_5);
 }
+
+#[test]
+fn fsm_redundant_legs_compatibility_and_constrained_mappings_agree_with_printed() {
+    // four legs for three DOF: only leg motions with l1 - l2 + l3 - l4 = 0 are possible
+    let dk = nominal();
+    assert_eq!(dk.compatibility.nrows(), 1);
+    let e = dk.compatibility.row(0).into_owned();
+    let expect = nalgebra::RowDVector::from_row_slice(&[0.5, -0.5, 0.5, -0.5]);
+    assert!(
+        (&e - &expect).abs().max() < TOL || (&e + &expect).abs().max() < TOL,
+        "{e}"
+    );
+    // the mappings with the compatibility rows imposed are still (5.75)
+    let printed = DMatrix::from_row_slice(4, 2, &[-0.5, 0.5, -0.5, -0.5, 0.5, -0.5, 0.5, 0.5]);
+    for obj in [
+        flexhex::prioritized::Objective::Joint,
+        flexhex::prioritized::Objective::Secondary,
+        flexhex::prioritized::Objective::Both,
+    ] {
+        let m = flexhex::prioritized::optimal_mapping(&dk, obj, None).unwrap();
+        assert_close("(5.75) with compatibility", &m.major, &printed);
+    }
+}
+
+#[test]
+fn fsm_survives_a_position_failure_of_any_leg_giving_up_z() {
+    let model = FastSteeringMirror::unit_cube().constrained_model().unwrap();
+    for k in 0..4 {
+        let dk = model
+            .with_failures(&[Failure::position(k)])
+            .unwrap()
+            .differential_kinematics()
+            .unwrap();
+        // (5.21): the columns of (5.74) without leg k
+        let nominal = nominal().manipulability_jacobian;
+        let cols: Vec<usize> = (0..4).filter(|&i| i != k).collect();
+        let expect = DMatrix::from_fn(3, 3, |r, c| nominal[(r, cols[c])]);
+        assert_close("(5.21)", &dk.manipulability_jacobian, &expect);
+        assert!(dk.feasibility().is_feasible());
+        let m = flexhex::prioritized::optimal_mapping(
+            &dk,
+            flexhex::prioritized::Objective::Joint,
+            None,
+        )
+        .unwrap();
+        // pointing achieved exactly, and the leg motions are compatible
+        let jm = dk.major_jacobian();
+        assert_close("J_m S", &(&jm * &m.major), &DMatrix::identity(2, 2));
+        assert!((&dk.compatibility * &m.major).abs().max() < TOL);
+        // three legs, two pointing rows and one compatibility row: a unique mapping
+        let m2 = flexhex::prioritized::optimal_mapping(
+            &dk,
+            flexhex::prioritized::Objective::Secondary,
+            None,
+        )
+        .unwrap();
+        assert_close("unique", &m2.major, &m.major);
+    }
+}

@@ -41,4 +41,6 @@ pub use model::{
     ConstrainedModel, DifferentialKinematics, Failure, FailureKind, Feasibility, JointKind,
     Singularity,
 };
-pub use velocity::{Objective, Theorem, VelocityMapping, VelocityWeights};
+pub use velocity::{
+    Objective, Theorem, VelocityMapping, VelocityWeights, isotropic_major_mapping, optimal_mapping,
+};

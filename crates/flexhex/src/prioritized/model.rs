@@ -222,16 +222,23 @@ impl ConstrainedModel {
         )?;
         let internal_torques = jca.transpose() * &internal_forces;
 
+        // actuator motions compatible with the constraints: J_Ca theta_a' in range(J_Cp),
+        // i.e. (J_Ca^T null(J_Cp^T))^T theta_a' = 0 (the dual of the internal torques)
+        let compatibility = row_basis(&internal_torques)?;
+
         let m1 = self.major_dof;
         let major = manipulability.rows(0, m1).into_owned();
-        let sv = linalg::singular_values("major-DOF Jacobian J_m", &major)?;
+        let achieved = linalg::vstack(&major, &compatibility);
+        let r_c = compatibility.nrows();
+        let sv = linalg::singular_values("major-DOF Jacobian [J_m; E]", &achieved)?;
         let smax = sv.iter().copied().fold(0.0_f64, f64::max);
         let major_rank = if smax == 0.0 {
             0
         } else {
             sv.iter().filter(|&&s| s > RANK_RTOL * smax).count()
-        };
-        let sigma_min = if sv.len() < m1 {
+        }
+        .saturating_sub(r_c);
+        let sigma_min = if sv.len() < m1 + r_c {
             0.0
         } else {
             sv.iter().copied().fold(f64::INFINITY, f64::min)
@@ -268,6 +275,7 @@ impl ConstrainedModel {
             free_task_motion,
             internal_forces,
             internal_torques,
+            compatibility,
             singularity,
         })
     }
@@ -277,14 +285,16 @@ impl ConstrainedModel {
 /// major DOF.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Singularity {
-    /// Unmanipulable in the major DOF: `J_m` has lost row rank.
+    /// Unmanipulable in the major DOF: `J_m` has lost row rank (on the actuator motions the
+    /// constraints allow, see [`DifferentialKinematics::compatibility`]).
     pub unmanipulable: bool,
     /// Unmanipulable in the full task: `J` (5.15) has lost row rank (not a failure for a
     /// prioritized task as long as `J_m` keeps its rank).
     pub unmanipulable_full: bool,
-    /// Numerical rank of `J_m`.
+    /// Numerical rank of `J_m` on the compatible actuator motions
+    /// (`rank [J_m; E] - rank E`).
     pub major_rank: usize,
-    /// Smallest singular value of `J_m` (0 when rank deficient in shape).
+    /// Smallest singular value of `[J_m; E]` (0 when rank deficient in shape).
     pub major_sigma_min: f64,
     /// Unstable: the task moves with every active joint locked, `J_Tp null(J_Cp) != 0`.
     pub unstable: bool,
@@ -351,8 +361,27 @@ pub struct DifferentialKinematics {
     pub internal_forces: DMatrix<f64>,
     /// `J_Ca^T null(J_Cp^T)` (`n_a x e`): the active torques the internal forces load.
     pub internal_torques: DMatrix<f64>,
+    /// Compatibility rows `E` (`r x n_a`, orthonormal): with redundant actuation not every
+    /// actuator motion is possible, only those with `E theta_a' = 0` (`J_Ca theta_a'` must
+    /// lie in `range(J_Cp)`). `E` spans `range(J_Ca^T null(J_Cp^T))`, the dual of the
+    /// internal torques; empty for serial manipulators and nonredundant systems.
+    /// The least-squares `J_Cp^+` of (5.15) hides this; the mappings of
+    /// [`super::optimal_mapping`] impose it as extra exactly-achieved rows (zero desired).
+    pub compatibility: DMatrix<f64>,
     /// The singularity classification.
     pub singularity: Singularity,
+}
+
+/// An orthonormal basis of the column space of `g`, as rows (`rank x g.nrows()`).
+fn row_basis(g: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+    let svd = linalg::full_svd("internal torques J_Ca^T null(J_Cp^T)", g)?;
+    let smax = svd.s.iter().copied().fold(0.0_f64, f64::max);
+    let r = if smax == 0.0 {
+        0
+    } else {
+        svd.s.iter().filter(|&&s| s > RANK_RTOL * smax).count()
+    };
+    Ok(svd.u.columns(0, r).transpose())
 }
 
 impl DifferentialKinematics {
@@ -361,6 +390,11 @@ impl DifferentialKinematics {
         self.manipulability_jacobian
             .rows(0, self.major_dof)
             .into_owned()
+    }
+    /// `[J_m; E]`: the rows a mapping must achieve exactly, the major DOF and the
+    /// compatibility rows ([`DifferentialKinematics::compatibility`]).
+    pub fn achieved_jacobian(&self) -> DMatrix<f64> {
+        linalg::vstack(&self.major_jacobian(), &self.compatibility)
     }
     /// `J_s`: the secondary rows (`m2 x n_a`), eq. (5.16).
     pub fn secondary_jacobian(&self) -> DMatrix<f64> {
@@ -376,16 +410,18 @@ impl DifferentialKinematics {
     /// count here (the full flag is in [`Singularity::unstable`]).
     pub fn feasibility(&self) -> Feasibility {
         let s = &self.singularity;
-        if s.unmanipulable {
+        // an unstable singularity first: with a free motion the Jacobian (5.15) picks the
+        // minimum-norm passive motion and says little
+        if s.unstable_major {
+            Feasibility::Infeasible(PrioritizedError::Unstable {
+                norm: s.unstable_major_norm,
+                dim: s.free_motion_dim,
+            })
+        } else if s.unmanipulable {
             Feasibility::Infeasible(PrioritizedError::Unmanipulable {
                 rank: s.major_rank,
                 required: self.major_dof,
                 sigma_min: s.major_sigma_min,
-            })
-        } else if s.unstable_major {
-            Feasibility::Infeasible(PrioritizedError::Unstable {
-                norm: s.unstable_major_norm,
-                dim: s.free_motion_dim,
             })
         } else {
             Feasibility::Feasible

@@ -16,7 +16,6 @@
 //! unstable singularity whenever that motion rotates the pointing axis.
 
 use super::error::{PrioritizedError, Result};
-use super::isotropic;
 use super::linalg;
 use super::model::{ConstrainedModel, Failure, Feasibility, JointKind};
 use super::velocity::{self, Objective, VelocityMapping, VelocityWeights};
@@ -143,18 +142,8 @@ pub fn plan_from_model(
     if !plan.feasibility.is_feasible() {
         return Ok(plan);
     }
-    let jm = dk.major_jacobian();
-    let js = dk.secondary_jacobian();
-    let default_weights;
-    let w = match weights {
-        Some(w) => w,
-        None => {
-            default_weights = VelocityWeights::identity(jm.ncols(), js.nrows());
-            &default_weights
-        }
-    };
-    let mapping = velocity::velocity_mapping_for(&jm, &js, objective, w)?;
-    let m1 = jm.nrows();
+    let mapping = velocity::optimal_mapping(&dk, objective, weights)?;
+    let m1 = dk.major_dof;
     let mut full = DMatrix::zeros(n_actuators, m1);
     for (row, &joint) in dk.active_joints.iter().enumerate() {
         if joint < n_actuators {
@@ -168,10 +157,10 @@ pub fn plan_from_model(
         "pointing mapping",
         &mapping.major,
     )?);
-    plan.isotropic_condition_number = if jm.nrows() < jm.ncols() {
-        Some(isotropic::isotropic_mapping(&jm)?.condition_number)
-    } else {
-        None
+    plan.isotropic_condition_number = match velocity::isotropic_major_mapping(&dk) {
+        Ok(iso) => Some(iso.condition_number),
+        Err(PrioritizedError::NotRedundant { .. }) => None,
+        Err(e) => return Err(e),
     };
     plan.strut_mapping = Some(full);
     plan.mapping = Some(mapping);

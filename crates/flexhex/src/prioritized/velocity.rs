@@ -12,7 +12,9 @@
 //! secondary_desired d_chi_s` ([`VelocityMapping`]).
 
 use super::error::{PrioritizedError, Result};
+use super::isotropic;
 use super::linalg::{self, block_diag, vstack};
+use super::model::DifferentialKinematics;
 use nalgebra::{DMatrix, DVector};
 
 /// Which part of the cost (5.29) is minimized; selects the theorem.
@@ -381,4 +383,50 @@ pub fn velocity_cost(
     let e1 = &weights.w1 * (d_theta - d_theta_d);
     let e2 = &weights.w2 * (js * d_theta - d_chi_s);
     Ok(e1.norm_squared() + e2.norm_squared())
+}
+
+/// The optimal velocity mapping of Problem 5.1 for a constrained multibody model after
+/// any failures: checks feasibility, imposes the compatibility rows `E`
+/// ([`DifferentialKinematics::compatibility`]; `[J_m; E] d_theta = [d_chi_m; 0]`) and
+/// applies the theorem of `objective` with `weights` (identity when `None`). The returned
+/// `major` is `n_a x m1`.
+///
+/// # Errors
+/// [`PrioritizedError::Unmanipulable`] or [`PrioritizedError::Unstable`] when the major
+/// DOF are infeasible; as the theorems.
+pub fn optimal_mapping(
+    dk: &DifferentialKinematics,
+    objective: Objective,
+    weights: Option<&VelocityWeights>,
+) -> Result<VelocityMapping> {
+    dk.require_feasible()?;
+    let jm = dk.achieved_jacobian();
+    let js = dk.secondary_jacobian();
+    let default_weights;
+    let w = match weights {
+        Some(w) => w,
+        None => {
+            default_weights = VelocityWeights::identity(jm.ncols(), js.nrows());
+            &default_weights
+        }
+    };
+    let mut mapping = velocity_mapping_for(&jm, &js, objective, w)?;
+    mapping.major = mapping.major.columns(0, dk.major_dof).into_owned();
+    Ok(mapping)
+}
+
+/// The isotropic mapping of Theorem 5.13 for the major DOF of a constrained model, on the
+/// compatible actuator motions (`E S = 0`): Theorem 5.13 is applied to `J_m N_E` with
+/// `N_E` an orthonormal basis of `null(E)`, and `S = N_E S'` (same condition number).
+///
+/// # Errors
+/// As [`optimal_mapping`] (feasibility) and [`isotropic::isotropic_mapping`].
+pub fn isotropic_major_mapping(dk: &DifferentialKinematics) -> Result<isotropic::IsotropicMapping> {
+    dk.require_feasible()?;
+    let ne = linalg::null_space("compatibility rows E", &dk.compatibility)?;
+    let reduced = dk.major_jacobian() * &ne;
+    let mut iso = isotropic::isotropic_mapping(&reduced)?;
+    iso.h = &ne * &iso.h;
+    iso.mapping = &ne * &iso.mapping;
+    Ok(iso)
 }
