@@ -31,6 +31,8 @@ enum Command {
     Model(commands::model::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
+    /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
+    Prioritize(commands::prioritize::Args),
 }
 
 fn main() {
@@ -38,6 +40,7 @@ fn main() {
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
+        Command::Prioritize(a) => commands::prioritize::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

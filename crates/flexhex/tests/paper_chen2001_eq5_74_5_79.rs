@@ -216,3 +216,33 @@ fn fsm_survives_a_position_failure_of_any_leg_giving_up_z() {
         assert_close("unique", &m2.major, &m.major);
     }
 }
+
+#[test]
+fn eq5_77_5_78_5_79_through_optimal_mapping_of_the_reconfigured_model() {
+    // the same matrices through the model-level entry point (feasibility check and
+    // compatibility rows: none here, leg 1 is passive and the rest is not redundant)
+    use flexhex::prioritized::{Objective, optimal_mapping};
+    let dk = torque_failure_1();
+    assert_eq!(dk.compatibility.nrows(), 0);
+    let cases = [
+        (
+            Objective::Joint,
+            DMatrix::from_row_slice(3, 2, &[-2.0, -1.0, 1.0, -1.0, 1.0, 2.0]) / 3.0,
+            "(5.77)",
+        ),
+        (
+            Objective::Secondary,
+            DMatrix::from_row_slice(3, 2, &[-0.5, -0.5, 0.5, -0.5, 0.5, 0.5]),
+            "(5.78)",
+        ),
+        (
+            Objective::Both,
+            DMatrix::from_row_slice(3, 2, &[-5.0, -3.0, 3.0, -3.0, 3.0, 5.0]) / 8.0,
+            "(5.79)",
+        ),
+    ];
+    for (obj, printed, eq) in cases {
+        let m = optimal_mapping(&dk, obj, None).unwrap();
+        assert_close(eq, &m.major, &printed);
+    }
+}

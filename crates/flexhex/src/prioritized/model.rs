@@ -224,7 +224,8 @@ impl ConstrainedModel {
 
         // actuator motions compatible with the constraints: J_Ca theta_a' in range(J_Cp),
         // i.e. (J_Ca^T null(J_Cp^T))^T theta_a' = 0 (the dual of the internal torques)
-        let compatibility = row_basis(&internal_torques)?;
+        // (internal_forces is orthonormal, so the scale of J_Ca^T N is that of J_Ca)
+        let compatibility = row_basis(&internal_torques, jca.norm())?;
 
         let m1 = self.major_dof;
         let major = manipulability.rows(0, m1).into_owned();
@@ -372,15 +373,12 @@ pub struct DifferentialKinematics {
     pub singularity: Singularity,
 }
 
-/// An orthonormal basis of the column space of `g`, as rows (`rank x g.nrows()`).
-fn row_basis(g: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+/// An orthonormal basis of the column space of `g`, as rows (`rank x g.nrows()`); singular
+/// values at most `RANK_RTOL * scale` count as zero (an absolute scale: `g` may be zero up
+/// to rounding, where a tolerance relative to its own largest singular value would not do).
+fn row_basis(g: &DMatrix<f64>, scale: f64) -> Result<DMatrix<f64>> {
     let svd = linalg::full_svd("internal torques J_Ca^T null(J_Cp^T)", g)?;
-    let smax = svd.s.iter().copied().fold(0.0_f64, f64::max);
-    let r = if smax == 0.0 {
-        0
-    } else {
-        svd.s.iter().filter(|&&s| s > RANK_RTOL * smax).count()
-    };
+    let r = svd.s.iter().filter(|&&s| s > RANK_RTOL * scale).count();
     Ok(svd.u.columns(0, r).transpose())
 }
 
