@@ -24,6 +24,21 @@
 //! `constraint_jacobian` (`J_C`), `manipulability_jacobian` (5.15), `J_m`/`J_s` as
 //! `major_jacobian`/`secondary_jacobian`, and `strut_jacobian` for the hexapod's `J`.
 //!
+//! ```
+//! use flexhex::prioritized::fsm::FastSteeringMirror;
+//! use flexhex::prioritized::{Failure, Objective, optimal_mapping};
+//! // Chen 2001 Sec. 5.3: torque failure of leg 1, minimum leg motion, eq. (5.77)
+//! let dk = FastSteeringMirror::unit_cube()
+//!     .constrained_model()?
+//!     .with_failures(&[Failure::torque(0)])?
+//!     .differential_kinematics()?;
+//! assert!(dk.feasibility().is_feasible());
+//! let s = optimal_mapping(&dk, Objective::Joint, None)?.major; // 3 legs x 2 tilts
+//! let printed = nalgebra::DMatrix::from_row_slice(3, 2, &[-2.0, -1.0, 1.0, -1.0, 1.0, 2.0]) / 3.0;
+//! assert!((s - printed).abs().max() < 1e-12);
+//! # Ok::<(), flexhex::prioritized::PrioritizedError>(())
+//! ```
+//!
 //! Sizes are dynamic (`n` joints, `m` task DOF); units are those of the joints (m for
 //! linear actuators, rad for revolute ones) and of the task (rad, m).
 

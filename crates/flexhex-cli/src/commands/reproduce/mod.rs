@@ -6,6 +6,8 @@
 use crate::error::{CliError, CliResult};
 use std::path::PathBuf;
 
+mod chen2001_sec5_3;
+
 /// Arguments of `flexhex reproduce`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
@@ -36,7 +38,11 @@ pub struct Target {
 }
 
 /// Every reproduction target.
-pub const TARGETS: &[Target] = &[];
+pub const TARGETS: &[Target] = &[Target {
+    name: "chen2001-sec5-3",
+    about: "Chen 2001 Sec. 5.3: fast steering mirror Jacobians and mappings (5.74)-(5.79)",
+    run: chen2001_sec5_3::run,
+}];
 
 /// Run `flexhex reproduce`.
 pub fn run(args: Args) -> CliResult<()> {
