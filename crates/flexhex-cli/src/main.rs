@@ -36,6 +36,8 @@ enum Command {
     Decouple(commands::decouple::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
+    /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
+    Prioritize(commands::prioritize::Args),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Command::Model(a) => commands::model::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
+        Command::Prioritize(a) => commands::prioritize::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

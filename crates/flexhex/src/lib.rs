@@ -47,6 +47,7 @@ pub mod identify;
 pub mod kinematics;
 pub mod lti;
 pub mod model;
+pub mod prioritized;
 pub mod reference;
 pub mod signal;
 pub mod spatial;
