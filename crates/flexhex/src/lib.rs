@@ -46,6 +46,7 @@ pub mod kinematics;
 pub mod lti;
 pub mod model;
 pub mod reference;
+pub mod sim;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).

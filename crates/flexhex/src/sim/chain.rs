@@ -1,0 +1,427 @@
+//! The measurement chain of the UW experiment (Chen & McInroy Sec. V): voice-coil force
+//! command through a 16-bit DAC, base force rings and strut-axis accelerometers with white
+//! noise and 16-bit ADCs, 5 kHz, strut stroke +-0.025 in; and the experiment runner.
+
+use super::{Plant, PlantInput, PlantOutput, SimError, UW_SAMPLE_RATE_HZ};
+use crate::reference::UW_STROKE;
+use rand::RngExt;
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+/// A uniform mid-tread quantizer of `bits` bits over `[-full_scale, +full_scale)`: step
+/// `q = 2 full_scale / 2^bits`, codes `round(x / q)` clamped to `[-2^(bits-1), 2^(bits-1) - 1]`,
+/// output `code q`. A value beyond the outermost half steps is clipped (and counted by the
+/// chain).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quantizer {
+    /// Resolution (bits), 1..=52.
+    pub bits: u32,
+    /// Half range (input units): the converter spans `+-full_scale`.
+    pub full_scale: f64,
+}
+
+impl Quantizer {
+    /// A 16-bit converter over `+-full_scale`.
+    pub fn bits16(full_scale: f64) -> Self {
+        Self {
+            bits: 16,
+            full_scale,
+        }
+    }
+
+    /// The quantization step `2 full_scale / 2^bits`.
+    pub fn step(&self) -> f64 {
+        2.0 * self.full_scale / (2f64).powi(self.bits as i32)
+    }
+
+    /// Quantize `x`: `(output, clipped)`.
+    pub fn apply(&self, x: f64) -> (f64, bool) {
+        let q = self.step();
+        let half = (2f64).powi(self.bits as i32 - 1);
+        let (lo, hi) = (-half, half - 1.0);
+        let c = (x / q).round();
+        if c < lo {
+            (lo * q, x / q < lo - 0.5)
+        } else if c > hi {
+            (hi * q, x / q > hi + 0.5)
+        } else {
+            (c * q, false)
+        }
+    }
+
+    fn check(&self, name: &str) -> Result<(), SimError> {
+        if !(1..=52).contains(&self.bits) {
+            return Err(SimError::BadConfig {
+                field: format!("{name} bits"),
+                requirement: "in 1..=52",
+                value: self.bits as f64,
+            });
+        }
+        if !(self.full_scale.is_finite() && self.full_scale > 0.0) {
+            return Err(SimError::BadConfig {
+                field: format!("{name} full_scale"),
+                requirement: "positive and finite",
+                value: self.full_scale,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The measurement chain. The papers state 16-bit converters, 5 kHz and the stroke; the
+/// ranges and noise levels of [`ChainConfig::default`] are our choice for the `uw` preset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainConfig {
+    /// Sample rate (Hz); the plant's `dt` must be its inverse. Default 5000.
+    pub sample_rate_hz: f64,
+    /// Voice-coil force command DAC (N): the command is quantized and clipped, and the
+    /// (ideal) amplifier and coil produce exactly the DAC's output as motor force. Default
+    /// 16 bits over +-100 N.
+    pub dac: Quantizer,
+    /// Base force ADC (N). Default 16 bits over +-200 N (step 6.1 mN).
+    pub force_adc: Quantizer,
+    /// White noise added to each base force before the ADC, RMS (N). Default 5 mN.
+    pub force_noise_rms: f64,
+    /// Accelerometer ADC (m/s^2). Default 16 bits over +-50 m/s^2 (step 1.5 mm/s^2).
+    pub acc_adc: Quantizer,
+    /// White noise added to each acceleration before the ADC, RMS (m/s^2). Default 2 mm/s^2.
+    pub acc_noise_rms: f64,
+    /// Strut stroke limit (m), `|l - l_0|` beyond it is counted per strut. Default
+    /// +-0.025 in ([`UW_STROKE`]).
+    pub stroke_m: f64,
+    /// Keep the true (noise-free, unquantized) signals in [`ExperimentRecord::truth`].
+    /// Default `false`.
+    pub record_truth: bool,
+}
+
+impl Default for ChainConfig {
+    fn default() -> Self {
+        Self {
+            sample_rate_hz: UW_SAMPLE_RATE_HZ,
+            dac: Quantizer::bits16(100.0),
+            force_adc: Quantizer::bits16(200.0),
+            force_noise_rms: 5e-3,
+            acc_adc: Quantizer::bits16(50.0),
+            acc_noise_rms: 2e-3,
+            stroke_m: UW_STROKE,
+            record_truth: false,
+        }
+    }
+}
+
+impl ChainConfig {
+    fn check(&self) -> Result<(), SimError> {
+        let pos = |field: &str, v: f64, nonneg: bool| {
+            let ok = v.is_finite() && if nonneg { v >= 0.0 } else { v > 0.0 };
+            if ok {
+                Ok(())
+            } else {
+                Err(SimError::BadConfig {
+                    field: field.into(),
+                    requirement: if nonneg {
+                        "non-negative and finite"
+                    } else {
+                        "positive and finite"
+                    },
+                    value: v,
+                })
+            }
+        };
+        pos("sample_rate_hz", self.sample_rate_hz, false)?;
+        pos("force_noise_rms", self.force_noise_rms, true)?;
+        pos("acc_noise_rms", self.acc_noise_rms, true)?;
+        pos("stroke_m", self.stroke_m, false)?;
+        self.dac.check("dac")?;
+        self.force_adc.check("force_adc")?;
+        self.acc_adc.check("acc_adc")
+    }
+}
+
+/// Saturation and clipping counts of an experiment, per strut/channel (1..6 in index order
+/// 0..5): never silent.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ClipCounts {
+    /// Samples whose force command was clipped by the DAC range.
+    pub dac: [usize; 6],
+    /// Samples whose base force (with noise) was clipped by the force ADC range.
+    pub force_adc: [usize; 6],
+    /// Samples whose acceleration (with noise) was clipped by the accelerometer ADC range.
+    pub acc_adc: [usize; 6],
+    /// Samples with the strut beyond its stroke, `|l - l_0| > stroke_m` (the plant has no end
+    /// stop: these samples are physically invalid and must be discarded or the excitation
+    /// lowered).
+    pub stroke: [usize; 6],
+    /// Largest `|l - l_0|` seen per strut (m).
+    pub max_abs_extension_m: [f64; 6],
+}
+
+impl ClipCounts {
+    /// All counts added up (DAC, ADCs and stroke).
+    pub fn total(&self) -> usize {
+        self.dac.iter().sum::<usize>()
+            + self.force_adc.iter().sum::<usize>()
+            + self.acc_adc.iter().sum::<usize>()
+            + self.stroke.iter().sum::<usize>()
+    }
+
+    /// Stroke saturations added up over the struts.
+    pub fn stroke_total(&self) -> usize {
+        self.stroke.iter().sum()
+    }
+}
+
+/// The true signals of an experiment (noise-free, unquantized), per strut, one value per
+/// sample; see [`super::PlantOutput`] for the definitions.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ExperimentTruth {
+    /// Base forces `f_b` (N).
+    pub fb: [Vec<f64>; 6],
+    /// Accelerations along the current strut directions `u_i . p_i''` (m/s^2).
+    pub acc: [Vec<f64>; 6],
+    /// Accelerations along the home strut directions `u_i0 . p_i''` (m/s^2).
+    pub acc_fixed: [Vec<f64>; 6],
+    /// Coriolis terms `u_i' . p_i'` (m/s^2).
+    pub coriolis: [Vec<f64>; 6],
+    /// Strut extensions `l - l_0` (m).
+    pub extension: [Vec<f64>; 6],
+}
+
+/// The record of one experiment: per-sample columns of equal length `n`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ExperimentRecord {
+    /// Sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Sample times (s), `k / sample_rate_hz`.
+    pub t: Vec<f64>,
+    /// Motor forces applied (N): the DAC's output for the command.
+    pub fm: [Vec<f64>; 6],
+    /// Measured base forces (N): true `f_b` + noise, through the force ADC.
+    pub fb: [Vec<f64>; 6],
+    /// Measured strut-axis accelerations (m/s^2): true `u_i . p_i''` + noise, through the
+    /// accelerometer ADC.
+    pub acc: [Vec<f64>; 6],
+    /// Clipping and stroke saturation counts.
+    pub saturation: ClipCounts,
+    /// The true signals, when [`ChainConfig::record_truth`] is set.
+    pub truth: Option<ExperimentTruth>,
+}
+
+impl ExperimentRecord {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// `true` when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+fn check_excitation(fm_cmd: &[Vec<f64>]) -> Result<usize, SimError> {
+    if fm_cmd.len() != 6 {
+        return Err(SimError::Excitation(format!(
+            "expected 6 motor force channels, got {}",
+            fm_cmd.len()
+        )));
+    }
+    let n = fm_cmd[0].len();
+    if n == 0 {
+        return Err(SimError::Excitation("channel 1 has no samples".into()));
+    }
+    for (c, col) in fm_cmd.iter().enumerate() {
+        if col.len() != n {
+            return Err(SimError::Excitation(format!(
+                "channel {} has {} samples, channel 1 has {n}",
+                c + 1,
+                col.len()
+            )));
+        }
+        if let Some((k, v)) = col.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SimError::Excitation(format!(
+                "channel {} sample {k} is not finite ({v})",
+                c + 1
+            )));
+        }
+    }
+    Ok(n)
+}
+
+/// Run an experiment with the base at rest and no exogenous wrench: see
+/// [`run_experiment_with`].
+///
+/// # Errors
+/// As [`run_experiment_with`].
+pub fn run_experiment<P: Plant + ?Sized>(
+    plant: &mut P,
+    fm_cmd: &[Vec<f64>],
+    chain: &ChainConfig,
+    seed: u64,
+) -> Result<ExperimentRecord, SimError> {
+    run_experiment_with(plant, fm_cmd, chain, seed, |_, _| {})
+}
+
+/// Run an experiment: reset the plant, then for each sample `k` quantize the force command
+/// `fm_cmd[i][k]` through the DAC, let `inputs(k, &mut input)` set the base motion and the
+/// exogenous wrench (the motor forces are already set; the base starts at rest at the
+/// identity pose unless changed), step the plant, add white noise to the base forces and
+/// accelerations and quantize them through the ADCs, and count DAC/ADC clipping and stroke
+/// saturation per channel. Noise is drawn from `ChaCha8Rng::seed_from_u64(seed)`, per sample
+/// six force noises then six acceleration noises.
+///
+/// Shapes: `fm_cmd` is 6 channels (struts 1..6) of `n` samples (N).
+///
+/// # Errors
+/// [`SimError::Excitation`] for a wrong number of channels, unequal lengths, no samples or a
+/// non-finite command (naming channel and sample); [`SimError::BadConfig`] for a bad chain;
+/// [`SimError::SampleRate`] when the plant's `dt` is not `1 / sample_rate_hz` (to 1e-9
+/// relative); the plant's errors.
+// Indexing `fm_cmd[i][k]` is safe: `check_excitation` has checked 6 channels of `n` samples.
+#[allow(clippy::needless_range_loop)]
+pub fn run_experiment_with<P, F>(
+    plant: &mut P,
+    fm_cmd: &[Vec<f64>],
+    chain: &ChainConfig,
+    seed: u64,
+    mut inputs: F,
+) -> Result<ExperimentRecord, SimError>
+where
+    P: Plant + ?Sized,
+    F: FnMut(usize, &mut PlantInput),
+{
+    chain.check()?;
+    let n = check_excitation(fm_cmd)?;
+    let chain_dt = 1.0 / chain.sample_rate_hz;
+    if ((plant.dt() - chain_dt) / chain_dt).abs() > 1e-9 {
+        return Err(SimError::SampleRate {
+            plant_dt: plant.dt(),
+            rate_hz: chain.sample_rate_hz,
+            chain_dt,
+        });
+    }
+    plant.reset();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let col = || Vec::with_capacity(n);
+    let cols = || std::array::from_fn::<Vec<f64>, 6, _>(|_| col());
+    let mut rec = ExperimentRecord {
+        sample_rate_hz: chain.sample_rate_hz,
+        t: col(),
+        fm: cols(),
+        fb: cols(),
+        acc: cols(),
+        saturation: ClipCounts::default(),
+        truth: None,
+    };
+    let mut truth = chain.record_truth.then(|| ExperimentTruth {
+        fb: cols(),
+        acc: cols(),
+        acc_fixed: cols(),
+        coriolis: cols(),
+        extension: cols(),
+    });
+    let mut input = PlantInput::default();
+    let mut out = PlantOutput::default();
+    let sat = &mut rec.saturation;
+    for k in 0..n {
+        for i in 0..6 {
+            let (f, clip) = chain.dac.apply(fm_cmd[i][k]);
+            sat.dac[i] += clip as usize;
+            input.f_m[i] = f;
+        }
+        inputs(k, &mut input);
+        plant.step(&input, &mut out)?;
+        rec.t.push(k as f64 * chain_dt);
+        for i in 0..6 {
+            rec.fm[i].push(input.f_m[i]);
+            let noise: f64 = rng.sample(StandardNormal);
+            let (f, clip) = chain
+                .force_adc
+                .apply(out.f_b[i] + chain.force_noise_rms * noise);
+            sat.force_adc[i] += clip as usize;
+            rec.fb[i].push(f);
+        }
+        for i in 0..6 {
+            let noise: f64 = rng.sample(StandardNormal);
+            let (a, clip) = chain
+                .acc_adc
+                .apply(out.acc[i] + chain.acc_noise_rms * noise);
+            sat.acc_adc[i] += clip as usize;
+            rec.acc[i].push(a);
+            let e = out.extension[i].abs();
+            sat.stroke[i] += (e > chain.stroke_m) as usize;
+            if !(e <= sat.max_abs_extension_m[i]) {
+                sat.max_abs_extension_m[i] = e;
+            }
+        }
+        if let Some(tr) = truth.as_mut() {
+            for i in 0..6 {
+                tr.fb[i].push(out.f_b[i]);
+                tr.acc[i].push(out.acc[i]);
+                tr.acc_fixed[i].push(out.acc_fixed[i]);
+                tr.coriolis[i].push(out.coriolis[i]);
+                tr.extension[i].push(out.extension[i]);
+            }
+        }
+    }
+    rec.truth = truth;
+    Ok(rec)
+}
+
+/// Measured Coriolis energy ratios of an experiment (for comparison with the bound of
+/// Chen & McInroy Appendix eq. (28)), per strut and over all struts. Each is an energy of a
+/// difference divided by the energy `E_1 = sum_k acc_meas[k]^2` of the measured acceleration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoriolisRatio {
+    /// `sum (u_i0 . p'' - u_i . p'')^2 / sum acc_meas^2`: the linear model's `p_s''` (fixed home
+    /// direction) against the accelerometer (current direction), per strut.
+    pub fixed_axis: [f64; 6],
+    /// The same over all struts (sums over struts and samples).
+    pub fixed_axis_total: f64,
+    /// `E_2 / E_1 = sum (u_i' . p_i')^2 / sum acc_meas^2`: the Coriolis term of Chen & McInroy
+    /// Sec. IV (`l'' = p_u'' + C` for a base at rest), per strut.
+    pub coriolis: [f64; 6],
+    /// The same over all struts.
+    pub coriolis_total: f64,
+}
+
+/// The measured Coriolis energy ratios of `rec` ([`CoriolisRatio`]); the record needs the truth
+/// columns ([`ChainConfig::record_truth`]).
+///
+/// # Errors
+/// [`SimError::Record`] when the truth columns are missing or the measured acceleration of a
+/// strut has zero energy.
+pub fn coriolis_energy_ratio(rec: &ExperimentRecord) -> Result<CoriolisRatio, SimError> {
+    let tr = rec.truth.as_ref().ok_or_else(|| {
+        SimError::Record("the Coriolis ratio needs the truth columns (record_truth)".into())
+    })?;
+    let mut fixed = [0.0; 6];
+    let mut cor = [0.0; 6];
+    let (mut ef, mut ec, mut e1) = (0.0, 0.0, 0.0);
+    for i in 0..6 {
+        let meas: f64 = rec.acc[i].iter().map(|a| a * a).sum();
+        if !(meas > 0.0) {
+            return Err(SimError::Record(format!(
+                "strut {}: the measured acceleration has zero energy",
+                i + 1
+            )));
+        }
+        let df: f64 = tr.acc_fixed[i]
+            .iter()
+            .zip(&tr.acc[i])
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
+        let dc: f64 = tr.coriolis[i].iter().map(|c| c * c).sum();
+        fixed[i] = df / meas;
+        cor[i] = dc / meas;
+        ef += df;
+        ec += dc;
+        e1 += meas;
+    }
+    Ok(CoriolisRatio {
+        fixed_axis: fixed,
+        fixed_axis_total: ef / e1,
+        coriolis: cor,
+        coriolis_total: ec / e1,
+    })
+}
