@@ -164,7 +164,8 @@ fn coriolis_terms_grow_with_amplitude_squared_and_vanish_in_linear_plant() {
     };
     let n = 5000;
     let mut ratios = Vec::new();
-    for amp in [10.0, 20.0] {
+    // 45 N brings the struts to about 90 % of the +-0.025 in stroke.
+    for amp in [10.0, 20.0, 45.0] {
         let mut plant = NonlinearPlant::new(&hex, NonlinearConfig::default()).unwrap();
         let rec = run_experiment(&mut plant, &multisine(n, amp), &chain, 1).unwrap();
         let r = coriolis_energy_ratio(&rec).unwrap();

@@ -49,14 +49,31 @@ struct Sim {
     h: Vec<[[C64; 12]; 6]>,
 }
 
-#[test]
-fn nonlinear_matches_linear_frf_at_1um_within_0_1_db() {
+/// Figures of one comparison.
+struct Figures {
+    /// Max |dB| nonlinear vs the ZOH linear model, entries within 40 dB of the column max.
+    db: f64,
+    /// Max complex error / column norm, nonlinear vs the ZOH linear model.
+    rel: f64,
+    /// Same for the linear plant itself (checks the method).
+    lin_rel: f64,
+    /// Max |dB| nonlinear vs the continuous `frequency_response(Dirty)`.
+    cont_db: f64,
+    /// Peak strut extension (m).
+    max_ext: f64,
+}
+
+fn compare(gravity: bool) -> Figures {
     let hex = reference::uw();
     let model = JointSpaceModel::new(&hex).unwrap();
     let dt = 1.0 / FS;
     let mut lin = LinearPlant::new(&hex, dt).unwrap();
     let cfg = NonlinearConfig {
-        gravity_u: Vector3::zeros(),
+        gravity_u: if gravity {
+            Vector3::new(0.0, 0.0, -9.80665)
+        } else {
+            Vector3::zeros()
+        },
         ..NonlinearConfig::default()
     };
     let mut nl = NonlinearPlant::new(&hex, cfg).unwrap();
@@ -204,19 +221,137 @@ fn nonlinear_matches_linear_frf_at_1um_within_0_1_db() {
             }
         }
     }
+    Figures {
+        db: worst_db,
+        rel: worst_rel,
+        lin_rel: worst_lin_rel,
+        cont_db: worst_cont_db,
+        max_ext,
+    }
+}
+
+#[test]
+fn nonlinear_matches_linear_frf_at_1um_within_0_1_db() {
+    // Gravity off: the linear model is then the exact linearization at home.
+    let f = compare(false);
     println!(
-        "nonlinear vs ZOH linear model: max |dB| {worst_db:.2e} (entries within 40 dB of the column max), \
-         max complex error / column norm {worst_rel:.2e}; linear plant vs its own FRF {worst_lin_rel:.2e}; \
-         nonlinear vs continuous frequency_response(Dirty): max |dB| {worst_cont_db:.3}; peak extension {max_ext:.2e} m"
+        "gravity off: nonlinear vs ZOH linear model: max |dB| {:.2e} (entries within 40 dB of the \
+         column max), max complex error / column norm {:.2e}; linear plant vs its own FRF {:.2e}; \
+         nonlinear vs continuous frequency_response(Dirty): max |dB| {:.3}; peak extension {:.2e} m",
+        f.db, f.rel, f.lin_rel, f.cont_db, f.max_ext
     );
     assert!(
-        worst_lin_rel < 1e-8,
-        "linear plant vs discrete FRF {worst_lin_rel:e}"
+        f.max_ext < 1.5e-6 && f.max_ext > 1e-7,
+        "amplitude {:e} m",
+        f.max_ext
     );
-    assert!(worst_db < 0.1, "nonlinear vs linear {worst_db} dB");
     assert!(
-        worst_rel < 0.0116,
-        "nonlinear vs linear relative {worst_rel}"
+        f.lin_rel < 1e-8,
+        "linear plant vs discrete FRF {:e}",
+        f.lin_rel
+    );
+    assert!(f.db < 0.1, "nonlinear vs linear {} dB", f.db);
+    assert!(f.rel < 0.0116, "nonlinear vs linear relative {}", f.rel);
+}
+
+/// The joint-space stiffness `K_eff` of the nonlinear plant at home, by central differences of
+/// its accelerometer outputs: displacing the struts by `dl` (through `chi = J^-1 dl`) at rest
+/// gives `p_s'' = -Mp^-1 K_eff dl`.
+fn stiffness_from_plant(gravity: bool) -> Matrix6 {
+    let hex = reference::uw();
+    let model = JointSpaceModel::new(&hex).unwrap();
+    let jinv = model.jacobian.try_inverse().unwrap();
+    let cfg = NonlinearConfig {
+        gravity_u: if gravity {
+            Vector3::new(0.0, 0.0, -9.80665)
+        } else {
+            Vector3::zeros()
+        },
+        ..NonlinearConfig::default()
+    };
+    let mut nl = NonlinearPlant::new(&hex, cfg).unwrap();
+    let h = 1e-7;
+    let mut a = Matrix6::zeros();
+    for j in 0..6 {
+        let mut acc = [Vector6::zeros(); 2];
+        for (n, sign) in [1.0, -1.0].iter().enumerate() {
+            let mut dl = Vector6::zeros();
+            dl[j] = sign * h;
+            let chi = jinv * dl;
+            let step = pose_from_chi(&chi);
+            let home = hex.home_bp;
+            let pose = flexhex::spatial::Pose::from_parts(
+                (home.translation.vector + step.translation.vector).into(),
+                step.rotation * home.rotation,
+            );
+            nl.reset();
+            nl.set_state(&pose, &Vector6::zeros());
+            let mut out = PlantOutput::default();
+            nl.step(&PlantInput::default(), &mut out).unwrap();
+            acc[n] = out.acc;
+        }
+        a.set_column(j, &(-(acc[0] - acc[1]) / (2.0 * h)));
+    }
+    let k = model.mp * a;
+    (k + k.transpose()) * 0.5
+}
+
+#[test]
+fn natural_frequencies_gravity_off_match_model_and_gravity_preload_shifts_them() {
+    // Gravity off, the nonlinear plant linearized at home is the joint-space model: same
+    // stiffness K, same natural frequencies. Gravity on, the struts carry a static compression
+    // T_i (about 42 N) and the strut weights act at the joints: rotating a preloaded strut adds
+    // a lateral stiffness of order -T/L (about -1e-3 of k), which Chen 2001 Sec. 1.2 drops.
+    let hex = reference::uw();
+    let model = JointSpaceModel::new(&hex).unwrap();
+    let f0 = model.modes().unwrap().natural_frequencies_hz;
+    let mut figures = Vec::new();
+    for gravity in [false, true] {
+        let k_eff = stiffness_from_plant(gravity);
+        let mut m = model.clone();
+        m.k = k_eff;
+        let f = m.modes().unwrap().natural_frequencies_hz;
+        let shift: Vec<f64> = (0..6).map(|i| f[i] / f0[i] - 1.0).collect();
+        let k_err = (k_eff - model.k).amax() / model.k.amax();
+        println!(
+            "gravity {gravity}: |K_eff - K| / k = {k_err:.2e}; natural frequencies {:.4?} Hz \
+             (model {:.4?}), relative shifts {:?}",
+            f,
+            f0,
+            shift.iter().map(|x| format!("{x:.2e}")).collect::<Vec<_>>()
+        );
+        // What the stiffness change does to the dirty-box FRF (diagonal entries), 1-500 Hz.
+        let grid: Vec<f64> = (0..2000)
+            .map(|n| 10f64.powf(n as f64 * 2.7 / 1999.0))
+            .collect();
+        let h0 = model.frequency_response(Problem::Dirty, &grid).unwrap();
+        let h1 = m.frequency_response(Problem::Dirty, &grid).unwrap();
+        let mut worst_db: f64 = 0.0;
+        for (a, b) in h0.iter().zip(&h1) {
+            for i in 0..6 {
+                worst_db =
+                    worst_db.max((20.0 * (b[(i, i)].norm() / a[(i, i)].norm()).log10()).abs());
+            }
+        }
+        println!(
+            "gravity {gravity}: dirty-box diagonal FRF change, max |dB| over 1-500 Hz {worst_db:.3}"
+        );
+        figures.push((k_err, shift.iter().fold(0.0f64, |a, s| a.max(s.abs()))));
+    }
+    assert!(
+        figures[0].0 < 1e-6,
+        "gravity off stiffness {:e}",
+        figures[0].0
+    );
+    assert!(
+        figures[0].1 < 1e-6,
+        "gravity off frequencies {:e}",
+        figures[0].1
+    );
+    assert!(
+        figures[1].0 > 1e-4 && figures[1].0 < 1e-2,
+        "gravity on stiffness change {:e}",
+        figures[1].0
     );
 }
 
