@@ -259,3 +259,31 @@ fn counterweight_parallel_axis_and_round_trip() {
         "{e}"
     );
 }
+
+#[test]
+fn experiment_starts_from_the_plants_rest_base() {
+    // A nonlinear plant resting on a tilted, shifted base: run_experiment must hold the base
+    // there (Plant::rest_base), so with no command nothing moves.
+    let hex = reference::uw();
+    let tilt = flexhex::spatial::Pose::from_parts(
+        nalgebra::Translation3::new(0.0, 0.1, 0.5),
+        nalgebra::UnitQuaternion::from_euler_angles(0.3, 0.0, 0.1),
+    );
+    let cfg = NonlinearConfig {
+        base_rest_u: tilt,
+        ..NonlinearConfig::default()
+    };
+    let mut plant = NonlinearPlant::new(&hex, cfg).unwrap();
+    let chain = ChainConfig {
+        record_truth: true,
+        ..ChainConfig::default()
+    };
+    let rec = run_experiment(&mut plant, &vec![vec![0.0; 200]; 6], &chain, 0).unwrap();
+    let tr = rec.truth.unwrap();
+    let peak = tr
+        .extension
+        .iter()
+        .flat_map(|c| c.iter())
+        .fold(0.0f64, |a, e| a.max(e.abs()));
+    assert!(peak < 1e-13, "{peak:e}");
+}

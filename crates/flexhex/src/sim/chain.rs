@@ -264,8 +264,9 @@ pub fn run_experiment<P: Plant + ?Sized>(
 
 /// Run an experiment: reset the plant, then for each sample `k` quantize the force command
 /// `fm_cmd[i][k]` through the DAC, let `inputs(k, &mut input)` set the base motion and the
-/// exogenous wrench (the motor forces are already set; the base starts at rest at the
-/// identity pose unless changed), step the plant, add white noise to the base forces and
+/// exogenous wrench (the motor forces are already set; the input keeps what the closure set
+/// at the previous sample, and starts with the base at rest at [`Plant::rest_base`] and no
+/// wrench), step the plant, add white noise to the base forces and
 /// accelerations and quantize them through the ADCs, and count DAC/ADC clipping and stroke
 /// saturation per channel. Noise is drawn from `ChaCha8Rng::seed_from_u64(seed)`, per sample
 /// six force noises then six acceleration noises.
@@ -320,7 +321,10 @@ where
         coriolis: cols(),
         extension: cols(),
     });
-    let mut input = PlantInput::default();
+    let mut input = PlantInput {
+        base: plant.rest_base(),
+        ..PlantInput::default()
+    };
     let mut out = PlantOutput::default();
     let sat = &mut rec.saturation;
     for k in 0..n {

@@ -209,6 +209,12 @@ pub trait Plant {
     /// Return to the initial state (at rest at home, `t = 0`).
     fn reset(&mut self);
 
+    /// The base at rest where the plant starts (default: at rest at the identity pose). A
+    /// prescribed base motion should start here; [`run_experiment`] uses it.
+    fn rest_base(&self) -> BaseMotion {
+        BaseMotion::default()
+    }
+
     /// Form the outputs at the current sample from the state and `input`, then advance the
     /// state by one sample period with `input` held. Does not allocate.
     ///

@@ -464,6 +464,10 @@ impl Plant for NonlinearPlant {
         self.step_index = 0;
     }
 
+    fn rest_base(&self) -> BaseMotion {
+        BaseMotion::stationary(self.cfg.base_rest_u)
+    }
+
     fn step(&mut self, input: &PlantInput, out: &mut PlantOutput) -> Result<(), SimError> {
         let traj = self.base_trajectory(&input.base);
         let mut sig = Signals::default();
