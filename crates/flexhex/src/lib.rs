@@ -50,6 +50,7 @@ pub mod model;
 pub mod prioritized;
 pub mod reference;
 pub mod signal;
+pub mod sim;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).
