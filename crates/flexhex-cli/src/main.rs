@@ -7,6 +7,8 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod commands;
+#[allow(dead_code)] // the in-memory reader and writers serve `simulate`/`excite` as they land
+mod dataset;
 #[allow(dead_code)]
 mod error;
 #[allow(dead_code)] // used by the verbs as they land
@@ -29,6 +31,8 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
+    Identify(commands::identify::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
 }
@@ -37,6 +41,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Identify(a) => commands::identify::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {

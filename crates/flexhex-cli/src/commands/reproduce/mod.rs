@@ -3,6 +3,8 @@
 //!
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
+pub mod chen2001_fig3_3;
+
 use crate::error::{CliError, CliResult};
 use std::path::PathBuf;
 
@@ -36,7 +38,11 @@ pub struct Target {
 }
 
 /// Every reproduction target.
-pub const TARGETS: &[Target] = &[];
+pub const TARGETS: &[Target] = &[Target {
+    name: "chen2001-fig3.3",
+    about: "Chen 2001 Fig. 3.3: LS (symmetric Procrustes) vs SPDE on the 2x2 example, STD{v_a} 0..1.9",
+    run: chen2001_fig3_3::run,
+}];
 
 /// Run `flexhex reproduce`.
 pub fn run(args: Args) -> CliResult<()> {

@@ -1,0 +1,155 @@
+//! `flexhex identify`: estimate the joint-space mass-inertia matrix Mp from a dataset of
+//! base forces and strut-axis accelerations (Chen & McInroy Sec. IV), streaming the file
+//! once through the Gram accumulator (constant memory).
+//!
+//! With `A` = accelerations `acc1..acc6` (rows = samples) and `B` = base forces `fb1..fb6`,
+//! `f_b = Mp p_u` (Chen & McInroy eq. (15)) is `A Mp ~ B`.
+
+use crate::dataset::{ReadOptions, for_each_sample};
+use crate::error::{CliError, CliResult};
+use crate::output::{rows, to_json, write_json};
+use flexhex::identify::{
+    Diagnostics, Gram, IdentifyError, ols, spde, spde_rank_deficient, symmetric_procrustes,
+};
+use std::path::PathBuf;
+
+/// The estimator.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Symmetric positive definite estimate (Chen 2001 eq. 3.11, Chen & McInroy eq. 16).
+    Spde,
+    /// Symmetric Procrustes (Higham 1988): least squares over symmetric Mp.
+    Sp,
+    /// Ordinary least squares, unconstrained (plus its symmetric part).
+    Ls,
+    /// SPDE for rank-deficient base forces (Chen 2001 Corollary 3.8).
+    SpdeRankDeficient,
+}
+
+impl Method {
+    fn name(self) -> &'static str {
+        match self {
+            Method::Spde => "spde",
+            Method::Sp => "sp",
+            Method::Ls => "ls",
+            Method::SpdeRankDeficient => "spde-rank-deficient",
+        }
+    }
+}
+
+/// Arguments of `flexhex identify`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Dataset: CSV (header row) or NPY (with FILE.npy.json sidecar or --columns).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Estimator.
+    #[arg(long, value_enum, default_value = "spde")]
+    pub method: Method,
+    /// Print machine JSON instead of a readable table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the JSON result to this file (atomically).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Sample rate (Hz), overriding the file's metadata (not needed for identification).
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Column names of an NPY dataset, comma separated (overrides the sidecar).
+    #[arg(long, value_delimiter = ',')]
+    pub columns: Option<Vec<String>>,
+}
+
+/// The JSON result of `flexhex identify`.
+#[derive(serde::Serialize)]
+struct Report {
+    method: &'static str,
+    data: String,
+    /// Mp estimate, kg (6 x 6 rows).
+    estimate: Vec<Vec<f64>>,
+    /// The symmetric part (method `ls` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    estimate_symmetric: Option<Vec<Vec<f64>>>,
+    samples: u64,
+    rate_hz: Option<f64>,
+    condition_a: f64,
+    condition_b: f64,
+    residual: f64,
+    area_criterion: f64,
+    eigenvalues: Vec<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rank: Option<usize>,
+}
+
+/// Run `flexhex identify`.
+pub fn run(args: Args) -> CliResult<()> {
+    let path = &args.data;
+    let opts = ReadOptions {
+        rate_hz: args.rate,
+        columns: args.columns.clone(),
+    };
+    let lib = |e: IdentifyError| CliError::input(format!("identify {}: {e}", path.display()));
+    let mut gram = Gram::new(6).map_err(lib)?;
+    let summary = for_each_sample(path, &opts, |s| gram.push(&s.acc, &s.fb).map_err(lib))?;
+    let (x, sym, d, rank): (_, _, Diagnostics, _) = match args.method {
+        Method::Spde => {
+            let e = spde(&gram).map_err(lib)?;
+            (e.x, None, e.diagnostics, Some(e.rank))
+        }
+        Method::SpdeRankDeficient => {
+            let e = spde_rank_deficient(&gram).map_err(lib)?;
+            (e.x, None, e.diagnostics, Some(e.rank))
+        }
+        Method::Sp => {
+            let e = symmetric_procrustes(&gram).map_err(lib)?;
+            (e.x, None, e.diagnostics, None)
+        }
+        Method::Ls => {
+            let e = ols(&gram).map_err(lib)?;
+            (e.x, Some(rows(&e.symmetric)), e.diagnostics, None)
+        }
+    };
+    let report = Report {
+        method: args.method.name(),
+        data: path.display().to_string(),
+        estimate: rows(&x),
+        estimate_symmetric: sym,
+        samples: d.samples,
+        rate_hz: summary.rate_hz,
+        condition_a: d.condition_a,
+        condition_b: d.condition_b,
+        residual: d.residual,
+        area_criterion: d.area_criterion,
+        eigenvalues: d.eigenvalues,
+        rank,
+    };
+    if let Some(out) = &args.out {
+        write_json(out, &report)?;
+    }
+    if args.json {
+        println!("{}", to_json(&report)?);
+    } else {
+        print_table(&report);
+    }
+    Ok(())
+}
+
+fn print_table(r: &Report) {
+    println!(
+        "Mp estimate ({}, kg) from {} samples of {}:",
+        r.method, r.samples, r.data
+    );
+    for row in &r.estimate {
+        let cells: Vec<String> = row.iter().map(|v| format!("{v:>11.5}")).collect();
+        println!("  {}", cells.join(" "));
+    }
+    let ev: Vec<String> = r.eigenvalues.iter().map(|v| format!("{v:.5}")).collect();
+    println!("eigenvalues        {}", ev.join(", "));
+    println!("cond(A^T A)        {:.4e}", r.condition_a);
+    println!("cond(B^T B)        {:.4e}", r.condition_b);
+    println!("residual ||AX-B||  {:.6e} N", r.residual);
+    println!("area criterion     {:.6e}", r.area_criterion);
+    if let Some(rate) = r.rate_hz {
+        println!("sample rate        {rate} Hz");
+    }
+}

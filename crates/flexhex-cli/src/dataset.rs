@@ -1,0 +1,813 @@
+//! Datasets: a sample rate plus named channels, read and written as CSV or NPY.
+//!
+//! | channel | meaning | unit | required |
+//! | --- | --- | --- | --- |
+//! | `fb1..fb6` | base forces along the struts | N | yes |
+//! | `acc1..acc6` | strut-axis payload accelerations | m/s^2 | yes |
+//! | `fm1..fm6` | motor (actuator) forces | N | no (all six or none) |
+//! | `time` | sample time | s | no |
+//!
+//! Other columns are ignored. Struts are numbered 1..6.
+//!
+//! **CSV**: comma separated, one header row naming the columns, one row per sample.
+//! Leading lines starting with `#` are comments; a comment `# rate_hz=5000` gives the sample
+//! rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
+//! the column names and rate come from a sidecar `FILE.npy.json`
+//! (`{"columns": ["time", "fb1", ...], "rate_hz": 5000}`) or from the `--columns` flag.
+//!
+//! **Sample rate**, first found of: the `--rate` flag, the `rate_hz` metadata (CSV comment or
+//! NPY sidecar), the `time` column (`(rows - 1) / (t_last - t_first)`). When a `time` column
+//! is present it must increase strictly and agree with a given rate to 0.1 %. Identification
+//! does not need the rate; [`Summary::rate_hz`] is `None` when none is given.
+//!
+//! Reading streams ([`for_each_sample`]): one row in memory at a time, so a recording of any
+//! length is processed in constant memory. Every error names the file, the data row (1-based,
+//! header and comments not counted), the file line for CSV, and the column: non-numeric cells,
+//! NaN/Inf, ragged rows, missing channels, no rows, constant (dead) channels. Writing
+//! ([`write_csv`], [`write_npy`]) is atomic.
+
+use crate::error::{CliError, CliResult};
+use crate::output::{write_atomic, write_json};
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+
+/// Names of the base-force channels.
+pub const FB: [&str; 6] = ["fb1", "fb2", "fb3", "fb4", "fb5", "fb6"];
+/// Names of the strut-axis acceleration channels.
+pub const ACC: [&str; 6] = ["acc1", "acc2", "acc3", "acc4", "acc5", "acc6"];
+/// Names of the motor-force channels.
+pub const FM: [&str; 6] = ["fm1", "fm2", "fm3", "fm4", "fm5", "fm6"];
+/// Name of the time channel.
+pub const TIME: &str = "time";
+
+/// How to read a dataset.
+#[derive(Debug, Clone, Default)]
+pub struct ReadOptions {
+    /// Sample rate (Hz), overriding the file's metadata.
+    pub rate_hz: Option<f64>,
+    /// Column names of an NPY file (overrides the sidecar).
+    pub columns: Option<Vec<String>>,
+}
+
+/// One sample (row) of a dataset.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    /// Time (s), if the dataset has a `time` column.
+    pub time: Option<f64>,
+    /// Base forces `fb1..fb6` (N).
+    pub fb: [f64; 6],
+    /// Strut-axis accelerations `acc1..acc6` (m/s^2).
+    pub acc: [f64; 6],
+    /// Motor forces `fm1..fm6` (N), if present.
+    pub fm: Option<[f64; 6]>,
+}
+
+/// What a pass over a dataset found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Number of samples (data rows).
+    pub rows: u64,
+    /// Sample rate (Hz), if given or derivable from `time`.
+    pub rate_hz: Option<f64>,
+    /// Whether motor forces are present.
+    pub has_fm: bool,
+    /// Whether a time column is present.
+    pub has_time: bool,
+}
+
+/// A whole dataset in memory (for writing, and for small data).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// Sample rate (Hz).
+    pub rate_hz: f64,
+    /// Time (s), optional.
+    pub time: Option<Vec<f64>>,
+    /// Base forces `fb1..fb6` (N), one vector per channel.
+    pub fb: [Vec<f64>; 6],
+    /// Accelerations `acc1..acc6` (m/s^2).
+    pub acc: [Vec<f64>; 6],
+    /// Motor forces `fm1..fm6` (N), optional.
+    pub fm: Option<[Vec<f64>; 6]>,
+}
+
+/// Where a file column goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Slot {
+    Time,
+    Fb(usize),
+    Acc(usize),
+    Fm(usize),
+    Ignore,
+}
+
+/// The column layout of a file: slot of each column, plus checks.
+#[derive(Debug, Clone)]
+struct Layout {
+    names: Vec<String>,
+    slots: Vec<Slot>,
+    has_fm: bool,
+    has_time: bool,
+}
+
+impl Layout {
+    fn new(file: &Path, names: Vec<String>) -> CliResult<Self> {
+        let mut slots = Vec::with_capacity(names.len());
+        for (c, name) in names.iter().enumerate() {
+            if let Some(prev) = names.iter().take(c).position(|n| n == name) {
+                return Err(CliError::input(format!(
+                    "dataset {}: column {} \"{name}\" duplicates column {}",
+                    file.display(),
+                    c + 1,
+                    prev + 1
+                )));
+            }
+            let find = |set: &[&str; 6]| set.iter().position(|s| s == name);
+            slots.push(if name == TIME {
+                Slot::Time
+            } else if let Some(i) = find(&FB) {
+                Slot::Fb(i)
+            } else if let Some(i) = find(&ACC) {
+                Slot::Acc(i)
+            } else if let Some(i) = find(&FM) {
+                Slot::Fm(i)
+            } else {
+                Slot::Ignore
+            });
+        }
+        let present = |s: Slot| slots.contains(&s);
+        let missing: Vec<&str> = (0..6)
+            .filter(|&i| !present(Slot::Fb(i)))
+            .map(|i| FB[i])
+            .chain((0..6).filter(|&i| !present(Slot::Acc(i))).map(|i| ACC[i]))
+            .collect();
+        if !missing.is_empty() {
+            return Err(CliError::input(format!(
+                "dataset {}: missing channel(s) {} (columns found: {})",
+                file.display(),
+                missing.join(", "),
+                names.join(", ")
+            )));
+        }
+        let fm_count = (0..6).filter(|&i| present(Slot::Fm(i))).count();
+        if fm_count != 0 && fm_count != 6 {
+            let absent: Vec<&str> = (0..6)
+                .filter(|&i| !present(Slot::Fm(i)))
+                .map(|i| FM[i])
+                .collect();
+            return Err(CliError::input(format!(
+                "dataset {}: motor forces are all six or none: missing channel(s) {}",
+                file.display(),
+                absent.join(", ")
+            )));
+        }
+        Ok(Layout {
+            has_fm: fm_count == 6,
+            has_time: present(Slot::Time),
+            names,
+            slots,
+        })
+    }
+}
+
+/// Per-pass checks: time monotonicity and range, constant channels.
+struct Tracker {
+    file: PathBuf,
+    rows: u64,
+    t_first: f64,
+    t_last: f64,
+    min: Vec<f64>,
+    max: Vec<f64>,
+}
+
+impl Tracker {
+    fn new(file: &Path, cols: usize) -> Self {
+        Tracker {
+            file: file.to_path_buf(),
+            rows: 0,
+            t_first: f64::NAN,
+            t_last: f64::NAN,
+            min: vec![f64::INFINITY; cols],
+            max: vec![f64::NEG_INFINITY; cols],
+        }
+    }
+
+    /// Place the values of one row into a sample; `where_` names the row for errors.
+    fn fill(
+        &mut self,
+        layout: &Layout,
+        values: impl Iterator<Item = CliResult<f64>>,
+        where_: &dyn Fn() -> String,
+    ) -> CliResult<Sample> {
+        let mut s = Sample::default();
+        let mut fm = [0.0; 6];
+        for (c, v) in values.enumerate() {
+            let v = v?;
+            let slot = layout.slots.get(c).copied().unwrap_or(Slot::Ignore);
+            if slot == Slot::Ignore {
+                continue;
+            }
+            if !v.is_finite() {
+                return Err(CliError::input(format!(
+                    "dataset {}: {}, column {} ({}): value {v} is not finite",
+                    self.file.display(),
+                    where_(),
+                    c + 1,
+                    layout.names.get(c).map(String::as_str).unwrap_or("?")
+                )));
+            }
+            if let (Some(lo), Some(hi)) = (self.min.get_mut(c), self.max.get_mut(c)) {
+                *lo = lo.min(v);
+                *hi = hi.max(v);
+            }
+            match slot {
+                Slot::Time => {
+                    if self.rows > 0 && v <= self.t_last {
+                        return Err(CliError::input(format!(
+                            "dataset {}: {}, column {} (time): time {v} s does not increase (previous row {} s)",
+                            self.file.display(),
+                            where_(),
+                            c + 1,
+                            self.t_last
+                        )));
+                    }
+                    if self.rows == 0 {
+                        self.t_first = v;
+                    }
+                    self.t_last = v;
+                    s.time = Some(v);
+                }
+                Slot::Fb(i) => s.fb[i] = v,
+                Slot::Acc(i) => s.acc[i] = v,
+                Slot::Fm(i) => fm[i] = v,
+                Slot::Ignore => {}
+            }
+        }
+        if layout.has_fm {
+            s.fm = Some(fm);
+        }
+        self.rows += 1;
+        Ok(s)
+    }
+
+    /// End-of-pass checks and the summary.
+    fn finish(self, layout: &Layout, meta_rate: Option<f64>) -> CliResult<Summary> {
+        let file = self.file.display();
+        if self.rows == 0 {
+            return Err(CliError::input(format!(
+                "dataset {file}: too few samples: the file has no data rows"
+            )));
+        }
+        if self.rows >= 2 {
+            for (c, slot) in layout.slots.iter().enumerate() {
+                if matches!(slot, Slot::Ignore | Slot::Time) {
+                    continue;
+                }
+                if let (Some(lo), Some(hi)) = (self.min.get(c), self.max.get(c))
+                    && lo == hi
+                {
+                    return Err(CliError::input(format!(
+                        "dataset {file}: channel {} (column {}) is constant ({lo}) over all {} rows: dead sensor or disconnected channel",
+                        layout.names.get(c).map(String::as_str).unwrap_or("?"),
+                        c + 1,
+                        self.rows
+                    )));
+                }
+            }
+        }
+        let time_rate = if layout.has_time && self.rows >= 2 {
+            Some((self.rows - 1) as f64 / (self.t_last - self.t_first))
+        } else {
+            None
+        };
+        if let Some(r) = meta_rate
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(CliError::input(format!(
+                "dataset {file}: sample rate {r} Hz must be positive and finite"
+            )));
+        }
+        if let (Some(r), Some(t)) = (meta_rate, time_rate)
+            && ((r - t) / r).abs() > 1e-3
+        {
+            return Err(CliError::input(format!(
+                "dataset {file}: sample rate {r} Hz disagrees with the time column ({t} Hz from {} rows over {} s)",
+                self.rows,
+                self.t_last - self.t_first
+            )));
+        }
+        Ok(Summary {
+            rows: self.rows,
+            rate_hz: meta_rate.or(time_rate),
+            has_fm: layout.has_fm,
+            has_time: layout.has_time,
+        })
+    }
+}
+
+fn is_npy(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+}
+
+fn open(path: &Path) -> CliResult<File> {
+    File::open(path)
+        .map_err(|e| CliError::input(format!("dataset {}: cannot open: {e}", path.display())))
+}
+
+/// Stream the samples of a CSV or NPY dataset (by extension: `.npy` is NPY, anything else
+/// CSV) through `f`, one row in memory at a time.
+///
+/// # Errors
+/// [`CliError::Input`] naming file, row, column and value for bad data (see the module
+/// doc); any error `f` returns, unchanged.
+pub fn for_each_sample(
+    path: &Path,
+    opts: &ReadOptions,
+    f: impl FnMut(&Sample) -> CliResult<()>,
+) -> CliResult<Summary> {
+    if is_npy(path) {
+        read_npy(path, opts, f)
+    } else {
+        read_csv(path, opts, f)
+    }
+}
+
+/// Read a whole dataset into memory. The rate must be known (flag, metadata or time).
+///
+/// # Errors
+/// As [`for_each_sample`]; [`CliError::Input`] if no sample rate is given.
+pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Dataset> {
+    let mut d = Dataset {
+        rate_hz: 0.0,
+        time: None,
+        fb: Default::default(),
+        acc: Default::default(),
+        fm: None,
+    };
+    let mut time = Vec::new();
+    let mut fm: [Vec<f64>; 6] = Default::default();
+    let summary = for_each_sample(path, opts, |s| {
+        if let Some(t) = s.time {
+            time.push(t);
+        }
+        for i in 0..6 {
+            d.fb[i].push(s.fb[i]);
+            d.acc[i].push(s.acc[i]);
+        }
+        if let Some(m) = s.fm {
+            for (v, x) in fm.iter_mut().zip(m) {
+                v.push(x);
+            }
+        }
+        Ok(())
+    })?;
+    d.rate_hz = summary.rate_hz.ok_or_else(|| {
+        CliError::input(format!(
+            "dataset {}: no sample rate: give --rate, a `# rate_hz=...` comment (CSV), \"rate_hz\" in the sidecar (NPY), or a time column",
+            path.display()
+        ))
+    })?;
+    d.time = summary.has_time.then_some(time);
+    d.fm = summary.has_fm.then_some(fm);
+    Ok(d)
+}
+
+fn read_csv(
+    path: &Path,
+    opts: &ReadOptions,
+    mut f: impl FnMut(&Sample) -> CliResult<()>,
+) -> CliResult<Summary> {
+    let file = path.display().to_string();
+    let mut reader = BufReader::with_capacity(1 << 16, open(path)?);
+    // Leading comment lines: metadata.
+    let mut meta_rate = None;
+    let mut comment_lines = 0u64;
+    loop {
+        let buf = reader
+            .fill_buf()
+            .map_err(|e| CliError::input(format!("dataset {file}: cannot read: {e}")))?;
+        if buf.first() != Some(&b'#') {
+            break;
+        }
+        let mut line = String::new();
+        reader.read_line(&mut line).map_err(|e| {
+            CliError::input(format!(
+                "dataset {file}: cannot read line {}: {e}",
+                comment_lines + 1
+            ))
+        })?;
+        comment_lines += 1;
+        let body = line.trim_start_matches('#').trim();
+        if let Some(v) = body
+            .strip_prefix("rate_hz=")
+            .or_else(|| body.strip_prefix("rate_hz ="))
+        {
+            let r: f64 = v.trim().parse().map_err(|_| {
+                CliError::input(format!(
+                    "dataset {file}: line {comment_lines}: cannot parse rate_hz value \"{}\" as a number",
+                    v.trim()
+                ))
+            })?;
+            meta_rate = Some(r);
+        }
+    }
+    let mut csv = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(reader);
+    let header: Vec<String> = csv
+        .headers()
+        .map_err(|e| CliError::input(format!("dataset {file}: cannot read the header row: {e}")))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    if header.iter().all(|h| h.is_empty()) {
+        return Err(CliError::input(format!(
+            "dataset {file}: no header row (expected column names such as fb1..fb6, acc1..acc6)"
+        )));
+    }
+    let layout = Layout::new(path, header)?;
+    let ncols = layout.names.len();
+    let mut tracker = Tracker::new(path, ncols);
+    let mut rec = csv::ByteRecord::new();
+    loop {
+        let more = csv.read_byte_record(&mut rec).map_err(|e| {
+            CliError::input(format!("dataset {file}: row {}: {e}", tracker.rows + 1))
+        })?;
+        if !more {
+            break;
+        }
+        let row = tracker.rows + 1;
+        let line = rec
+            .position()
+            .map(|p| p.line() + comment_lines)
+            .unwrap_or(0);
+        let where_ = || format!("row {row} (line {line})");
+        if rec.len() != ncols {
+            return Err(CliError::input(format!(
+                "dataset {file}: {} has {} fields, the header has {ncols} (ragged row)",
+                where_(),
+                rec.len()
+            )));
+        }
+        let names = &layout.names;
+        let values = rec.iter().enumerate().map(|(c, field)| {
+            if layout.slots.get(c) == Some(&Slot::Ignore) {
+                return Ok(0.0);
+            }
+            std::str::from_utf8(field)
+                .ok()
+                .and_then(|s| s.parse::<f64>().ok())
+                .ok_or_else(|| {
+                    CliError::input(format!(
+                        "dataset {file}: {}, column {} ({}): cannot parse \"{}\" as a number",
+                        where_(),
+                        c + 1,
+                        names.get(c).map(String::as_str).unwrap_or("?"),
+                        String::from_utf8_lossy(field)
+                    ))
+                })
+        });
+        let s = tracker.fill(&layout, values, &where_)?;
+        f(&s)?;
+    }
+    tracker.finish(&layout, opts.rate_hz.or(meta_rate))
+}
+
+/// The NPY header: shape and order.
+struct NpyHeader {
+    rows: u64,
+    cols: usize,
+    fortran: bool,
+    data_offset: u64,
+}
+
+fn parse_npy_header(path: &Path, r: &mut impl Read) -> CliResult<NpyHeader> {
+    let file = path.display();
+    let bad = |what: &str| {
+        CliError::input(format!(
+            "dataset {file}: not a 2-D float64 NPY file: {what}"
+        ))
+    };
+    let mut magic = [0u8; 8];
+    r.read_exact(&mut magic).map_err(|_| bad("too short"))?;
+    if &magic[..6] != b"\x93NUMPY" {
+        return Err(bad("bad magic"));
+    }
+    let (len, pre) = match magic[6] {
+        1 => {
+            let mut b = [0u8; 2];
+            r.read_exact(&mut b).map_err(|_| bad("too short"))?;
+            (u16::from_le_bytes(b) as usize, 10)
+        }
+        2 | 3 => {
+            let mut b = [0u8; 4];
+            r.read_exact(&mut b).map_err(|_| bad("too short"))?;
+            (u32::from_le_bytes(b) as usize, 12)
+        }
+        v => return Err(bad(&format!("unsupported version {v}"))),
+    };
+    if len > 1 << 20 {
+        return Err(bad("header too long"));
+    }
+    let mut h = vec![0u8; len];
+    r.read_exact(&mut h).map_err(|_| bad("truncated header"))?;
+    let h = String::from_utf8_lossy(&h);
+    let descr_ok = h.contains("'descr': '<f8'") || h.contains("'descr': '=f8'");
+    if !descr_ok {
+        return Err(bad(&format!(
+            "dtype is not little-endian float64 (header {})",
+            h.trim()
+        )));
+    }
+    let fortran = h.contains("'fortran_order': True");
+    let shape = h
+        .split("'shape':")
+        .nth(1)
+        .and_then(|s| s.split(')').next())
+        .map(|s| s.trim().trim_start_matches('('))
+        .ok_or_else(|| bad("no shape"))?;
+    let dims: Vec<u64> = shape
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse::<u64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad(&format!("bad shape ({shape})")))?;
+    let [rows, cols] = dims[..] else {
+        return Err(bad(&format!("shape ({shape}) is not 2-D")));
+    };
+    Ok(NpyHeader {
+        rows,
+        cols: cols as usize,
+        fortran,
+        data_offset: (pre + len) as u64,
+    })
+}
+
+/// The sidecar of an NPY file: `FILE.npy.json`.
+pub fn sidecar_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_os_string();
+    s.push(".json");
+    PathBuf::from(s)
+}
+
+#[derive(serde::Deserialize, serde::Serialize)]
+struct Sidecar {
+    columns: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rate_hz: Option<f64>,
+}
+
+fn read_npy(
+    path: &Path,
+    opts: &ReadOptions,
+    mut f: impl FnMut(&Sample) -> CliResult<()>,
+) -> CliResult<Summary> {
+    let file = path.display().to_string();
+    let mut first = BufReader::with_capacity(1 << 16, open(path)?);
+    let hdr = parse_npy_header(path, &mut first)?;
+    let side = sidecar_path(path);
+    let sidecar: Option<Sidecar> = if side.exists() {
+        let text = std::fs::read_to_string(&side).map_err(|e| {
+            CliError::input(format!("dataset {}: cannot read: {e}", side.display()))
+        })?;
+        Some(serde_json::from_str(&text).map_err(|e| {
+            CliError::input(format!(
+                "dataset {}: bad sidecar (expected {{\"columns\": [...], \"rate_hz\": ...}}): {e}",
+                side.display()
+            ))
+        })?)
+    } else {
+        None
+    };
+    let names = match (&opts.columns, &sidecar) {
+        (Some(c), _) => c.clone(),
+        (None, Some(s)) => s.columns.clone(),
+        (None, None) => {
+            return Err(CliError::input(format!(
+                "dataset {file}: NPY column names unknown: write {} ({{\"columns\": [\"fb1\", ...]}}) or pass --columns",
+                side.display()
+            )));
+        }
+    };
+    if names.len() != hdr.cols {
+        return Err(CliError::input(format!(
+            "dataset {file}: {} column names given, the array has {} columns",
+            names.len(),
+            hdr.cols
+        )));
+    }
+    let len = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    let need = hdr.data_offset + hdr.rows * hdr.cols as u64 * 8;
+    if len < need {
+        return Err(CliError::input(format!(
+            "dataset {file}: truncated NPY: {len} bytes, the header promises {need}"
+        )));
+    }
+    let layout = Layout::new(path, names)?;
+    let mut tracker = Tracker::new(path, hdr.cols);
+    let mut row_buf = vec![0.0f64; hdr.cols];
+    let io = |e: std::io::Error| CliError::input(format!("dataset {file}: read error: {e}"));
+    // C order: rows are contiguous. Fortran order: one buffered reader per column.
+    let mut col_readers: Vec<BufReader<File>> = Vec::new();
+    if hdr.fortran {
+        for c in 0..hdr.cols {
+            let mut fh = open(path)?;
+            fh.seek(SeekFrom::Start(hdr.data_offset + c as u64 * hdr.rows * 8))
+                .map_err(io)?;
+            col_readers.push(BufReader::with_capacity(1 << 14, fh));
+        }
+    }
+    let mut b = [0u8; 8];
+    for row in 1..=hdr.rows {
+        for (c, slot) in row_buf.iter_mut().enumerate() {
+            let r: &mut dyn Read = if hdr.fortran {
+                match col_readers.get_mut(c) {
+                    Some(r) => r,
+                    None => return Err(io(std::io::ErrorKind::UnexpectedEof.into())),
+                }
+            } else {
+                &mut first
+            };
+            r.read_exact(&mut b).map_err(io)?;
+            *slot = f64::from_le_bytes(b);
+        }
+        let where_ = || format!("row {row}");
+        let s = tracker.fill(&layout, row_buf.iter().map(|&v| Ok(v)), &where_)?;
+        f(&s)?;
+    }
+    let meta = opts.rate_hz.or(sidecar.and_then(|s| s.rate_hz));
+    tracker.finish(&layout, meta)
+}
+
+impl Dataset {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.fb[0].len()
+    }
+
+    /// Whether the dataset has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Column names and data in file order: time, fb1..fb6, acc1..acc6, fm1..fm6.
+    fn columns(&self) -> CliResult<Vec<(&'static str, &[f64])>> {
+        let mut cols: Vec<(&'static str, &[f64])> = Vec::new();
+        if let Some(t) = &self.time {
+            cols.push((TIME, t));
+        }
+        for (name, c) in FB.iter().zip(&self.fb) {
+            cols.push((name, c));
+        }
+        for (name, c) in ACC.iter().zip(&self.acc) {
+            cols.push((name, c));
+        }
+        if let Some(fm) = &self.fm {
+            for (name, c) in FM.iter().zip(fm) {
+                cols.push((name, c));
+            }
+        }
+        let n = self.len();
+        if let Some((name, c)) = cols.iter().find(|(_, c)| c.len() != n) {
+            return Err(CliError::input(format!(
+                "dataset: channel {name} has {} samples, fb1 has {n}",
+                c.len()
+            )));
+        }
+        Ok(cols)
+    }
+}
+
+/// Write a dataset as CSV (`# rate_hz=...` comment, header row, one row per sample; values
+/// in shortest round-trip form), atomically.
+///
+/// # Errors
+/// [`CliError::Input`] if channel lengths differ; [`CliError::Runtime`] on IO failure.
+pub fn write_csv(path: &Path, d: &Dataset) -> CliResult<()> {
+    use std::fmt::Write as _;
+    let cols = d.columns()?;
+    let mut s = String::with_capacity(d.len() * cols.len() * 20 + 200);
+    let _ = writeln!(s, "# rate_hz={}", d.rate_hz);
+    let names: Vec<&str> = cols.iter().map(|(n, _)| *n).collect();
+    s.push_str(&names.join(","));
+    s.push('\n');
+    for k in 0..d.len() {
+        for (c, (_, col)) in cols.iter().enumerate() {
+            if c > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{}", col.get(k).copied().unwrap_or(f64::NAN));
+        }
+        s.push('\n');
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+/// Write a dataset as a C-order float64 NPY file plus its sidecar `FILE.npy.json`
+/// (column names, rate), both atomically.
+///
+/// # Errors
+/// As [`write_csv`].
+pub fn write_npy(path: &Path, d: &Dataset) -> CliResult<()> {
+    let cols = d.columns()?;
+    let n = d.len();
+    let mut header = format!(
+        "{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {}), }}",
+        cols.len()
+    );
+    // Pad so that magic (6) + version (2) + length (2) + header + '\n' is a multiple of 64.
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = Vec::with_capacity(10 + header.len() + n * cols.len() * 8);
+    bytes.extend_from_slice(b"\x93NUMPY\x01\x00");
+    bytes.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    bytes.extend_from_slice(header.as_bytes());
+    for k in 0..n {
+        for (_, col) in &cols {
+            bytes.extend_from_slice(&col.get(k).copied().unwrap_or(f64::NAN).to_le_bytes());
+        }
+    }
+    write_atomic(path, &bytes)?;
+    write_json(
+        &sidecar_path(path),
+        &Sidecar {
+            columns: cols.iter().map(|(n, _)| n.to_string()).collect(),
+            rate_hz: Some(d.rate_hz),
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_dataset(n: usize, with_fm: bool) -> Dataset {
+        let ch = |k: usize| {
+            (0..n)
+                .map(|i| ((i * 7 + k * 3) % 11) as f64 * 0.25 - 1.0 + k as f64)
+                .collect::<Vec<_>>()
+        };
+        Dataset {
+            rate_hz: 5000.0,
+            time: Some((0..n).map(|i| i as f64 / 5000.0).collect()),
+            fb: std::array::from_fn(ch),
+            acc: std::array::from_fn(|k| ch(k + 6)),
+            fm: with_fm.then(|| std::array::from_fn(|k| ch(k + 12))),
+        }
+    }
+
+    #[test]
+    fn csv_and_npy_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        for fm in [false, true] {
+            let d = sample_dataset(300, fm);
+            let p = dir.path().join("d.csv");
+            write_csv(&p, &d).unwrap();
+            assert_eq!(read(&p, &ReadOptions::default()).unwrap(), d);
+            let q = dir.path().join("d.npy");
+            write_npy(&q, &d).unwrap();
+            assert_eq!(read(&q, &ReadOptions::default()).unwrap(), d);
+        }
+    }
+
+    #[test]
+    fn npy_fortran_order_and_columns_flag() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = sample_dataset(50, false);
+        let cols = d.columns().unwrap();
+        let names: Vec<String> = cols.iter().map(|(n, _)| n.to_string()).collect();
+        let mut header = format!(
+            "{{'descr': '<f8', 'fortran_order': True, 'shape': ({}, {}), }}",
+            d.len(),
+            cols.len()
+        );
+        while (10 + header.len() + 1) % 64 != 0 {
+            header.push(' ');
+        }
+        header.push('\n');
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend_from_slice(&(header.len() as u16).to_le_bytes());
+        bytes.extend_from_slice(header.as_bytes());
+        for (_, c) in &cols {
+            for v in c.iter() {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        let p = dir.path().join("f.npy");
+        std::fs::write(&p, bytes).unwrap();
+        let opts = ReadOptions {
+            rate_hz: None,
+            columns: Some(names),
+        };
+        let back = read(&p, &opts).unwrap();
+        assert_eq!(back, d);
+    }
+}
