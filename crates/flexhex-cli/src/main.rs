@@ -8,6 +8,8 @@
 
 mod commands;
 mod config;
+#[allow(dead_code)] // the in-memory reader and writers serve `simulate`/`excite` as they land
+mod dataset;
 #[allow(dead_code)]
 mod error;
 #[allow(dead_code)] // used by the verbs as they land
@@ -34,6 +36,8 @@ enum Command {
     Model(commands::model::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
+    /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
+    Identify(commands::identify::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
@@ -45,6 +49,7 @@ fn main() {
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
+        Command::Identify(a) => commands::identify::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
     };

@@ -14,7 +14,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("max |Mp - Chen 2001 Sec. 3.4| = {err:.2e}");
     assert!(err < 1e-3);
     let modes = model.modes()?;
-    println!("natural frequencies (Hz): {:.2?}", modes.natural_frequencies_hz);
+    println!(
+        "natural frequencies (Hz): {:.2?}",
+        modes.natural_frequencies_hz
+    );
     assert!(modes.natural_frequencies_hz[0] > 19.0 && modes.natural_frequencies_hz[5] < 45.0);
     Ok(())
 }
