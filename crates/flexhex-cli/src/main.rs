@@ -32,6 +32,8 @@ enum Command {
     Model(commands::model::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
+    /// Excitation signals for an identification experiment (motor force CSV).
+    Excite(commands::excite::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
 }
@@ -41,6 +43,7 @@ fn main() {
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
+        Command::Excite(a) => commands::excite::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {
