@@ -38,6 +38,8 @@ enum Command {
     Decouple(commands::decouple::Args),
     /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
     Identify(commands::identify::Args),
+    /// Excitation signals for an identification experiment (motor force CSV).
+    Excite(commands::excite::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
@@ -50,6 +52,7 @@ fn main() {
         Command::Model(a) => commands::model::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Identify(a) => commands::identify::run(a),
+        Command::Excite(a) => commands::excite::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
     };
