@@ -40,6 +40,7 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod calibrate;
 pub mod decouple;
 pub mod frf;
 pub mod geometry;

@@ -346,6 +346,26 @@ pub fn decouple(
 }
 
 impl Decoupler {
+    /// The Jacobian decouplers with unit-consistent Cartesian channels: with
+    /// `D = diag(sqrt(diag(J^T J)))` (m for the rotational channels, 1 for the translational
+    /// ones on a cubic design), `u' = D^-1 J^T f_m` and `y' = D^-1 J^T f_b` are all forces (N),
+    /// so the channel separation no longer depends on the unit of length; the decoupled plant
+    /// is `D^-1 (T_y G T_u) D`, a diagonal similarity (same diagonal, same RGA).
+    /// Other methods are returned unchanged.
+    pub fn cartesian_normalized(&self, jacobian: &Matrix6) -> Decoupler {
+        if !matches!(self.method, Method::JacobianTranspose | Method::JacobianInverse) {
+            return self.clone();
+        }
+        let jtj = jacobian.transpose() * jacobian;
+        let d = nalgebra::Vector6::from_fn(|i, _| jtj[(i, i)].max(f64::MIN_POSITIVE).sqrt());
+        let dm = Matrix6::from_diagonal(&d);
+        let dinv = Matrix6::from_diagonal(&d.map(|x| 1.0 / x));
+        let mut out = self.clone();
+        out.input_transform = self.input_transform * dm;
+        out.output_transform = dinv * self.output_transform;
+        out
+    }
+
     /// The decoupled plant `T_y G(j w) T_u` at each frequency of `freq_hz`.
     ///
     /// # Errors

@@ -1,0 +1,508 @@
+//! The calibration pipeline, flexhex's main job: excite -> measure -> identify `Mp` by SPDE
+//! -> decouple -> validate, as in the UW experiment (Chen & McInroy Sec. IV-V; Chen 2001
+//! Sec. 2.4, Figs. 2.1-2.3).
+//!
+//! Two entry points share every step after the measurement:
+//!
+//! * [`simulate_and_calibrate`]: the [`Scenario`] builds a "true" plant from the design
+//!   (a counterweight taken off, plus manufacturing variances), runs the identification
+//!   experiment on it (band-limited noise on the six voice coils, the measurement chain of
+//!   [`crate::sim::ChainConfig`]), identifies `Mp` from the base forces and strut-axis
+//!   accelerations (eq. 15, SPDE eq. 16), builds three decouplers of the dirty box (J^T from the
+//!   design, V from the design `Mp`, V from the identified `Mp`) and validates each in a
+//!   separate experiment driving the decoupled inputs `u` with independent noise, estimating the
+//!   6x6 frequency response from `u` to `y = T_y f_b` (H1, coherence).
+//! * [`calibrate_measured`]: the same from a measured record (a real user's path). Without
+//!   separate validation experiments, the decoupled signals are formed from the one record:
+//!   `u = T_u^-1 f_m`, `y = T_y f_b` (the transforms are static, so this is the experiment
+//!   that would have been run with `u` as the excitation; only the excitation's spectrum
+//!   differs).
+//!
+//! Channel separation and the RGA number are those of [`crate::decouple::Coupling`], taken
+//! from the estimated FRF over the band (default 30-100 Hz, channel 5, as the paper).
+
+use crate::decouple::{DecoupleError, DecoupleOptions, Method, coupling, decouple};
+use crate::frf::{Frf, FrfError, WelchConfig, h1};
+use crate::geometry::Hexapod;
+use crate::identify::{Gram, IdentifyError, SpdeEstimate, spde, symmetric_procrustes};
+use crate::model::{JointSpaceModel, ModelError, Problem};
+use crate::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
+use crate::signal::SignalError;
+use crate::sim::{
+    ChainConfig, ClipCounts, CoriolisRatio, ExperimentRecord, LinearPlant, ManufacturingSpread,
+    NonlinearConfig, NonlinearPlant, Plant, SimError, coriolis_energy_ratio, perturb,
+    run_experiment, with_point_mass,
+};
+use crate::{Matrix6, Vector6};
+use nalgebra::{Complex, DMatrix, Point3};
+
+/// Errors of the calibration pipeline (each names the step that failed).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrateError {
+    /// Building the true plant or running an experiment failed.
+    #[error("simulation: {0}")]
+    Sim(#[from] SimError),
+    /// The excitation could not be generated.
+    #[error("excitation: {0}")]
+    Signal(#[from] SignalError),
+    /// Identification failed (e.g. a dead channel makes A^T A singular).
+    #[error("identification: {0}")]
+    Identify(#[from] IdentifyError),
+    /// A decoupler could not be built.
+    #[error("decoupling: {0}")]
+    Decouple(#[from] DecoupleError),
+    /// The model of the design or of the identified Mp is invalid.
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+    /// The frequency-response estimate failed.
+    #[error("frequency response: {0}")]
+    Frf(#[from] FrfError),
+    /// A parameter of the scenario is out of range.
+    #[error("{field} must be {requirement}, got {value}")]
+    Parameter {
+        /// The parameter.
+        field: &'static str,
+        /// The rule.
+        requirement: &'static str,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// A point mass on the payload (a counterweight).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Counterweight {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Position in {P} relative to the design payload's centre of mass (m).
+    pub position_p: Point3<f64>,
+}
+
+/// Which plant stands in for the hardware.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantKind {
+    /// The joint-space LTI model, ZOH-discretized ([`LinearPlant`]).
+    Linear,
+    /// The nonlinear rigid-body plant ([`NonlinearPlant`]).
+    Nonlinear,
+}
+
+/// Everything that defines a simulated calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The design model (what the engineer believes).
+    pub design: Hexapod,
+    /// A counterweight present in the design and taken off the true plant (`None`: none).
+    pub counterweight_removed: Option<Counterweight>,
+    /// Manufacturing and payload variances of the true plant.
+    pub spread: ManufacturingSpread,
+    /// Seed of the true plant's variances.
+    pub plant_seed: u64,
+    /// Identification excitation (motor forces; band-limited noise).
+    pub excitation: NoiseConfig,
+    /// Samples of each validation experiment.
+    pub validation_samples: usize,
+    /// RMS of the largest motor force channel in the validation experiments (N).
+    pub validation_rms_n: f64,
+    /// The measurement chain.
+    pub chain: ChainConfig,
+    /// Linear or nonlinear plant.
+    pub plant: PlantKind,
+    /// Welch segmenting of the FRF estimates.
+    pub welch: WelchConfig,
+    /// Band of the coupling metrics (Hz).
+    pub band_hz: (f64, f64),
+    /// The channel whose separation is reported (0-based; 4 is the paper's channel 5).
+    pub channel: usize,
+    /// Seed of the excitations and sensor noise.
+    pub seed: u64,
+}
+
+/// The counterweight of the `chen2002-decoupling` scenario: 1.5 kg, 0.20 m below the design
+/// payload's centre of mass. Taking it off moves the centre of mass 28.5 mm up, to 40.6 mm
+/// above the cube centre (the papers only say the counterweight was removed; these figures are
+/// our choice, "a few centimetres off the cube centre").
+pub const CHEN2002_COUNTERWEIGHT: Counterweight = Counterweight {
+    mass: 1.5,
+    position_p: Point3::new(0.0, 0.0, -0.20),
+};
+
+impl Scenario {
+    /// The UW experiment of Chen & McInroy Figs. 2-4 / Chen 2001 Figs. 2.1-2.3: design `uw`,
+    /// true plant `uw` with [`CHEN2002_COUNTERWEIGHT`] removed and
+    /// [`ManufacturingSpread::typical`] variances, the nonlinear plant, 262,144 samples of
+    /// 80 Hz band-limited noise at 5 kHz (4 N RMS per voice coil), validation experiments of
+    /// 131,072 samples, `nperseg` 4096, channel 5 over 30-100 Hz.
+    pub fn chen2002(seed: u64) -> Self {
+        Self {
+            design: crate::reference::uw(),
+            counterweight_removed: Some(CHEN2002_COUNTERWEIGHT),
+            spread: ManufacturingSpread::typical(),
+            plant_seed: seed,
+            excitation: NoiseConfig {
+                amplitude: Amplitude::Rms(4.0),
+                seed,
+                ..NoiseConfig::default()
+            },
+            validation_samples: 131_072,
+            validation_rms_n: 4.0,
+            chain: ChainConfig::default(),
+            plant: PlantKind::Nonlinear,
+            welch: WelchConfig::new(8192),
+            band_hz: (30.0, 100.0),
+            channel: 4,
+            seed,
+        }
+    }
+
+    /// The true plant: the design with the counterweight removed, then perturbed.
+    ///
+    /// # Errors
+    /// [`CalibrateError::Sim`] if the removal or the variances make an invalid hexapod.
+    pub fn true_plant(&self) -> Result<Hexapod, CalibrateError> {
+        let base = match &self.counterweight_removed {
+            Some(cw) => with_point_mass(&self.design, -cw.mass, &cw.position_p)?,
+            None => self.design.clone(),
+        };
+        Ok(perturb(&base, &self.spread, self.plant_seed)?)
+    }
+}
+
+/// Stages of the pipeline, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Running the identification experiment.
+    Identification,
+    /// Estimating Mp.
+    Estimation,
+    /// Validation experiment `i` of `n`.
+    Validation(usize, usize),
+    /// Estimating frequency responses.
+    Frf,
+}
+
+/// One decoupler and its validation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Validation {
+    /// `jacobian_transpose`, `design_similarity` or `identified_similarity`.
+    pub name: &'static str,
+    /// `T_u` (`f_m = T_u u`).
+    pub input_transform: Matrix6,
+    /// `T_y` (`y = T_y f_b`).
+    pub output_transform: Matrix6,
+    /// The estimated decoupled FRF from `u` (6) to `y` (6). For J^T the Cartesian channels
+    /// are normalized to newtons ([`crate::decouple::Decoupler::cartesian_normalized`]).
+    pub frf: Frf,
+    /// Separation (dB) of the reported channel, mean over the band.
+    pub separation_db: f64,
+    /// Separation (dB) of every channel, mean over the band.
+    pub separation_all_db: Vec<f64>,
+    /// RGA number, mean over the band.
+    pub rga_number: f64,
+    /// Saturation counts of the validation experiment (zero for measured data).
+    pub saturation: ClipCounts,
+}
+
+/// The result of a calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    /// Mp of the design model.
+    pub mp_design: Matrix6,
+    /// Mp of the true plant (`None` for measured data).
+    pub mp_true: Option<Matrix6>,
+    /// The SPDE estimate.
+    pub spde: SpdeEstimate,
+    /// The symmetric Procrustes estimate (for comparison).
+    pub sp: DMatrix<f64>,
+    /// `||Mp_hat - Mp_true||_F / ||Mp_true||_F` (`None` for measured data).
+    pub mp_relative_error: Option<f64>,
+    /// `||Mp_design - Mp_true||_F / ||Mp_true||_F` (`None` for measured data).
+    pub design_relative_error: Option<f64>,
+    /// Samples of the identification record.
+    pub samples: usize,
+    /// Saturation counts of the identification experiment.
+    pub saturation: ClipCounts,
+    /// Measured Coriolis energy ratios of the identification experiment (simulated only).
+    pub coriolis: Option<CoriolisRatio>,
+    /// The three validations.
+    pub validations: Vec<Validation>,
+    /// The band (Hz) and reported channel (0-based).
+    pub band_hz: (f64, f64),
+    /// The reported channel (0-based).
+    pub channel: usize,
+}
+
+/// Mp by SPDE (and SP for comparison) from a record: `A` = strut-axis accelerations,
+/// `B` = base forces (eq. 15: `f_b = Mp p_u''`), rows = samples.
+///
+/// # Errors
+/// [`CalibrateError::Identify`].
+pub fn identify_record(rec: &ExperimentRecord) -> Result<(SpdeEstimate, DMatrix<f64>), CalibrateError> {
+    let mut g = Gram::new(6)?;
+    let mut a = [0.0; 6];
+    let mut b = [0.0; 6];
+    for k in 0..rec.len() {
+        for i in 0..6 {
+            a[i] = rec.acc[i][k];
+            b[i] = rec.fb[i][k];
+        }
+        g.push(&a, &b)?;
+    }
+    let est = spde(&g)?;
+    let sp = symmetric_procrustes(&g)?.x;
+    Ok((est, sp))
+}
+
+fn to_matrix6(x: &DMatrix<f64>) -> Matrix6 {
+    Matrix6::from_fn(|i, j| x[(i, j)])
+}
+
+fn decouplers(
+    design: &JointSpaceModel,
+    mp_hat: &Matrix6,
+) -> Result<Vec<(&'static str, Matrix6, Matrix6)>, CalibrateError> {
+    let opts = DecoupleOptions::default();
+    // J^T with unit-consistent (newton) Cartesian channels, so that its channel separation
+    // does not depend on the unit of length (see Decoupler::cartesian_normalized).
+    let jt = decouple(design, Method::JacobianTranspose, Problem::Dirty, opts)?
+        .cartesian_normalized(&design.jacobian);
+    let vd = decouple(design, Method::Similarity, Problem::Dirty, opts)?;
+    let mut identified = design.clone();
+    identified.mp = *mp_hat;
+    let vi = decouple(&identified, Method::Similarity, Problem::Dirty, opts)?;
+    Ok(vec![
+        ("jacobian_transpose", jt.input_transform, jt.output_transform),
+        ("design_similarity", vd.input_transform, vd.output_transform),
+        ("identified_similarity", vi.input_transform, vi.output_transform),
+    ])
+}
+
+fn transform(t: &Matrix6, x: &[Vec<f64>; 6]) -> [Vec<f64>; 6] {
+    let n = x[0].len();
+    let mut out: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(n));
+    let mut v = Vector6::zeros();
+    for k in 0..n {
+        for i in 0..6 {
+            v[i] = x[i][k];
+        }
+        let y = t * v;
+        for i in 0..6 {
+            out[i].push(y[i]);
+        }
+    }
+    out
+}
+
+fn metrics(
+    frf: &Frf,
+    band: (f64, f64),
+    channel: usize,
+) -> Result<(f64, Vec<f64>, f64), CalibrateError> {
+    let bins: Vec<usize> = frf
+        .freq_hz
+        .iter()
+        .enumerate()
+        .filter(|(k, f)| **f >= band.0 && **f <= band.1 && !frf.singular_bins.contains(k))
+        .map(|(k, _)| k)
+        .collect();
+    if bins.is_empty() {
+        return Err(CalibrateError::Parameter {
+            field: "band_hz",
+            requirement: "wide enough to contain a frequency bin of the estimate",
+            value: band.1 - band.0,
+        });
+    }
+    let p = frf.noutputs();
+    let samples: Vec<DMatrix<Complex<f64>>> = bins
+        .iter()
+        .map(|&k| DMatrix::from_fn(p, p, |i, j| frf.h[i][j][k]))
+        .collect();
+    let c = coupling(&samples);
+    let all = c.mean_separation_db();
+    let sep = all.get(channel).copied().unwrap_or(f64::NAN);
+    Ok((sep, all, c.mean_rga_number()))
+}
+
+fn make_plant(hex: &Hexapod, kind: PlantKind, rate_hz: f64) -> Result<Box<dyn Plant>, CalibrateError> {
+    let dt = 1.0 / rate_hz;
+    Ok(match kind {
+        PlantKind::Linear => Box::new(LinearPlant::new(hex, dt)?),
+        PlantKind::Nonlinear => Box::new(NonlinearPlant::new(
+            hex,
+            NonlinearConfig {
+                dt,
+                ..NonlinearConfig::default()
+            },
+        )?),
+    })
+}
+
+fn rms(x: &[f64]) -> f64 {
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
+}
+
+/// Run the simulated calibration of `scenario` (module doc). `progress(stage, fraction)` is
+/// called between steps.
+///
+/// # Errors
+/// Any step's error, wrapped in [`CalibrateError`].
+pub fn simulate_and_calibrate(
+    scenario: &Scenario,
+    progress: &mut dyn FnMut(Stage, f64),
+) -> Result<Calibration, CalibrateError> {
+    if scenario.channel >= 6 {
+        return Err(CalibrateError::Parameter {
+            field: "channel",
+            requirement: "0..=5",
+            value: scenario.channel as f64,
+        });
+    }
+    if !(scenario.validation_rms_n.is_finite() && scenario.validation_rms_n > 0.0) {
+        return Err(CalibrateError::Parameter {
+            field: "validation_rms_n",
+            requirement: "positive and finite",
+            value: scenario.validation_rms_n,
+        });
+    }
+    let rate = scenario.excitation.rate_hz;
+    let truth = scenario.true_plant()?;
+    let design_model = JointSpaceModel::new(&scenario.design)?;
+    let true_model = JointSpaceModel::new(&truth)?;
+    let mut plant = make_plant(&truth, scenario.plant, rate)?;
+    let mut chain = scenario.chain;
+    chain.sample_rate_hz = rate;
+
+    progress(Stage::Identification, 0.0);
+    let exc = band_limited_noise(&scenario.excitation)?;
+    let mut id_chain = chain;
+    id_chain.record_truth = scenario.plant == PlantKind::Nonlinear;
+    let rec = run_experiment(plant.as_mut(), &exc.channels, &id_chain, scenario.seed)?;
+    let coriolis = if id_chain.record_truth {
+        Some(coriolis_energy_ratio(&rec)?)
+    } else {
+        None
+    };
+    progress(Stage::Estimation, 0.0);
+    let (est, sp) = identify_record(&rec)?;
+    let mp_hat = to_matrix6(&est.x);
+    let rel = |m: &Matrix6| (m - true_model.mp).norm() / true_model.mp.norm();
+
+    let decs = decouplers(&design_model, &mp_hat)?;
+    let n_val = decs.len();
+    let mut validations = Vec::with_capacity(n_val);
+    for (vi, (name, tu, ty)) in decs.into_iter().enumerate() {
+        progress(Stage::Validation(vi + 1, n_val), vi as f64 / n_val as f64);
+        let cfg = NoiseConfig {
+            samples: scenario.validation_samples,
+            seed: scenario.seed.wrapping_add(1000 + vi as u64),
+            amplitude: Amplitude::Rms(1.0),
+            ..scenario.excitation.clone()
+        };
+        let u = band_limited_noise(&cfg)?.channels;
+        let fm = transform(&tu, &u);
+        let peak_rms = fm.iter().map(|c| rms(c)).fold(0.0, f64::max);
+        let scale = scenario.validation_rms_n / peak_rms;
+        let u: [Vec<f64>; 6] = u.map(|c| c.into_iter().map(|x| x * scale).collect());
+        let fm: Vec<Vec<f64>> = transform(&tu, &u).into_iter().collect();
+        let vrec = run_experiment(plant.as_mut(), &fm, &chain, scenario.seed.wrapping_add(2000 + vi as u64))?;
+        progress(Stage::Frf, (vi as f64 + 0.5) / n_val as f64);
+        let y = transform(&ty, &vrec.fb);
+        // The DAC's output is the motor force actually applied; u seen by the plant is
+        // T_u^-1 of it (equal to the command up to quantization).
+        let tu_inv = tu.try_inverse().ok_or(DecoupleError::Model(ModelError::NotSpd {
+            matrix: "T_u",
+            detail: "singular".into(),
+        }))?;
+        let u_applied = transform(&tu_inv, &vrec.fm);
+        let ins: Vec<&[f64]> = u_applied.iter().map(|c| c.as_slice()).collect();
+        let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
+        let frf = h1(&ins, &outs, rate, &scenario.welch)?;
+        let (sep, all, rga) = metrics(&frf, scenario.band_hz, scenario.channel)?;
+        validations.push(Validation {
+            name,
+            input_transform: tu,
+            output_transform: ty,
+            frf,
+            separation_db: sep,
+            separation_all_db: all,
+            rga_number: rga,
+            saturation: vrec.saturation,
+        });
+    }
+    progress(Stage::Frf, 1.0);
+    Ok(Calibration {
+        mp_design: design_model.mp,
+        mp_true: Some(true_model.mp),
+        mp_relative_error: Some(rel(&mp_hat)),
+        design_relative_error: Some(rel(&design_model.mp)),
+        spde: est,
+        sp,
+        samples: rec.len(),
+        saturation: rec.saturation,
+        coriolis,
+        validations,
+        band_hz: scenario.band_hz,
+        channel: scenario.channel,
+    })
+}
+
+/// Calibrate from a measured record (module doc): SPDE on `(acc, fb)`, the three decouplers
+/// from `design`, and their validation from the same record.
+///
+/// # Errors
+/// Any step's error, wrapped in [`CalibrateError`].
+pub fn calibrate_measured(
+    design: &Hexapod,
+    rec: &ExperimentRecord,
+    welch: &WelchConfig,
+    band_hz: (f64, f64),
+    channel: usize,
+) -> Result<Calibration, CalibrateError> {
+    if channel >= 6 {
+        return Err(CalibrateError::Parameter {
+            field: "channel",
+            requirement: "0..=5",
+            value: channel as f64,
+        });
+    }
+    let design_model = JointSpaceModel::new(design)?;
+    let (est, sp) = identify_record(rec)?;
+    let mp_hat = to_matrix6(&est.x);
+    let mut validations = Vec::new();
+    for (name, tu, ty) in decouplers(&design_model, &mp_hat)? {
+        let tu_inv = tu.try_inverse().ok_or(DecoupleError::Model(ModelError::NotSpd {
+            matrix: "T_u",
+            detail: "singular".into(),
+        }))?;
+        let u = transform(&tu_inv, &rec.fm);
+        let y = transform(&ty, &rec.fb);
+        let ins: Vec<&[f64]> = u.iter().map(|c| c.as_slice()).collect();
+        let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
+        let frf = h1(&ins, &outs, rec.sample_rate_hz, welch)?;
+        let (sep, all, rga) = metrics(&frf, band_hz, channel)?;
+        validations.push(Validation {
+            name,
+            input_transform: tu,
+            output_transform: ty,
+            frf,
+            separation_db: sep,
+            separation_all_db: all,
+            rga_number: rga,
+            saturation: ClipCounts::default(),
+        });
+    }
+    Ok(Calibration {
+        mp_design: design_model.mp,
+        mp_true: None,
+        mp_relative_error: None,
+        design_relative_error: None,
+        spde: est,
+        sp,
+        samples: rec.len(),
+        saturation: rec.saturation,
+        coriolis: None,
+        validations,
+        band_hz,
+        channel,
+    })
+}
