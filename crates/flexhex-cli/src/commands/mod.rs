@@ -1,5 +1,6 @@
 //! One module per verb of the command line.
 
+pub mod control;
 pub mod decouple;
 pub mod model;
 pub mod reproduce;

@@ -8,6 +8,11 @@
 //! closest to 1 in log scale and the phase margin the smallest in magnitude; all are kept in
 //! [`Margins::gain_margins`] and [`Margins::phase_margins`].
 //!
+//! Under this convention a loop that crosses `|L| = 1` with a phase between 0 and +180 deg
+//! (integral force feedback on a force sensor: `L ~ +90 deg`) shows a *negative* phase
+//! margin while its closed loop is stable (python-control reports the same): judge
+//! stability by the closed-loop poles ([`super::design::closed_loop_poles`]).
+//!
 //! The grid only brackets crossings; each bracket is refined by bisection on the loop
 //! itself ([`margins`]) or on its log-frequency linear interpolant ([`margins_from_samples`],
 //! for measured frequency responses). Crossings between two grid points that cancel (two
