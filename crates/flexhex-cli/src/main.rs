@@ -38,6 +38,8 @@ enum Command {
     Control(commands::control::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
+    /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
+    Prioritize(commands::prioritize::Args),
 }
 
 fn main() {
@@ -47,6 +49,7 @@ fn main() {
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Control(a) => commands::control::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
+        Command::Prioritize(a) => commands::prioritize::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

@@ -42,11 +42,15 @@
 
 pub mod control;
 pub mod decouple;
+pub mod frf;
 pub mod geometry;
+pub mod identify;
 pub mod kinematics;
 pub mod lti;
 pub mod model;
+pub mod prioritized;
 pub mod reference;
+pub mod signal;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).

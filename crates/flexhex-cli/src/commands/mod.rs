@@ -3,4 +3,5 @@
 pub mod control;
 pub mod decouple;
 pub mod model;
+pub mod prioritize;
 pub mod reproduce;
