@@ -40,6 +40,8 @@ enum Command {
     Identify(commands::identify::Args),
     /// Excitation signals for an identification experiment (motor force CSV).
     Excite(commands::excite::Args),
+    /// Loop margins of a decoupled controller design; export it as a C header.
+    Control(commands::control::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
@@ -53,6 +55,7 @@ fn main() {
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Identify(a) => commands::identify::run(a),
         Command::Excite(a) => commands::excite::run(a),
+        Command::Control(a) => commands::control::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
     };

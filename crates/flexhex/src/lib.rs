@@ -41,6 +41,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod calibrate;
+pub mod control;
 pub mod decouple;
 pub mod frf;
 pub mod geometry;

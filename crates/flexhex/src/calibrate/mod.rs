@@ -26,8 +26,8 @@ use crate::frf::{Frf, FrfError, WelchConfig, h1};
 use crate::geometry::Hexapod;
 use crate::identify::{Gram, IdentifyError, SpdeEstimate, spde, symmetric_procrustes};
 use crate::model::{JointSpaceModel, ModelError, Problem};
-use crate::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
 use crate::signal::SignalError;
+use crate::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
 use crate::sim::{
     ChainConfig, ClipCounts, CoriolisRatio, ExperimentRecord, LinearPlant, ManufacturingSpread,
     NonlinearConfig, NonlinearPlant, Plant, SimError, coriolis_energy_ratio, perturb,
@@ -237,7 +237,9 @@ pub struct Calibration {
 ///
 /// # Errors
 /// [`CalibrateError::Identify`].
-pub fn identify_record(rec: &ExperimentRecord) -> Result<(SpdeEstimate, DMatrix<f64>), CalibrateError> {
+pub fn identify_record(
+    rec: &ExperimentRecord,
+) -> Result<(SpdeEstimate, DMatrix<f64>), CalibrateError> {
     let mut g = Gram::new(6)?;
     let mut a = [0.0; 6];
     let mut b = [0.0; 6];
@@ -271,9 +273,17 @@ fn decouplers(
     identified.mp = *mp_hat;
     let vi = decouple(&identified, Method::Similarity, Problem::Dirty, opts)?;
     Ok(vec![
-        ("jacobian_transpose", jt.input_transform, jt.output_transform),
+        (
+            "jacobian_transpose",
+            jt.input_transform,
+            jt.output_transform,
+        ),
         ("design_similarity", vd.input_transform, vd.output_transform),
-        ("identified_similarity", vi.input_transform, vi.output_transform),
+        (
+            "identified_similarity",
+            vi.input_transform,
+            vi.output_transform,
+        ),
     ])
 }
 
@@ -323,7 +333,11 @@ fn metrics(
     Ok((sep, all, c.mean_rga_number()))
 }
 
-fn make_plant(hex: &Hexapod, kind: PlantKind, rate_hz: f64) -> Result<Box<dyn Plant>, CalibrateError> {
+fn make_plant(
+    hex: &Hexapod,
+    kind: PlantKind,
+    rate_hz: f64,
+) -> Result<Box<dyn Plant>, CalibrateError> {
     let dt = 1.0 / rate_hz;
     Ok(match kind {
         PlantKind::Linear => Box::new(LinearPlant::new(hex, dt)?),
@@ -404,15 +418,22 @@ pub fn simulate_and_calibrate(
         let scale = scenario.validation_rms_n / peak_rms;
         let u: [Vec<f64>; 6] = u.map(|c| c.into_iter().map(|x| x * scale).collect());
         let fm: Vec<Vec<f64>> = transform(&tu, &u).into_iter().collect();
-        let vrec = run_experiment(plant.as_mut(), &fm, &chain, scenario.seed.wrapping_add(2000 + vi as u64))?;
+        let vrec = run_experiment(
+            plant.as_mut(),
+            &fm,
+            &chain,
+            scenario.seed.wrapping_add(2000 + vi as u64),
+        )?;
         progress(Stage::Frf, (vi as f64 + 0.5) / n_val as f64);
         let y = transform(&ty, &vrec.fb);
         // The DAC's output is the motor force actually applied; u seen by the plant is
         // T_u^-1 of it (equal to the command up to quantization).
-        let tu_inv = tu.try_inverse().ok_or(DecoupleError::Model(ModelError::NotSpd {
-            matrix: "T_u",
-            detail: "singular".into(),
-        }))?;
+        let tu_inv = tu
+            .try_inverse()
+            .ok_or(DecoupleError::Model(ModelError::NotSpd {
+                matrix: "T_u",
+                detail: "singular".into(),
+            }))?;
         let u_applied = transform(&tu_inv, &vrec.fm);
         let ins: Vec<&[f64]> = u_applied.iter().map(|c| c.as_slice()).collect();
         let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
@@ -470,10 +491,12 @@ pub fn calibrate_measured(
     let mp_hat = to_matrix6(&est.x);
     let mut validations = Vec::new();
     for (name, tu, ty) in decouplers(&design_model, &mp_hat)? {
-        let tu_inv = tu.try_inverse().ok_or(DecoupleError::Model(ModelError::NotSpd {
-            matrix: "T_u",
-            detail: "singular".into(),
-        }))?;
+        let tu_inv = tu
+            .try_inverse()
+            .ok_or(DecoupleError::Model(ModelError::NotSpd {
+                matrix: "T_u",
+                detail: "singular".into(),
+            }))?;
         let u = transform(&tu_inv, &rec.fm);
         let y = transform(&ty, &rec.fb);
         let ins: Vec<&[f64]> = u.iter().map(|c| c.as_slice()).collect();

@@ -353,7 +353,10 @@ impl Decoupler {
     /// is `D^-1 (T_y G T_u) D`, a diagonal similarity (same diagonal, same RGA).
     /// Other methods are returned unchanged.
     pub fn cartesian_normalized(&self, jacobian: &Matrix6) -> Decoupler {
-        if !matches!(self.method, Method::JacobianTranspose | Method::JacobianInverse) {
+        if !matches!(
+            self.method,
+            Method::JacobianTranspose | Method::JacobianInverse
+        ) {
             return self.clone();
         }
         let jtj = jacobian.transpose() * jacobian;
