@@ -41,11 +41,14 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod decouple;
+pub mod frf;
 pub mod geometry;
+pub mod identify;
 pub mod kinematics;
 pub mod lti;
 pub mod model;
 pub mod reference;
+pub mod signal;
 pub mod sim;
 pub mod spatial;
 
