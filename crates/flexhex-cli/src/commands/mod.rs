@@ -1,5 +1,8 @@
 //! One module per verb of the command line.
 
 pub mod decouple;
+pub mod excite;
+pub mod identify;
 pub mod model;
+pub mod prioritize;
 pub mod reproduce;
