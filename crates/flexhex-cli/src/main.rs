@@ -34,6 +34,8 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// The main job: excite -> measure -> identify Mp -> decouple -> validate -> report.
+    Calibrate(commands::calibrate::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
     /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
@@ -52,6 +54,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Identify(a) => commands::identify::run(a),
         Command::Excite(a) => commands::excite::run(a),

@@ -1,6 +1,7 @@
 //! One module per verb of the command line.
 
 pub mod control;
+pub mod calibrate;
 pub mod decouple;
 pub mod excite;
 pub mod identify;
