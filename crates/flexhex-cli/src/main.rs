@@ -36,6 +36,10 @@ enum Command {
     Model(commands::model::Args),
     /// The main job: excite -> measure -> identify Mp -> decouple -> validate -> report.
     Calibrate(commands::calibrate::Args),
+    /// Run a plant on an excitation and write a dataset.
+    Simulate(commands::simulate::Args),
+    /// MIMO frequency response and coherence of a dataset.
+    Frf(commands::frf::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
     /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
@@ -55,6 +59,8 @@ fn main() {
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Frf(a) => commands::frf::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Identify(a) => commands::identify::run(a),
         Command::Excite(a) => commands::excite::run(a),

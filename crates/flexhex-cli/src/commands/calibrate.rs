@@ -75,7 +75,11 @@ pub fn summary(cal: &Calibration, source: &str) -> serde_json::Value {
         serde_json::Value::Object(m)
     };
     let saturation_count = cal.saturation.total()
-        + cal.validations.iter().map(|v| v.saturation.total()).sum::<usize>();
+        + cal
+            .validations
+            .iter()
+            .map(|v| v.saturation.total())
+            .sum::<usize>();
     json!({
         "source": source,
         "channel": cal.channel + 1,
@@ -112,27 +116,57 @@ fn title(name: &str) -> &'static str {
 }
 
 /// Write the Bode magnitude + coherence figure of column `channel` of a validation.
-fn figure(path: &Path, v: &flexhex::calibrate::Validation, channel: usize, band: (f64, f64)) -> CliResult<()> {
+fn figure(
+    path: &Path,
+    v: &flexhex::calibrate::Validation,
+    channel: usize,
+    band: (f64, f64),
+) -> CliResult<()> {
     let f = &v.frf.freq_hz;
-    let keep: Vec<usize> = (0..f.len()).filter(|&k| f[k] >= 1.0 && f[k] <= 400.0).collect();
+    let keep: Vec<usize> = (0..f.len())
+        .filter(|&k| f[k] >= 1.0 && f[k] <= 400.0)
+        .collect();
     let x: Vec<f64> = keep.iter().map(|&k| f[k]).collect();
     let mut mags = Vec::new();
     let mut cohs = Vec::new();
     for out in 0..6 {
         let db = v.frf.magnitude_db(out, channel);
-        let style = if out == channel { Style::Markers } else { Style::Line };
-        let label = if out == channel { format!("y{} (channel)", out + 1) } else { format!("y{}", out + 1) };
-        mags.push(Series { label: label.clone(), x: x.clone(), y: keep.iter().map(|&k| db[k]).collect(), style });
+        let style = if out == channel {
+            Style::Markers
+        } else {
+            Style::Line
+        };
+        let label = if out == channel {
+            format!("y{} (channel)", out + 1)
+        } else {
+            format!("y{}", out + 1)
+        };
+        mags.push(Series {
+            label: label.clone(),
+            x: x.clone(),
+            y: keep.iter().map(|&k| db[k]).collect(),
+            style,
+        });
         cohs.push(Series {
             label,
             x: x.clone(),
-            y: keep.iter().map(|&k| v.frf.coherence[out][channel][k]).collect(),
+            y: keep
+                .iter()
+                .map(|&k| v.frf.coherence[out][channel][k])
+                .collect(),
             style,
         });
     }
     let panels = [
         Panel {
-            title: format!("{}: u{} to y, separation {:.1} dB over {}-{} Hz", title(v.name), channel + 1, v.separation_db, band.0, band.1),
+            title: format!(
+                "{}: u{} to y, separation {:.1} dB over {}-{} Hz",
+                title(v.name),
+                channel + 1,
+                v.separation_db,
+                band.0,
+                band.1
+            ),
             x_label: "frequency (Hz)".into(),
             y_label: "magnitude (dB)".into(),
             log_x: true,
@@ -160,24 +194,51 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<se
     let mut blocks = vec![
         Block::Text(format!(
             "Source: {source}. Channel {} separation (|G_55| over the largest other output of column 5, dB, mean over {}-{} Hz) and RGA number (unit-free, 0 = perfectly decoupled) of three static decouplers of the dirty box (u -> y = T_y f_b).",
-            cal.channel + 1, cal.band_hz.0, cal.band_hz.1
+            cal.channel + 1,
+            cal.band_hz.0,
+            cal.band_hz.1
         )),
         Block::Table {
-            header: vec!["decoupler".into(), "separation (dB)".into(), "RGA number".into()],
+            header: vec![
+                "decoupler".into(),
+                "separation (dB)".into(),
+                "RGA number".into(),
+            ],
             rows: cal
                 .validations
                 .iter()
-                .map(|v| vec![title(v.name).into(), format!("{:.1}", v.separation_db), format!("{:.3e}", v.rga_number)])
+                .map(|v| {
+                    vec![
+                        title(v.name).into(),
+                        format!("{:.1}", v.separation_db),
+                        format!("{:.3e}", v.rga_number),
+                    ]
+                })
                 .collect(),
         },
         Block::Table {
             header: vec!["quantity".into(), "value".into()],
             rows: vec![
                 vec!["samples (identification)".into(), cal.samples.to_string()],
-                vec!["Mp relative error, identified".into(), cal.mp_relative_error.map_or("n/a (measured data)".into(), |e| format!("{e:.3e}"))],
-                vec!["Mp relative error, design model".into(), cal.design_relative_error.map_or("n/a".into(), |e| format!("{e:.3e}"))],
-                vec!["saturation count (all experiments)".into(), s["saturation_count"].to_string()],
-                vec!["Coriolis energy ratio (measured)".into(), cal.coriolis.map_or("n/a".into(), |c| format!("{:.3e}", c.coriolis_total))],
+                vec![
+                    "Mp relative error, identified".into(),
+                    cal.mp_relative_error
+                        .map_or("n/a (measured data)".into(), |e| format!("{e:.3e}")),
+                ],
+                vec![
+                    "Mp relative error, design model".into(),
+                    cal.design_relative_error
+                        .map_or("n/a".into(), |e| format!("{e:.3e}")),
+                ],
+                vec![
+                    "saturation count (all experiments)".into(),
+                    s["saturation_count"].to_string(),
+                ],
+                vec![
+                    "Coriolis energy ratio (measured)".into(),
+                    cal.coriolis
+                        .map_or("n/a".into(), |c| format!("{:.3e}", c.coriolis_total)),
+                ],
             ],
         },
     ];
@@ -193,7 +254,10 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<se
         });
     }
     write_json(&dir.join("summary.json"), &s)?;
-    write_atomic(&dir.join("report.html"), render("flexhex calibration report", &blocks).as_bytes())?;
+    write_atomic(
+        &dir.join("report.html"),
+        render("flexhex calibration report", &blocks).as_bytes(),
+    )?;
     Ok(s)
 }
 
@@ -207,7 +271,8 @@ fn record_from_dataset(d: crate::dataset::Dataset, path: &Path) -> CliResult<Exp
     let n = d.fb[0].len();
     Ok(ExperimentRecord {
         sample_rate_hz: d.rate_hz,
-        t: d.time.unwrap_or_else(|| (0..n).map(|k| k as f64 / d.rate_hz).collect()),
+        t: d.time
+            .unwrap_or_else(|| (0..n).map(|k| k as f64 / d.rate_hz).collect()),
         fm,
         fb: d.fb,
         acc: d.acc,
@@ -225,21 +290,40 @@ pub fn run(args: Args) -> CliResult<()> {
     let plant = match args.plant.as_str() {
         "nonlinear" => PlantKind::Nonlinear,
         "linear" => PlantKind::Linear,
-        other => return Err(CliError::input(format!("--plant: {other:?} is not linear or nonlinear"))),
+        other => {
+            return Err(CliError::input(format!(
+                "--plant: {other:?} is not linear or nonlinear"
+            )));
+        }
     };
     if args.nperseg < 64 {
-        return Err(CliError::input(format!("--nperseg must be at least 64, got {}", args.nperseg)));
+        return Err(CliError::input(format!(
+            "--nperseg must be at least 64, got {}",
+            args.nperseg
+        )));
     }
     let t0 = std::time::Instant::now();
     let bar = progress_bar(args.json);
     let (cal, source) = match &args.data {
         Some(path) => {
             bar.set_message("reading the dataset");
-            let d = crate::dataset::read(path, &crate::dataset::ReadOptions { rate_hz: args.rate, ..Default::default() })?;
+            let d = crate::dataset::read(
+                path,
+                &crate::dataset::ReadOptions {
+                    rate_hz: args.rate,
+                    ..Default::default()
+                },
+            )?;
             let rec = record_from_dataset(d, path)?;
             bar.set_message("identifying Mp and validating the decouplers");
-            let cal = calibrate_measured(&design, &rec, &WelchConfig::new(args.nperseg), (30.0, 100.0), 4)
-                .map_err(|e| CliError::input(format!("--data {}: {e}", path.display())))?;
+            let cal = calibrate_measured(
+                &design,
+                &rec,
+                &WelchConfig::new(args.nperseg),
+                (30.0, 100.0),
+                4,
+            )
+            .map_err(|e| CliError::input(format!("--data {}: {e}", path.display())))?;
             (cal, format!("measured dataset {}", path.display()))
         }
         None => {
@@ -269,8 +353,13 @@ pub fn run(args: Args) -> CliResult<()> {
                 cal,
                 format!(
                     "simulated {} plant: design {}, true plant with a {} kg counterweight at ({}, {}, {}) m in {{P}} removed and typical manufacturing variances (seed {})",
-                    args.plant, design.name, CHEN2002_COUNTERWEIGHT.mass,
-                    CHEN2002_COUNTERWEIGHT.position_p.x, CHEN2002_COUNTERWEIGHT.position_p.y, CHEN2002_COUNTERWEIGHT.position_p.z, args.seed
+                    args.plant,
+                    design.name,
+                    CHEN2002_COUNTERWEIGHT.mass,
+                    CHEN2002_COUNTERWEIGHT.position_p.x,
+                    CHEN2002_COUNTERWEIGHT.position_p.y,
+                    CHEN2002_COUNTERWEIGHT.position_p.z,
+                    args.seed
                 ),
             )
         }
@@ -283,14 +372,31 @@ pub fn run(args: Args) -> CliResult<()> {
         return Ok(());
     }
     println!("{source}");
-    println!("channel {} separation over {}-{} Hz, and RGA number:", cal.channel + 1, cal.band_hz.0, cal.band_hz.1);
+    println!(
+        "channel {} separation over {}-{} Hz, and RGA number:",
+        cal.channel + 1,
+        cal.band_hz.0,
+        cal.band_hz.1
+    );
     for v in &cal.validations {
-        println!("  {:<40} {:>6.1} dB   RGA {:.3e}", title(v.name), v.separation_db, v.rga_number);
+        println!(
+            "  {:<40} {:>6.1} dB   RGA {:.3e}",
+            title(v.name),
+            v.separation_db,
+            v.rga_number
+        );
     }
     if let Some(e) = cal.mp_relative_error {
-        println!("Mp relative error: identified {e:.2e}, design model {:.2e}", cal.design_relative_error.unwrap_or(f64::NAN));
+        println!(
+            "Mp relative error: identified {e:.2e}, design model {:.2e}",
+            cal.design_relative_error.unwrap_or(f64::NAN)
+        );
     }
     println!("saturation count: {}", s["saturation_count"]);
-    println!("report: {} (finished in {:.1} s)", args.out.join("report.html").display(), t0.elapsed().as_secs_f64());
+    println!(
+        "report: {} (finished in {:.1} s)",
+        args.out.join("report.html").display(),
+        t0.elapsed().as_secs_f64()
+    );
     Ok(())
 }

@@ -1,10 +1,12 @@
 //! One module per verb of the command line.
 
-pub mod control;
 pub mod calibrate;
+pub mod control;
 pub mod decouple;
 pub mod excite;
+pub mod frf;
 pub mod identify;
 pub mod model;
 pub mod prioritize;
 pub mod reproduce;
+pub mod simulate;

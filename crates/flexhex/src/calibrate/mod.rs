@@ -287,17 +287,18 @@ fn decouplers(
     ])
 }
 
-fn transform(t: &Matrix6, x: &[Vec<f64>; 6]) -> [Vec<f64>; 6] {
+/// Apply a constant 6x6 transform to six signal columns: `y[k] = T x[k]` for every sample
+/// (e.g. `y = T_y f_b`, `u = T_u^-1 f_m`). Columns must have equal lengths (the first
+/// column's length is used).
+// `k` walks the samples of six equally long columns.
+#[allow(clippy::needless_range_loop)]
+pub fn transform(t: &Matrix6, x: &[Vec<f64>; 6]) -> [Vec<f64>; 6] {
     let n = x[0].len();
     let mut out: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(n));
-    let mut v = Vector6::zeros();
     for k in 0..n {
-        for i in 0..6 {
-            v[i] = x[i][k];
-        }
-        let y = t * v;
-        for i in 0..6 {
-            out[i].push(y[i]);
+        let y = t * Vector6::from_fn(|i, _| x[i].get(k).copied().unwrap_or(0.0));
+        for (o, yi) in out.iter_mut().zip(y.iter()) {
+            o.push(*yi);
         }
     }
     out

@@ -1,0 +1,183 @@
+//! `flexhex frf`: the MIMO frequency response (Welch H1) and coherence of a dataset, from
+//! the motor forces to the base forces, optionally through a decoupler
+//! (`u = T_u^-1 f_m`, `y = T_y f_b`, the JSON written by `flexhex decouple --export`).
+
+use crate::error::{CliError, CliResult};
+use crate::output::write_json;
+use crate::plot::{Panel, Series, Style, write_svg};
+use flexhex::Matrix6;
+use flexhex::frf::{WelchConfig, h1};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `flexhex frf`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Dataset (CSV or NPY) with fm1..fm6 and fb1..fb6.
+    #[arg(long)]
+    data: PathBuf,
+    /// Sample rate (Hz) if the file does not give it.
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Decoupler JSON (`input_transform`, `output_transform`, 6x6 rows).
+    #[arg(long)]
+    decoupler: Option<PathBuf>,
+    /// Welch segment length.
+    #[arg(long, default_value_t = 4096)]
+    nperseg: usize,
+    /// Output JSON.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also plot the Bode magnitude and coherence from input `--input` to all outputs.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Input channel (1..6) of the plot.
+    #[arg(long, default_value_t = 1)]
+    input: usize,
+}
+
+fn matrix(v: &serde_json::Value, key: &str, path: &Path) -> CliResult<Matrix6> {
+    let rows = v.get(key).and_then(|r| r.as_array()).ok_or_else(|| {
+        CliError::input(format!(
+            "--decoupler {}: missing key {key:?} (6x6 array of rows)",
+            path.display()
+        ))
+    })?;
+    let mut m = Matrix6::zeros();
+    if rows.len() != 6 {
+        return Err(CliError::input(format!(
+            "--decoupler {}: {key} has {} rows, need 6",
+            path.display(),
+            rows.len()
+        )));
+    }
+    for (i, r) in rows.iter().enumerate() {
+        let r = r.as_array().filter(|r| r.len() == 6).ok_or_else(|| {
+            CliError::input(format!(
+                "--decoupler {}: {key}[{i}] must be 6 numbers",
+                path.display()
+            ))
+        })?;
+        for (j, x) in r.iter().enumerate() {
+            m[(i, j)] = x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                CliError::input(format!(
+                    "--decoupler {}: {key}[{i}][{j}] is not a finite number",
+                    path.display()
+                ))
+            })?;
+        }
+    }
+    Ok(m)
+}
+
+/// Run `flexhex frf`.
+///
+/// # Errors
+/// Bad data or arguments: [`CliError::Input`]; IO: [`CliError::Runtime`].
+pub fn run(args: Args) -> CliResult<()> {
+    if !(1..=6).contains(&args.input) {
+        return Err(CliError::input(format!(
+            "--input must be 1..6, got {}",
+            args.input
+        )));
+    }
+    let d = crate::dataset::read(
+        &args.data,
+        &crate::dataset::ReadOptions {
+            rate_hz: args.rate,
+            ..Default::default()
+        },
+    )?;
+    let fm = d.fm.as_ref().ok_or_else(|| {
+        CliError::input(format!(
+            "--data {}: needs the motor forces fm1..fm6",
+            args.data.display()
+        ))
+    })?;
+    let (tu, ty) = match &args.decoupler {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| CliError::input(format!("--decoupler {}: {e}", p.display())))?;
+            let v: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| CliError::input(format!("--decoupler {}: {e}", p.display())))?;
+            (
+                matrix(&v, "input_transform", p)?,
+                matrix(&v, "output_transform", p)?,
+            )
+        }
+        None => (Matrix6::identity(), Matrix6::identity()),
+    };
+    let tu_inv = tu
+        .try_inverse()
+        .ok_or_else(|| CliError::input("--decoupler: input_transform is singular"))?;
+    let u = flexhex::calibrate::transform(&tu_inv, fm);
+    let y = flexhex::calibrate::transform(&ty, &d.fb);
+    let ins: Vec<&[f64]> = u.iter().map(|c| c.as_slice()).collect();
+    let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
+    let frf = h1(&ins, &outs, d.rate_hz, &WelchConfig::new(args.nperseg))
+        .map_err(|e| CliError::input(format!("--data {}: {e}", args.data.display())))?;
+    let mag: Vec<Vec<Vec<f64>>> = (0..6)
+        .map(|o| (0..6).map(|i| frf.magnitude_db(o, i)).collect())
+        .collect();
+    let phase: Vec<Vec<Vec<f64>>> = (0..6)
+        .map(|o| (0..6).map(|i| frf.phase_deg(o, i)).collect())
+        .collect();
+    write_json(
+        &args.out,
+        &json!({
+            "freq_hz": frf.freq_hz,
+            "magnitude_db": mag,
+            "phase_deg": phase,
+            "coherence": frf.coherence,
+            "segments": frf.segments,
+            "decoupler": args.decoupler.as_ref().map(|p| p.display().to_string()),
+        }),
+    )?;
+    if let Some(p) = &args.plot {
+        let j = args.input - 1;
+        let keep: Vec<usize> = (1..frf.freq_hz.len())
+            .filter(|&k| frf.freq_hz[k] <= d.rate_hz / 10.0)
+            .collect();
+        let x: Vec<f64> = keep.iter().map(|&k| frf.freq_hz[k]).collect();
+        let series = |f: &dyn Fn(usize, usize) -> f64| -> Vec<Series> {
+            (0..6)
+                .map(|o| Series {
+                    label: format!("y{}", o + 1),
+                    x: x.clone(),
+                    y: keep.iter().map(|&k| f(o, k)).collect(),
+                    style: if o == j { Style::Markers } else { Style::Line },
+                })
+                .collect()
+        };
+        write_svg(
+            p,
+            &[
+                Panel {
+                    title: format!("H1 from u{} to y", args.input),
+                    x_label: "frequency (Hz)".into(),
+                    y_label: "magnitude (dB)".into(),
+                    log_x: true,
+                    log_y: false,
+                    series: series(&|o, k| mag[o][j][k]),
+                },
+                Panel {
+                    title: "coherence".into(),
+                    x_label: "frequency (Hz)".into(),
+                    y_label: "coherence".into(),
+                    log_x: true,
+                    log_y: false,
+                    series: series(&|o, k| frf.coherence[o][j][k]),
+                },
+            ],
+            900,
+            380,
+        )?;
+    }
+    println!(
+        "{} segments, {} frequencies -> {}",
+        frf.segments,
+        frf.freq_hz.len(),
+        args.out.display()
+    );
+    Ok(())
+}
