@@ -3,8 +3,33 @@
 //! Continuous and discrete time are distinct types ([`StateSpace<Continuous>`],
 //! [`StateSpace<Discrete>`]), not a flag. Matrices are dynamically sized (`n` states,
 //! `m` inputs, `p` outputs): `x' = A x + B u`, `y = C x + D u`.
+//!
+//! Facets:
+//!
+//! | file | what |
+//! | --- | --- |
+//! | [`freqresp`] | `G(s)` on a frequency grid with a reusable Hessenberg workspace, singular values (sigma plot), poles, stability, DC gain |
+//! | [`connect`] | series, parallel, feedback, append; the loop, sensitivity and complementary sensitivity matrices of Chen 2001 eqs. (4.1)-(4.6); internal stability |
+//! | [`discretize`] | zero-order hold (matrix exponential), Tustin with optional prewarp |
+//! | [`sim`] | `lsim`: discrete simulation without per-sample allocation; continuous by ZOH |
+//! | [`lyap`] | Sylvester, continuous and discrete Lyapunov equations (Bartels-Stewart), Gramians |
+//! | [`norms`] | H2 and H-infinity (Bruinsma-Steinbuch two-step Hamiltonian method) norms, L-infinity |
 
 use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+pub mod connect;
+pub mod discretize;
+pub mod freqresp;
+pub mod lyap;
+pub mod norms;
+pub mod sim;
+
+pub use connect::LoopTransfers;
+pub use freqresp::{FreqRespWorkspace, FreqResponse, SigmaResponse};
+pub use lyap::{dlyap, lyap, solve_sylvester};
+pub use norms::{HINF_DEFAULT_TOL, HinfNorm};
+pub use sim::{DiscreteSimulator, LsimResult};
 
 /// Errors of the `lti` module.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -28,6 +53,159 @@ pub enum LtiError {
     /// The sample time of a discrete system is not positive and finite.
     #[error("sample time dt must be positive and finite, got {0}")]
     SampleTime(f64),
+    /// Two discrete systems with different sample periods were combined.
+    #[error("sample times differ: {left} s vs {right} s")]
+    SampleTimeMismatch {
+        /// Sample period of the first system (s).
+        left: f64,
+        /// Sample period of the second system (s).
+        right: f64,
+    },
+    /// An eigenvalue computation failed.
+    #[error(transparent)]
+    Eigen(#[from] crate::linalg::EigError),
+    /// The real Schur decomposition did not converge.
+    #[error("real Schur decomposition of the {n}x{n} matrix {what} did not converge")]
+    Schur {
+        /// Which matrix.
+        what: &'static str,
+        /// Its size.
+        n: usize,
+    },
+    /// A matrix that must be inverted is (numerically) singular.
+    #[error("singular matrix: {what}")]
+    Singular {
+        /// Which matrix, and where (frequency, eigenvalue pair) it is singular.
+        what: String,
+    },
+    /// The system is not stable where stability is required.
+    #[error(
+        "system is unstable: {measure} = {value:.6e} (must be < {bound}); use the L-infinity norm for unstable systems"
+    )]
+    Unstable {
+        /// What was measured (`max Re(pole)` or `max |pole|`).
+        measure: &'static str,
+        /// Its value.
+        value: f64,
+        /// The stability bound (0 or 1).
+        bound: f64,
+    },
+    /// A pole lies on the stability boundary (imaginary axis / unit circle): the norm is infinite.
+    #[error(
+        "pole {pole} lies on the stability boundary (distance {distance:.3e}): the norm is infinite"
+    )]
+    BoundaryPole {
+        /// The pole.
+        pole: Complex64,
+        /// Its distance from the boundary.
+        distance: f64,
+    },
+    /// The feedback interconnection is not well posed: `I + D1 D2` is singular.
+    #[error("feedback not well posed: I + D1 D2 has smallest singular value {sigma_min:.3e}")]
+    NotWellPosed {
+        /// Smallest singular value of `I + D1 D2`.
+        sigma_min: f64,
+    },
+    /// The continuous-time H2 norm needs `D = 0`.
+    #[error("continuous-time H2 norm is infinite: D has norm {d_norm:.3e} (must be 0)")]
+    NonzeroFeedthrough {
+        /// Frobenius norm of `D`.
+        d_norm: f64,
+    },
+    /// An argument is out of its range.
+    #[error("invalid argument {name} = {value}: {why}")]
+    InvalidArgument {
+        /// Argument name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must satisfy.
+        why: &'static str,
+    },
+    /// An iteration did not converge.
+    #[error("{what} did not converge after {iterations} iterations")]
+    NoConvergence {
+        /// Which iteration.
+        what: &'static str,
+        /// Iterations spent.
+        iterations: usize,
+    },
+}
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for super::Continuous {}
+    impl Sealed for super::Discrete {}
+}
+
+/// A time domain: [`Continuous`] or [`Discrete`]. Sealed.
+pub trait TimeDomain: sealed::Sealed + Copy + PartialEq + std::fmt::Debug {
+    /// The point of the complex plane where the frequency response at `f_hz` is evaluated:
+    /// `s = j 2 pi f` (continuous) or `z = exp(j 2 pi f dt)` (discrete).
+    fn eval_point(&self, f_hz: f64) -> Complex64;
+    /// Distance of a pole inside the stable region: `-Re(p)` (continuous) or `1 - |p|`
+    /// (discrete). Positive means stable.
+    fn stability_margin(&self, pole: Complex64) -> f64;
+    /// `Ok` when two systems of this domain can be interconnected (same sample period).
+    ///
+    /// # Errors
+    /// [`LtiError::SampleTimeMismatch`].
+    fn check_compatible(&self, other: &Self) -> Result<(), LtiError>;
+    /// Name of the stability measure for error messages.
+    fn stability_measure() -> &'static str;
+    /// The stability bound of that measure.
+    fn stability_bound() -> f64;
+    /// Convert a stability margin back to the measure (`max Re` or `max |p|`).
+    fn measure_of_margin(margin: f64) -> f64;
+}
+
+impl TimeDomain for Continuous {
+    fn eval_point(&self, f_hz: f64) -> Complex64 {
+        Complex64::new(0.0, 2.0 * std::f64::consts::PI * f_hz)
+    }
+    fn stability_margin(&self, pole: Complex64) -> f64 {
+        -pole.re
+    }
+    fn check_compatible(&self, _other: &Self) -> Result<(), LtiError> {
+        Ok(())
+    }
+    fn stability_measure() -> &'static str {
+        "max Re(pole)"
+    }
+    fn stability_bound() -> f64 {
+        0.0
+    }
+    fn measure_of_margin(margin: f64) -> f64 {
+        -margin
+    }
+}
+
+impl TimeDomain for Discrete {
+    fn eval_point(&self, f_hz: f64) -> Complex64 {
+        Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * f_hz * self.dt)
+    }
+    fn stability_margin(&self, pole: Complex64) -> f64 {
+        1.0 - pole.norm()
+    }
+    fn check_compatible(&self, other: &Self) -> Result<(), LtiError> {
+        let tol = 1e-12 * self.dt.abs().max(other.dt.abs());
+        if (self.dt - other.dt).abs() > tol {
+            return Err(LtiError::SampleTimeMismatch {
+                left: self.dt,
+                right: other.dt,
+            });
+        }
+        Ok(())
+    }
+    fn stability_measure() -> &'static str {
+        "max |pole|"
+    }
+    fn stability_bound() -> f64 {
+        1.0
+    }
+    fn measure_of_margin(margin: f64) -> f64 {
+        1.0 - margin
+    }
 }
 
 /// Marker: continuous time (`s` domain).
@@ -115,6 +293,39 @@ impl<T> StateSpace<T> {
     /// Number of outputs p.
     pub fn noutputs(&self) -> usize {
         self.c.nrows()
+    }
+}
+
+impl<T: TimeDomain> StateSpace<T> {
+    /// A system in the time domain `time` from its four matrices (generic form of the
+    /// `new` constructors).
+    ///
+    /// # Errors
+    /// [`LtiError::Shape`], [`LtiError::NonFinite`].
+    pub fn from_parts(
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        c: DMatrix<f64>,
+        d: DMatrix<f64>,
+        time: T,
+    ) -> Result<Self, LtiError> {
+        check_shapes(&a, &b, &c, &d)?;
+        Ok(Self { a, b, c, d, time })
+    }
+
+    /// A static gain `y = D u` (no states) in the time domain `time`.
+    ///
+    /// # Errors
+    /// [`LtiError::NonFinite`] on NaN/inf in `d`.
+    pub fn gain(d: DMatrix<f64>, time: T) -> Result<Self, LtiError> {
+        let (p, m) = d.shape();
+        Self::from_parts(
+            DMatrix::zeros(0, 0),
+            DMatrix::zeros(0, m),
+            DMatrix::zeros(p, 0),
+            d,
+            time,
+        )
     }
 }
 

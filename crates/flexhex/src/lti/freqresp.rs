@@ -1,0 +1,384 @@
+//! Frequency response, singular values over frequency, poles, stability and DC gain.
+//!
+//! `G(s) = C (s I - A)^{-1} B + D`, evaluated at `s = j 2 pi f` (continuous) or
+//! `z = exp(j 2 pi f dt)` (discrete). [`FreqRespWorkspace`] reduces `A` once to upper
+//! Hessenberg form `A = Q H Q^T` (orthogonal `Q`) so that
+//! `G(s) = (C Q) (s I - H)^{-1} (Q^T B) + D`, and each frequency costs one Hessenberg LU
+//! (`O(n^2)`) and triangular solves (`O(n^2 m)`), with no allocation per frequency.
+
+use super::{LtiError, StateSpace, TimeDomain};
+use nalgebra::{DMatrix, Hessenberg};
+use num_complex::Complex64;
+
+/// Reusable workspace for evaluating `G` at many points (Hessenberg form of `A` computed once).
+#[derive(Debug, Clone)]
+pub struct FreqRespWorkspace<T> {
+    h: DMatrix<f64>,
+    bq: DMatrix<Complex64>,
+    cq: DMatrix<Complex64>,
+    d: DMatrix<f64>,
+    work: DMatrix<Complex64>,
+    x: DMatrix<Complex64>,
+    time: T,
+}
+
+/// The frequency response of a system on a grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreqResponse {
+    /// Frequencies (Hz).
+    pub freq_hz: Vec<f64>,
+    /// `h[k]` is the p x m complex matrix `G` at `freq_hz[k]` (outputs x inputs).
+    pub h: Vec<DMatrix<Complex64>>,
+}
+
+/// Singular values of `G(j w)` over a frequency grid (sigma plot data).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SigmaResponse {
+    /// Frequencies (Hz).
+    pub freq_hz: Vec<f64>,
+    /// `sv[k]` holds the `min(p, m)` singular values at `freq_hz[k]`, largest first.
+    pub sv: Vec<Vec<f64>>,
+}
+
+/// Largest singular value of a complex matrix.
+///
+/// # Errors
+/// [`LtiError::NoConvergence`] when the SVD does not converge.
+pub fn sigma_max(g: &DMatrix<Complex64>) -> Result<f64, LtiError> {
+    Ok(singular_values(g)?.first().copied().unwrap_or(0.0))
+}
+
+/// Singular values of a complex matrix, largest first.
+///
+/// # Errors
+/// [`LtiError::NoConvergence`] when the SVD does not converge.
+pub fn singular_values(g: &DMatrix<Complex64>) -> Result<Vec<f64>, LtiError> {
+    if g.is_empty() {
+        return Ok(Vec::new());
+    }
+    let svd = g
+        .clone()
+        .try_svd(false, false, f64::EPSILON, 10_000)
+        .ok_or(LtiError::NoConvergence {
+            what: "complex SVD",
+            iterations: 10_000,
+        })?;
+    let mut s: Vec<f64> = svd.singular_values.iter().copied().collect();
+    s.sort_by(|a, b| b.total_cmp(a));
+    Ok(s)
+}
+
+impl<T: TimeDomain> FreqRespWorkspace<T> {
+    /// Build the workspace for `sys` (one Hessenberg reduction, `O(n^3)`).
+    pub fn new(sys: &StateSpace<T>) -> Self {
+        let n = sys.nstates();
+        let m = sys.ninputs();
+        let (q, h) = if n > 0 {
+            Hessenberg::new(sys.a.clone()).unpack()
+        } else {
+            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
+        };
+        let bq = (q.transpose() * &sys.b).map(|v| Complex64::new(v, 0.0));
+        let cq = (&sys.c * &q).map(|v| Complex64::new(v, 0.0));
+        Self {
+            h,
+            bq,
+            cq,
+            d: sys.d.clone(),
+            work: DMatrix::zeros(n, n),
+            x: DMatrix::zeros(n, m),
+            time: sys.time,
+        }
+    }
+
+    /// `G` at the complex point `s` (the Laplace variable, or `z` for a discrete system),
+    /// written into `out` (p x m; resized only if its shape is wrong).
+    ///
+    /// # Errors
+    /// [`LtiError::Singular`] when `s` is (numerically) an eigenvalue of `A`.
+    pub fn eval_at(&mut self, s: Complex64, out: &mut DMatrix<Complex64>) -> Result<(), LtiError> {
+        let n = self.h.nrows();
+        let m = self.bq.ncols();
+        let p = self.cq.nrows();
+        if out.shape() != (p, m) {
+            *out = DMatrix::zeros(p, m);
+        }
+        // work = s I - H (upper Hessenberg), x = Q^T B
+        for j in 0..n {
+            for i in 0..n {
+                self.work[(i, j)] = Complex64::new(-self.h[(i, j)], 0.0);
+            }
+            self.work[(j, j)] += s;
+        }
+        self.x.copy_from(&self.bq);
+        let scale = self.h.amax().max(s.norm()).max(f64::MIN_POSITIVE);
+        // Hessenberg LU with partial pivoting between rows k and k+1.
+        for k in 0..n {
+            if k + 1 < n {
+                let sub = self.work[(k + 1, k)];
+                if sub.norm() > self.work[(k, k)].norm() {
+                    for j in k..n {
+                        self.work.swap((k, j), (k + 1, j));
+                    }
+                    for j in 0..m {
+                        self.x.swap((k, j), (k + 1, j));
+                    }
+                }
+            }
+            let piv = self.work[(k, k)];
+            if piv.norm() <= 1e-14 * scale {
+                return Err(LtiError::Singular {
+                    what: format!("(s I - A) at s = {s}: s is a pole"),
+                });
+            }
+            if k + 1 < n {
+                let l = self.work[(k + 1, k)] / piv;
+                if l != Complex64::new(0.0, 0.0) {
+                    for j in (k + 1)..n {
+                        let w = self.work[(k, j)];
+                        self.work[(k + 1, j)] -= l * w;
+                    }
+                    for j in 0..m {
+                        let w = self.x[(k, j)];
+                        self.x[(k + 1, j)] -= l * w;
+                    }
+                }
+            }
+        }
+        // Back substitution, U x = rhs.
+        for j in 0..m {
+            for i in (0..n).rev() {
+                let mut acc = self.x[(i, j)];
+                for k in (i + 1)..n {
+                    acc -= self.work[(i, k)] * self.x[(k, j)];
+                }
+                self.x[(i, j)] = acc / self.work[(i, i)];
+            }
+        }
+        // out = C Q x + D
+        for j in 0..m {
+            for i in 0..p {
+                let mut acc = Complex64::new(self.d[(i, j)], 0.0);
+                for k in 0..n {
+                    acc += self.cq[(i, k)] * self.x[(k, j)];
+                }
+                out[(i, j)] = acc;
+            }
+        }
+        Ok(())
+    }
+
+    /// `G` at frequency `f_hz` (Hz): `s = j 2 pi f` or `z = exp(j 2 pi f dt)`.
+    ///
+    /// # Errors
+    /// As [`Self::eval_at`].
+    pub fn eval_hz(&mut self, f_hz: f64, out: &mut DMatrix<Complex64>) -> Result<(), LtiError> {
+        let s = self.time.eval_point(f_hz);
+        self.eval_at(s, out)
+    }
+}
+
+fn check_freqs(freqs_hz: &[f64]) -> Result<(), LtiError> {
+    for &f in freqs_hz {
+        if !f.is_finite() {
+            return Err(LtiError::InvalidArgument {
+                name: "frequency (Hz)",
+                value: f,
+                why: "must be finite",
+            });
+        }
+    }
+    Ok(())
+}
+
+impl<T: TimeDomain> StateSpace<T> {
+    /// Frequency response `G(j 2 pi f)` (continuous) or `G(exp(j 2 pi f dt))` (discrete) on
+    /// the grid `freqs_hz` (Hz).
+    ///
+    /// # Errors
+    /// [`LtiError::InvalidArgument`] for a non-finite frequency, [`LtiError::Singular`] when
+    /// a grid point is a pole.
+    pub fn freqresp(&self, freqs_hz: &[f64]) -> Result<FreqResponse, LtiError> {
+        check_freqs(freqs_hz)?;
+        let mut ws = FreqRespWorkspace::new(self);
+        let mut h = Vec::with_capacity(freqs_hz.len());
+        for &f in freqs_hz {
+            let mut g = DMatrix::zeros(self.noutputs(), self.ninputs());
+            ws.eval_hz(f, &mut g)?;
+            h.push(g);
+        }
+        Ok(FreqResponse {
+            freq_hz: freqs_hz.to_vec(),
+            h,
+        })
+    }
+
+    /// Singular values of the frequency response on the grid `freqs_hz` (Hz), largest first
+    /// (sigma plot; Chen 2001 eqs. (4.9)-(4.14) use the largest and smallest).
+    ///
+    /// # Errors
+    /// As [`Self::freqresp`], plus [`LtiError::NoConvergence`] from the SVD.
+    pub fn sigma(&self, freqs_hz: &[f64]) -> Result<SigmaResponse, LtiError> {
+        check_freqs(freqs_hz)?;
+        let mut ws = FreqRespWorkspace::new(self);
+        let mut g = DMatrix::zeros(self.noutputs(), self.ninputs());
+        let mut sv = Vec::with_capacity(freqs_hz.len());
+        for &f in freqs_hz {
+            ws.eval_hz(f, &mut g)?;
+            sv.push(singular_values(&g)?);
+        }
+        Ok(SigmaResponse {
+            freq_hz: freqs_hz.to_vec(),
+            sv,
+        })
+    }
+
+    /// Poles: the eigenvalues of `A` (rad/s for continuous systems, `z` for discrete).
+    ///
+    /// # Errors
+    /// [`LtiError::Eigen`] when the eigenvalue iteration fails.
+    pub fn poles(&self) -> Result<Vec<Complex64>, LtiError> {
+        Ok(crate::linalg::eigenvalues(&self.a)?)
+    }
+
+    /// Smallest stability margin over the poles: `min(-Re p)` (continuous) or
+    /// `min(1 - |p|)` (discrete); `+inf` for a system without states.
+    ///
+    /// # Errors
+    /// As [`Self::poles`].
+    pub fn stability_margin(&self) -> Result<f64, LtiError> {
+        Ok(self
+            .poles()?
+            .iter()
+            .map(|&p| self.time.stability_margin(p))
+            .fold(f64::INFINITY, f64::min))
+    }
+
+    /// Asymptotic stability: every pole has `Re < 0` (continuous) or `|z| < 1` (discrete).
+    ///
+    /// # Errors
+    /// As [`Self::poles`].
+    pub fn is_stable(&self) -> Result<bool, LtiError> {
+        Ok(self.stability_margin()? > 0.0)
+    }
+
+    /// `Ok(())` if stable, else [`LtiError::Unstable`] with the offending measure.
+    ///
+    /// # Errors
+    /// [`LtiError::Unstable`], [`LtiError::Eigen`].
+    pub fn require_stable(&self) -> Result<(), LtiError> {
+        let margin = self.stability_margin()?;
+        if margin > 0.0 {
+            Ok(())
+        } else {
+            Err(LtiError::Unstable {
+                measure: T::stability_measure(),
+                value: T::measure_of_margin(margin),
+                bound: T::stability_bound(),
+            })
+        }
+    }
+}
+
+impl StateSpace<super::Continuous> {
+    /// DC gain `G(0) = D - C A^{-1} B` (p x m).
+    ///
+    /// # Errors
+    /// [`LtiError::Singular`] when `A` is singular (a pole at `s = 0`).
+    pub fn dcgain(&self) -> Result<DMatrix<f64>, LtiError> {
+        if self.nstates() == 0 {
+            return Ok(self.d.clone());
+        }
+        let x = self
+            .a
+            .clone()
+            .lu()
+            .solve(&self.b)
+            .ok_or_else(|| LtiError::Singular {
+                what: "A (pole at s = 0): DC gain is infinite".into(),
+            })?;
+        Ok(&self.d - &self.c * x)
+    }
+}
+
+impl StateSpace<super::Discrete> {
+    /// DC gain `G(1) = D + C (I - A)^{-1} B` (p x m).
+    ///
+    /// # Errors
+    /// [`LtiError::Singular`] when `I - A` is singular (a pole at `z = 1`).
+    pub fn dcgain(&self) -> Result<DMatrix<f64>, LtiError> {
+        if self.nstates() == 0 {
+            return Ok(self.d.clone());
+        }
+        let n = self.nstates();
+        let x = (DMatrix::identity(n, n) - &self.a)
+            .lu()
+            .solve(&self.b)
+            .ok_or_else(|| LtiError::Singular {
+                what: "I - A (pole at z = 1): DC gain is infinite".into(),
+            })?;
+        Ok(&self.d + &self.c * x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Continuous, Discrete};
+    use super::*;
+
+    #[test]
+    fn first_order_lowpass() {
+        // G = 1/(s+1)
+        let sys = StateSpace::<Continuous>::new(
+            DMatrix::from_element(1, 1, -1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap();
+        let f = 1.0 / (2.0 * std::f64::consts::PI);
+        let r = sys.freqresp(&[0.0, f]).unwrap();
+        assert!((r.h[0][(0, 0)] - Complex64::new(1.0, 0.0)).norm() < 1e-15);
+        let want = Complex64::new(1.0, 0.0) / Complex64::new(1.0, 1.0);
+        assert!((r.h[1][(0, 0)] - want).norm() < 1e-15);
+        assert_eq!(sys.dcgain().unwrap()[(0, 0)], 1.0);
+        assert!(sys.is_stable().unwrap());
+    }
+
+    #[test]
+    fn discrete_pole_outside_unit_circle_is_unstable() {
+        let sys = StateSpace::<Discrete>::new(
+            DMatrix::from_element(1, 1, 1.01),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+            0.1,
+        )
+        .unwrap();
+        let e = sys.require_stable().unwrap_err();
+        assert!(e.to_string().contains("max |pole| = 1.01"), "{e}");
+    }
+
+    #[test]
+    fn hessenberg_eval_matches_direct_inverse() {
+        let n = 7;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            ((i * 3 + j * 5) % 7) as f64 - 3.0 - (i == j) as u8 as f64 * 6.0
+        });
+        let b = DMatrix::from_fn(n, 2, |i, j| (i + 2 * j) as f64 * 0.1);
+        let c = DMatrix::from_fn(3, n, |i, j| ((i + j) % 3) as f64);
+        let d = DMatrix::from_fn(3, 2, |i, j| (i * j) as f64);
+        let sys =
+            StateSpace::<Continuous>::new(a.clone(), b.clone(), c.clone(), d.clone()).unwrap();
+        let s = Complex64::new(0.3, 2.1);
+        let mut g = DMatrix::zeros(0, 0);
+        FreqRespWorkspace::new(&sys).eval_at(s, &mut g).unwrap();
+        let ac = a.map(|v| Complex64::new(v, 0.0));
+        let m = DMatrix::<Complex64>::identity(n, n) * s - ac;
+        let want = c.map(|v| Complex64::new(v, 0.0))
+            * m.try_inverse().unwrap()
+            * b.map(|v| Complex64::new(v, 0.0))
+            + d.map(|v| Complex64::new(v, 0.0));
+        assert!((g - want).norm() < 1e-12);
+    }
+}

@@ -1,0 +1,366 @@
+//! System norms: H2 (through the controllability Gramian) and H-infinity / L-infinity (the
+//! two-step Hamiltonian method of Boyd-Balakrishnan and Bruinsma-Steinbuch).
+//!
+//! The H-infinity norm bounds the robust stability tests of Chen 2001 eqs. (4.24)-(4.27)
+//! (`||W2 T_o W1||_inf <= gamma`, ...).
+
+use super::freqresp::sigma_max;
+use super::{Continuous, Discrete, FreqRespWorkspace, LtiError, StateSpace, TimeDomain};
+use crate::linalg::EigenvalueWorkspace;
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+/// Default relative tolerance of [`StateSpace::hinf_norm`]: the true norm lies in
+/// `[norm, (1 + 2 tol) norm]`.
+pub const HINF_DEFAULT_TOL: f64 = 1e-10;
+
+/// Maximum number of Hamiltonian iterations (convergence is quadratic; a handful suffice).
+const MAX_ITER: usize = 100;
+
+/// Result of an H-infinity (or L-infinity) norm computation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HinfNorm {
+    /// The norm `sup_w sigma_max(G(j w))` (units of the system's gain). It is attained:
+    /// `sigma_max(G)` at `peak_frequency_hz` equals it, and the true norm is at most
+    /// `(1 + 2 tol) norm`.
+    pub norm: f64,
+    /// Frequency (Hz) where the peak is attained; `f64::INFINITY` when the supremum is the
+    /// high-frequency gain `sigma_max(D)` (continuous time). In `[0, 1/(2 dt)]` for discrete
+    /// systems.
+    pub peak_frequency_hz: f64,
+    /// Number of Hamiltonian eigenvalue tests performed.
+    pub iterations: usize,
+}
+
+fn check_tol(tol: f64) -> Result<(), LtiError> {
+    if tol.is_finite() && tol > 0.0 && tol < 0.5 {
+        Ok(())
+    } else {
+        Err(LtiError::InvalidArgument {
+            name: "tol",
+            value: tol,
+            why: "relative tolerance must be in (0, 0.5)",
+        })
+    }
+}
+
+/// Reject poles on the stability boundary (infinite norm).
+fn check_boundary<T: TimeDomain>(time: &T, poles: &[Complex64]) -> Result<(), LtiError> {
+    for &p in poles {
+        let d = time.stability_margin(p).abs();
+        if d <= 1e-13 * (1.0 + p.norm()) {
+            return Err(LtiError::BoundaryPole {
+                pole: p,
+                distance: d,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Core of the two-step method for a continuous system without imaginary-axis poles.
+/// Returns `(norm, peak omega in rad/s, iterations)`.
+///
+/// Bruinsma & Steinbuch (1990) / Boyd & Balakrishnan (1990): for `gamma > sigma_max(D)`,
+/// `gamma` is a singular value of `G(j w)` iff `j w` is an eigenvalue of the Hamiltonian
+/// ```text
+/// M(gamma) = [ A + B R^-1 D^T C          B R^-1 B^T          ]
+///            [ -C^T (I + D R^-1 D^T) C   -(A + B R^-1 D^T C)^T ],   R = gamma^2 I - D^T D.
+/// ```
+/// Start from a lower bound `gamma_lb` (frequencies 0, infinity and those of the poles);
+/// test `gamma = (1 + 2 tol) gamma_lb`; if `M` has imaginary eigenvalues `j w_1 < ... < j w_k`,
+/// `sigma_max` exceeds `gamma` between some consecutive pair, so evaluate it at the midpoints
+/// `sqrt(w_i w_{i+1})`, raise `gamma_lb` to the largest, and repeat. With no imaginary
+/// eigenvalue (or no midpoint above `gamma`, meaning the candidates were spurious), `gamma`
+/// is an upper bound and `gamma_lb` is returned. Candidate eigenvalues are accepted
+/// generously (`|Re| <= 1e-6 |lambda|`): a false candidate only costs an evaluation.
+fn hinf_core(
+    sys: &StateSpace<Continuous>,
+    poles: &[Complex64],
+    tol: f64,
+) -> Result<(f64, f64, usize), LtiError> {
+    let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
+    let dmat = sys.d.map(|v| Complex64::new(v, 0.0));
+    let sigma_d = sigma_max(&dmat)?;
+    let mut best = sigma_d;
+    let mut peak = f64::INFINITY;
+    if n == 0 || m == 0 || p == 0 {
+        return Ok((best, peak, 0));
+    }
+    let mut ws = FreqRespWorkspace::new(sys);
+    let mut g = DMatrix::zeros(p, m);
+    let mut eval = |w: f64, g: &mut DMatrix<Complex64>| -> Result<f64, LtiError> {
+        ws.eval_at(Complex64::new(0.0, w), g)?;
+        sigma_max(g)
+    };
+    let mut try_freq = |w: f64,
+                        best: &mut f64,
+                        peak: &mut f64,
+                        g: &mut DMatrix<Complex64>|
+     -> Result<(), LtiError> {
+        let s = eval(w, g)?;
+        if s > *best {
+            *best = s;
+            *peak = w;
+        }
+        Ok(())
+    };
+    try_freq(0.0, &mut best, &mut peak, &mut g)?;
+    for pole in poles {
+        let w = pole.norm();
+        if w > 0.0 {
+            try_freq(w, &mut best, &mut peak, &mut g)?;
+        }
+        if pole.im.abs() > 0.0 {
+            try_freq(pole.im.abs(), &mut best, &mut peak, &mut g)?;
+        }
+    }
+    if best == 0.0 {
+        return Ok((0.0, 0.0, 0));
+    }
+    let dtd = sys.d.transpose() * &sys.d;
+    let mut ham = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    let mut eig_ws = EigenvalueWorkspace::new(2 * n);
+    let mut eigs = Vec::with_capacity(2 * n);
+    let mut omegas: Vec<f64> = Vec::with_capacity(2 * n + 1);
+    let mut iterations = 0;
+    for _ in 0..MAX_ITER {
+        iterations += 1;
+        let gamma = (1.0 + 2.0 * tol) * best;
+        let r = DMatrix::<f64>::identity(m, m) * (gamma * gamma) - &dtd;
+        let rinv = match r.clone().cholesky() {
+            Some(ch) => ch.inverse(),
+            None => {
+                return Err(LtiError::Singular {
+                    what: format!("gamma^2 I - D^T D at gamma = {gamma:.6e} (Hamiltonian test)"),
+                });
+            }
+        };
+        let brinv = &sys.b * &rinv;
+        let ae = &sys.a + &brinv * sys.d.transpose() * &sys.c;
+        let g12 = &brinv * sys.b.transpose();
+        let q = DMatrix::<f64>::identity(p, p) + &sys.d * &rinv * sys.d.transpose();
+        let g21 = -(sys.c.transpose() * q * &sys.c);
+        ham.view_mut((0, 0), (n, n)).copy_from(&ae);
+        ham.view_mut((0, n), (n, n)).copy_from(&g12);
+        ham.view_mut((n, 0), (n, n)).copy_from(&g21);
+        ham.view_mut((n, n), (n, n)).copy_from(&(-ae.transpose()));
+        eig_ws.compute(&ham, &mut eigs)?;
+        let hscale = ham.amax();
+        omegas.clear();
+        for e in &eigs {
+            if e.re.abs() <= 1e-6 * e.norm() + 1e-14 * hscale && e.im >= 0.0 {
+                omegas.push(e.im);
+            }
+        }
+        if omegas.is_empty() {
+            break;
+        }
+        omegas.push(0.0);
+        omegas.sort_by(f64::total_cmp);
+        omegas.dedup();
+        let mut round_best = 0.0;
+        let mut round_peak = peak;
+        for k in 0..omegas.len() - 1 {
+            let (lo, hi) = (omegas[k], omegas[k + 1]);
+            let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
+            let s = eval(mid, &mut g)?;
+            if s > round_best {
+                round_best = s;
+                round_peak = mid;
+            }
+        }
+        if round_best > best {
+            best = round_best;
+            peak = round_peak;
+        }
+        if round_best <= gamma {
+            break;
+        }
+        if iterations == MAX_ITER {
+            return Err(LtiError::NoConvergence {
+                what: "H-infinity Hamiltonian iteration",
+                iterations,
+            });
+        }
+    }
+    Ok((best, peak, iterations))
+}
+
+fn hz(omega: f64) -> f64 {
+    omega / (2.0 * std::f64::consts::PI)
+}
+
+impl StateSpace<Continuous> {
+    /// H-infinity norm `sup_w sigma_max(G(j w))` of a stable system, relative tolerance
+    /// [`HINF_DEFAULT_TOL`]. See [`Self::hinf_norm_tol`].
+    ///
+    /// # Errors
+    /// As [`Self::hinf_norm_tol`].
+    pub fn hinf_norm(&self) -> Result<HinfNorm, LtiError> {
+        self.hinf_norm_tol(HINF_DEFAULT_TOL)
+    }
+
+    /// H-infinity norm with relative tolerance `tol`: the returned norm is attained at
+    /// `peak_frequency_hz` and the true norm is at most `(1 + 2 tol)` times it
+    /// (two-step Hamiltonian method, see the module doc).
+    ///
+    /// # Errors
+    /// [`LtiError::Unstable`] for an unstable system (use [`Self::linf_norm`]),
+    /// [`LtiError::InvalidArgument`] for a `tol` outside `(0, 0.5)`, [`LtiError::Eigen`],
+    /// [`LtiError::NoConvergence`].
+    pub fn hinf_norm_tol(&self, tol: f64) -> Result<HinfNorm, LtiError> {
+        check_tol(tol)?;
+        self.require_stable()?;
+        self.linf_norm(tol)
+    }
+
+    /// L-infinity norm `sup_w sigma_max(G(j w))` of a system with no pole on the imaginary
+    /// axis (stable or not), relative tolerance `tol` (same algorithm as
+    /// [`Self::hinf_norm_tol`]).
+    ///
+    /// # Errors
+    /// [`LtiError::BoundaryPole`] for a pole on the imaginary axis (`|Re p| <= 1e-13 (1 + |p|)`),
+    /// plus the errors of [`Self::hinf_norm_tol`] other than `Unstable`.
+    pub fn linf_norm(&self, tol: f64) -> Result<HinfNorm, LtiError> {
+        check_tol(tol)?;
+        let poles = self.poles()?;
+        check_boundary(&self.time, &poles)?;
+        let (norm, w, iterations) = hinf_core(self, &poles, tol)?;
+        Ok(HinfNorm {
+            norm,
+            peak_frequency_hz: hz(w),
+            iterations,
+        })
+    }
+
+    /// H2 norm `sqrt(trace(C Wc C^T))` with the controllability Gramian
+    /// `A Wc + Wc A^T + B B^T = 0` (stable, strictly proper: `D = 0`). Equals
+    /// `sqrt(1/(2 pi) int trace(G(jw)^H G(jw)) dw)`.
+    ///
+    /// # Errors
+    /// [`LtiError::NonzeroFeedthrough`] when `D != 0` (the norm is infinite),
+    /// [`LtiError::Unstable`], and the errors of [`super::lyap()`].
+    pub fn h2_norm(&self) -> Result<f64, LtiError> {
+        let dn = self.d.norm();
+        if dn > 0.0 {
+            return Err(LtiError::NonzeroFeedthrough { d_norm: dn });
+        }
+        self.require_stable()?;
+        let wc = self.controllability_gramian()?;
+        Ok((&self.c * wc * self.c.transpose()).trace().max(0.0).sqrt())
+    }
+}
+
+impl StateSpace<Discrete> {
+    /// H-infinity norm `max_theta sigma_max(G(exp(j theta)))` of a stable discrete system,
+    /// relative tolerance [`HINF_DEFAULT_TOL`].
+    ///
+    /// # Errors
+    /// As [`Self::hinf_norm_tol`].
+    pub fn hinf_norm(&self) -> Result<HinfNorm, LtiError> {
+        self.hinf_norm_tol(HINF_DEFAULT_TOL)
+    }
+
+    /// H-infinity norm of a stable discrete system with relative tolerance `tol`.
+    ///
+    /// Computed through the bilinear map `z = (1 + s)/(1 - s)`
+    /// ([`StateSpace::bilinear_to_continuous`]), which maps the unit circle onto the
+    /// imaginary axis (`w_c = tan(theta/2)`) and preserves the norm; the continuous two-step
+    /// Hamiltonian method then runs, and the peak `theta = 2 atan(w_c)` is evaluated on the
+    /// discrete system itself. `peak_frequency_hz = theta / (2 pi dt)`.
+    ///
+    /// # Errors
+    /// [`LtiError::Unstable`] (any pole with `|z| >= 1`; use [`Self::linf_norm`]), and the
+    /// errors of the continuous [`StateSpace::<Continuous>::hinf_norm_tol`].
+    pub fn hinf_norm_tol(&self, tol: f64) -> Result<HinfNorm, LtiError> {
+        check_tol(tol)?;
+        self.require_stable()?;
+        self.linf_norm(tol)
+    }
+
+    /// L-infinity norm on the unit circle of a discrete system with no pole on it (stable or
+    /// not), relative tolerance `tol`, by the bilinear map described at
+    /// [`Self::hinf_norm_tol`].
+    ///
+    /// # Errors
+    /// [`LtiError::BoundaryPole`] for a pole on the unit circle, and the errors of
+    /// [`Self::hinf_norm_tol`] other than `Unstable`.
+    pub fn linf_norm(&self, tol: f64) -> Result<HinfNorm, LtiError> {
+        check_tol(tol)?;
+        let poles = self.poles()?;
+        check_boundary(&self.time, &poles)?;
+        let sc = self.bilinear_to_continuous()?;
+        let cpoles = sc.poles()?;
+        let (norm_c, wc, iterations) = hinf_core(&sc, &cpoles, tol)?;
+        let theta = 2.0 * wc.atan(); // wc = inf -> theta = pi
+        let f = theta / (2.0 * std::f64::consts::PI * self.time.dt);
+        let mut ws = FreqRespWorkspace::new(self);
+        let mut g = DMatrix::zeros(self.noutputs(), self.ninputs());
+        let norm = match ws.eval_hz(f, &mut g) {
+            Ok(()) => sigma_max(&g)?.max(norm_c * (1.0 - 1e-14)),
+            Err(_) => norm_c,
+        };
+        Ok(HinfNorm {
+            norm,
+            peak_frequency_hz: f,
+            iterations,
+        })
+    }
+
+    /// H2 norm `sqrt(trace(C Wc C^T + D D^T))` with `A Wc A^T - Wc + B B^T = 0` (stable).
+    /// Equals `sqrt(sum_k ||h[k]||_F^2)` over the impulse response.
+    ///
+    /// # Errors
+    /// [`LtiError::Unstable`], and the errors of [`super::dlyap()`].
+    pub fn h2_norm(&self) -> Result<f64, LtiError> {
+        self.require_stable()?;
+        let wc = self.controllability_gramian()?;
+        let v =
+            (&self.c * wc * self.c.transpose()).trace() + (&self.d * self.d.transpose()).trace();
+        Ok(v.max(0.0).sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lightly_damped_oscillator_peak() {
+        // G = w0^2 / (s^2 + 2 zeta w0 s + w0^2), peak 1/(2 zeta sqrt(1 - zeta^2)) at
+        // w0 sqrt(1 - 2 zeta^2).
+        let (w0, zeta) = (50.0f64, 0.01f64);
+        let sys = StateSpace::<Continuous>::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w0 * w0, -2.0 * zeta * w0]),
+            DMatrix::from_row_slice(2, 1, &[0.0, w0 * w0]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap();
+        let h = sys.hinf_norm().unwrap();
+        let want = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt());
+        assert!((h.norm - want).abs() < 1e-9 * want, "{} vs {want}", h.norm);
+        let wpk = w0 * (1.0 - 2.0 * zeta * zeta).sqrt();
+        assert!((h.peak_frequency_hz - hz(wpk)).abs() < 1e-4 * hz(wpk));
+        // H2 of this system: w0 / (2 sqrt(zeta))... closed form w0^4 / (4 zeta w0^3) = w0/(4 zeta)
+        let h2 = sys.h2_norm().unwrap();
+        let want2 = (w0 / (4.0 * zeta)).sqrt();
+        assert!((h2 - want2).abs() < 1e-10 * want2, "{h2} vs {want2}");
+    }
+
+    #[test]
+    fn unstable_needs_linf() {
+        // G = 1/(s - 1): |G(jw)| = 1/sqrt(1 + w^2), L-inf = 1 at w = 0.
+        let sys = StateSpace::<Continuous>::new(
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap();
+        assert!(matches!(sys.hinf_norm(), Err(LtiError::Unstable { .. })));
+        let l = sys.linf_norm(1e-10).unwrap();
+        assert!((l.norm - 1.0).abs() < 1e-12);
+    }
+}
