@@ -73,7 +73,11 @@ fn check_boundary<T: TimeDomain>(time: &T, poles: &[Complex64]) -> Result<(), Lt
 /// `sqrt(w_i w_{i+1})`, raise `gamma_lb` to the largest, and repeat. With no imaginary
 /// eigenvalue (or no midpoint above `gamma`, meaning the candidates were spurious), `gamma`
 /// is an upper bound and `gamma_lb` is returned. Candidate eigenvalues are accepted
-/// generously (`|Re| <= 1e-6 |lambda|`): a false candidate only costs an evaluation.
+/// generously (`|Re| <= 1e-6 |lambda|`): a false candidate only costs an evaluation. Because
+/// two crossings close to a sharp peak nearly coalesce and rounding can push them off the
+/// axis, every eigenvalue with `|Re| <= 1e-2 |lambda|` also joins the candidates (its
+/// `Im(lambda)` and the midpoints around it are evaluated); the iteration stops only when no evaluated point exceeds `gamma`
+/// (every reported norm is an attained value of `sigma_max`, so a lower bound).
 fn hinf_core(
     sys: &StateSpace<Continuous>,
     poles: &[Complex64],
@@ -123,6 +127,7 @@ fn hinf_core(
     let mut eig_ws = EigenvalueWorkspace::new(2 * n);
     let mut eigs = Vec::with_capacity(2 * n);
     let mut omegas: Vec<f64> = Vec::with_capacity(2 * n + 1);
+    let mut near: Vec<f64> = Vec::with_capacity(2 * n);
     let mut iterations = 0;
     for _ in 0..MAX_ITER {
         iterations += 1;
@@ -148,19 +153,35 @@ fn hinf_core(
         eig_ws.compute(&ham, &mut eigs)?;
         let hscale = ham.amax();
         omegas.clear();
+        near.clear();
         for e in &eigs {
-            if e.re.abs() <= 1e-6 * e.norm() + 1e-14 * hscale && e.im >= 0.0 {
+            if e.im < 0.0 {
+                continue;
+            }
+            if e.re.abs() <= 1e-6 * e.norm() + 1e-14 * hscale {
                 omegas.push(e.im);
+            } else if e.re.abs() <= 1e-2 * e.norm() {
+                near.push(e.im);
             }
         }
-        if omegas.is_empty() {
+        if omegas.is_empty() && near.is_empty() {
             break;
         }
+        let mut round_best = 0.0;
+        let mut round_peak = peak;
+        // Near-axis eigenvalues: a pair of crossings close to a sharp peak can be pushed
+        // off the axis by rounding; they join the candidates (midpoints) and are evaluated.
+        for &w in &near {
+            let s = eval(w, &mut g)?;
+            if s > round_best {
+                round_best = s;
+                round_peak = w;
+            }
+        }
+        omegas.extend_from_slice(&near);
         omegas.push(0.0);
         omegas.sort_by(f64::total_cmp);
         omegas.dedup();
-        let mut round_best = 0.0;
-        let mut round_peak = peak;
         for k in 0..omegas.len() - 1 {
             let (lo, hi) = (omegas[k], omegas[k + 1]);
             let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
