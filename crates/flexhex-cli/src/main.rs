@@ -24,6 +24,8 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// Norms and stability of any state-space system (`flexhex lti norm`).
+    Lti(commands::lti::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
 }
@@ -32,6 +34,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Lti(a) => commands::lti::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {

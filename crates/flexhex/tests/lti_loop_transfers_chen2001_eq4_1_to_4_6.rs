@@ -10,7 +10,9 @@ use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 
 fn random_sys(rng: &mut ChaCha8Rng, n: usize, p: usize, m: usize) -> StateSpace<Continuous> {
-    let a = DMatrix::from_fn(n, n, |i, j| rng.random_range(-1.0..1.0) - if i == j { 3.0 } else { 0.0 });
+    let a = DMatrix::from_fn(n, n, |i, j| {
+        rng.random_range(-1.0..1.0) - if i == j { 3.0 } else { 0.0 }
+    });
     let b = DMatrix::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
     let c = DMatrix::from_fn(p, n, |_, _| rng.random_range(-1.0..1.0));
     let d = DMatrix::from_fn(p, m, |_, _| rng.random_range(-0.3..0.3));
@@ -29,7 +31,11 @@ fn loop_matrices_equal_pointwise_formulas() {
     let plant = random_sys(&mut rng, 5, 3, 2); // 3 outputs, 2 inputs
     let ctrl = random_sys(&mut rng, 4, 2, 3); // 2 outputs, 3 inputs
     let l = LoopTransfers::new(&plant, &ctrl).unwrap();
-    for s in [Complex64::new(0.0, 0.3), Complex64::new(0.2, 5.0), Complex64::new(0.0, 40.0)] {
+    for s in [
+        Complex64::new(0.0, 0.3),
+        Complex64::new(0.2, 5.0),
+        Complex64::new(0.0, 40.0),
+    ] {
         let p = at(&plant, s);
         let k = at(&ctrl, s);
         let li = &k * &p;
@@ -49,7 +55,10 @@ fn loop_matrices_equal_pointwise_formulas() {
             ("T_o (4.6)", &l.to, &to),
         ] {
             let got = at(sys, s);
-            assert!((&got - want).norm() < 1e-12 * (1.0 + want.norm()), "{name} at {s}");
+            assert!(
+                (&got - want).norm() < 1e-12 * (1.0 + want.norm()),
+                "{name} at {s}"
+            );
         }
         // T = I - S (4.5), (4.6)
         assert!((at(&l.ti, s) + at(&l.si, s) - &im).norm() < 1e-12);
@@ -68,7 +77,8 @@ fn siso_closed_loop_poles_and_internal_stability() {
     )
     .unwrap();
     for k in [0.5, 3.0] {
-        let kk = StateSpace::<Continuous>::gain(DMatrix::from_element(1, 1, k), Continuous).unwrap();
+        let kk =
+            StateSpace::<Continuous>::gain(DMatrix::from_element(1, 1, k), Continuous).unwrap();
         let poles = closed_loop_poles(&p, &kk).unwrap();
         assert_eq!(poles.len(), 1);
         assert!((poles[0].re - (1.0 - k)).abs() < 1e-14);
@@ -91,6 +101,9 @@ fn series_parallel_append_match_pointwise() {
     assert!((ap.view((2, 2), (2, 2)) - &b).norm() < 1e-12);
     assert!(ap.view((0, 2), (2, 2)).norm() == 0.0);
     let fb = at(&g1.feedback(&g2).unwrap(), s);
-    let want = (DMatrix::<Complex64>::identity(2, 2) + &a * &b).try_inverse().unwrap() * &a;
+    let want = (DMatrix::<Complex64>::identity(2, 2) + &a * &b)
+        .try_inverse()
+        .unwrap()
+        * &a;
     assert!((fb - want).norm() < 1e-12);
 }

@@ -9,7 +9,9 @@ use rand::{RngExt, SeedableRng};
 fn kron(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     let (ar, ac) = a.shape();
     let (br, bc) = b.shape();
-    DMatrix::from_fn(ar * br, ac * bc, |i, j| a[(i / br, j / bc)] * b[(i % br, j % bc)])
+    DMatrix::from_fn(ar * br, ac * bc, |i, j| {
+        a[(i / br, j / bc)] * b[(i % br, j % bc)]
+    })
 }
 
 fn vec_of(x: &DMatrix<f64>) -> DMatrix<f64> {
@@ -45,11 +47,17 @@ fn lyapunov_equals_kronecker_solve() {
         // continuous: (I kron A + A kron I) vec X = -vec Q
         let k = kron(&i, &a) + kron(&a, &i);
         let x_or = k.lu().solve(&(-vec_of(&q))).unwrap();
-        assert!((vec_of(&lyap(&a, &q).unwrap()) - x_or).amax() < 1e-11, "lyap n={n}");
+        assert!(
+            (vec_of(&lyap(&a, &q).unwrap()) - x_or).amax() < 1e-11,
+            "lyap n={n}"
+        );
         // discrete: (A kron A - I) vec X = -vec Q
         let ad = &a * 0.3;
         let k = kron(&ad, &ad) - DMatrix::identity(n * n, n * n);
         let x_or = k.lu().solve(&(-vec_of(&q))).unwrap();
-        assert!((vec_of(&dlyap(&ad, &q).unwrap()) - x_or).amax() < 1e-11, "dlyap n={n}");
+        assert!(
+            (vec_of(&dlyap(&ad, &q).unwrap()) - x_or).amax() < 1e-11,
+            "dlyap n={n}"
+        );
     }
 }

@@ -10,14 +10,20 @@ use nalgebra::DMatrix;
 use serde_json::Value;
 
 fn reference() -> Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/lti/reference.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/lti/reference.json"
+    );
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 fn mat(v: &Value) -> DMatrix<f64> {
     let rows = v.as_array().unwrap();
     let nr = rows.len();
-    let nc = rows.first().map(|r| r.as_array().unwrap().len()).unwrap_or(0);
+    let nc = rows
+        .first()
+        .map(|r| r.as_array().unwrap().len())
+        .unwrap_or(0);
     DMatrix::from_fn(nr, nc, |i, j| rows[i][j].as_f64().unwrap())
 }
 
@@ -97,14 +103,26 @@ fn h2_matches_python_control() {
         match (system(s), s["h2"].as_f64()) {
             (Sys::C(sys), Some(want)) => {
                 let got = sys.h2_norm().unwrap();
-                assert!((got - want).abs() < 1e-8 * want, "{}: {got} vs {want}", s["name"]);
+                assert!(
+                    (got - want).abs() < 1e-8 * want,
+                    "{}: {got} vs {want}",
+                    s["name"]
+                );
             }
             (Sys::C(sys), None) => {
-                assert!(sys.h2_norm().is_err(), "{}: D != 0 must be an error", s["name"]);
+                assert!(
+                    sys.h2_norm().is_err(),
+                    "{}: D != 0 must be an error",
+                    s["name"]
+                );
             }
             (Sys::D(sys), Some(want)) => {
                 let got = sys.h2_norm().unwrap();
-                assert!((got - want).abs() < 1e-8 * want, "{}: {got} vs {want}", s["name"]);
+                assert!(
+                    (got - want).abs() < 1e-8 * want,
+                    "{}: {got} vs {want}",
+                    s["name"]
+                );
             }
             (Sys::D(_), None) => panic!("discrete h2 missing"),
         }
@@ -125,13 +143,15 @@ fn gramians_match_scipy_lyapunov_solvers() {
             Sys::C(sys) => {
                 let x = sys.controllability_gramian().unwrap();
                 let q = &sys.b * sys.b.transpose();
-                let res = |x: &DMatrix<f64>| (&sys.a * x + x * sys.a.transpose() + &q).amax() / x.amax();
+                let res =
+                    |x: &DMatrix<f64>| (&sys.a * x + x * sys.a.transpose() + &q).amax() / x.amax();
                 (x.clone(), res(&x), res(&want))
             }
             Sys::D(sys) => {
                 let x = sys.controllability_gramian().unwrap();
                 let q = &sys.b * sys.b.transpose();
-                let res = |x: &DMatrix<f64>| (&sys.a * x * sys.a.transpose() - x + &q).amax() / x.amax();
+                let res =
+                    |x: &DMatrix<f64>| (&sys.a * x * sys.a.transpose() - x + &q).amax() / x.amax();
                 (x.clone(), res(&x), res(&want))
             }
         };
@@ -149,10 +169,20 @@ fn gramians_match_scipy_lyapunov_solvers() {
 fn sylvester_matches_scipy() {
     let r = reference();
     for case in r["sylvester"].as_array().unwrap() {
-        let (a, b, c, want) = (mat(&case["a"]), mat(&case["b"]), mat(&case["c"]), mat(&case["x"]));
+        let (a, b, c, want) = (
+            mat(&case["a"]),
+            mat(&case["b"]),
+            mat(&case["c"]),
+            mat(&case["x"]),
+        );
         let got = solve_sylvester(&a, &b, &c).unwrap();
         let e = rel(&got, &want);
-        assert!(e < 1e-9, "sylvester {}x{}: rel diff {e:.2e}", a.nrows(), b.nrows());
+        assert!(
+            e < 1e-9,
+            "sylvester {}x{}: rel diff {e:.2e}",
+            a.nrows(),
+            b.nrows()
+        );
     }
 }
 
@@ -163,7 +193,12 @@ fn sylvester_matches_scipy() {
 fn frequency_response_matches_python_control() {
     let r = reference();
     for s in r["systems"].as_array().unwrap() {
-        let f: Vec<f64> = s["freq_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let f: Vec<f64> = s["freq_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
         let h = match system(s) {
             Sys::C(sys) => sys.freqresp(&f).unwrap().h,
             Sys::D(sys) => sys.freqresp(&f).unwrap().h,
@@ -182,7 +217,12 @@ fn frequency_response_matches_python_control() {
                     err = err.max((g[(i, j)] - w).norm());
                 }
             }
-            assert!(err < 1e-8 * scale, "{} f={}: err {err:.2e} scale {scale:.2e}", s["name"], f[k]);
+            assert!(
+                err < 1e-8 * scale,
+                "{} f={}: err {err:.2e} scale {scale:.2e}",
+                s["name"],
+                f[k]
+            );
         }
     }
 }
@@ -193,7 +233,9 @@ fn c2d_zoh_and_bilinear_match_scipy_cont2discrete() {
     let systems = r["systems"].as_array().unwrap();
     for case in r["c2d"].as_array().unwrap() {
         let i = case["system"].as_u64().unwrap() as usize;
-        let Sys::C(sys) = system(&systems[i]) else { panic!() };
+        let Sys::C(sys) = system(&systems[i]) else {
+            panic!()
+        };
         let dt = case["dt"].as_f64().unwrap();
         let z = sys.c2d_zoh(dt).unwrap();
         let t = sys.c2d_tustin(dt, None).unwrap();
@@ -223,11 +265,21 @@ fn lsim_matches_scipy_dlsim() {
     let systems = r["systems"].as_array().unwrap();
     for case in r["dlsim"].as_array().unwrap() {
         let i = case["system"].as_u64().unwrap() as usize;
-        let Sys::D(sys) = system(&systems[i]) else { panic!() };
+        let Sys::D(sys) = system(&systems[i]) else {
+            panic!()
+        };
         let u = mat(&case["u"]);
         let want = mat(&case["y"]);
-        let x0: Vec<f64> = case["x0"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-        let uflat: Vec<f64> = (0..u.nrows()).flat_map(|k| (0..u.ncols()).map(move |j| (k, j))).map(|(k, j)| u[(k, j)]).collect();
+        let x0: Vec<f64> = case["x0"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let uflat: Vec<f64> = (0..u.nrows())
+            .flat_map(|k| (0..u.ncols()).map(move |j| (k, j)))
+            .map(|(k, j)| u[(k, j)])
+            .collect();
         let res = sys.lsim(&uflat, Some(&x0)).unwrap();
         let got = DMatrix::from_row_slice(u.nrows(), sys.noutputs(), &res.y);
         let e = rel(&got, &want);

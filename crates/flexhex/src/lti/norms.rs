@@ -67,7 +67,8 @@ fn check_boundary<T: TimeDomain>(time: &T, poles: &[Complex64]) -> Result<(), Lt
 /// M(gamma) = [ A + B R^-1 D^T C          B R^-1 B^T          ]
 ///            [ -C^T (I + D R^-1 D^T) C   -(A + B R^-1 D^T C)^T ],   R = gamma^2 I - D^T D.
 /// ```
-/// Start from a lower bound `gamma_lb` (frequencies 0, infinity and those of the poles);
+/// Start from a lower bound `gamma_lb` (frequencies 0, infinity and the resonances of the
+/// four most lightly damped poles);
 /// test `gamma = (1 + 2 tol) gamma_lb`; if `M` has imaginary eigenvalues `j w_1 < ... < j w_k`,
 /// `sigma_max` exceeds `gamma` between some consecutive pair, so evaluate it at the midpoints
 /// `sqrt(w_i w_{i+1})`, raise `gamma_lb` to the largest, and repeat. With no imaginary
@@ -110,14 +111,25 @@ fn hinf_core(
         Ok(())
     };
     try_freq(0.0, &mut best, &mut peak, &mut g)?;
-    for pole in poles {
-        let w = pole.norm();
-        if w > 0.0 {
-            try_freq(w, &mut best, &mut peak, &mut g)?;
-        }
-        if pole.im.abs() > 0.0 {
-            try_freq(pole.im.abs(), &mut best, &mut peak, &mut g)?;
-        }
+    // Bruinsma-Steinbuch start: the resonances of the most lightly damped poles (largest
+    // |Im p| / (|Re p| |p|)); a few of them, and the modulus of the fastest real pole.
+    let mut ranked: Vec<(f64, f64)> = poles
+        .iter()
+        .filter(|p| p.im > 0.0)
+        .map(|p| (p.im / (p.re.abs().max(f64::MIN_POSITIVE) * p.norm()), p.im))
+        .collect();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for &(_, w) in ranked.iter().take(4) {
+        try_freq(w, &mut best, &mut peak, &mut g)?;
+    }
+    if ranked.is_empty()
+        && let Some(w) = poles
+            .iter()
+            .map(|p| p.norm())
+            .filter(|w| *w > 0.0)
+            .reduce(f64::min)
+    {
+        try_freq(w, &mut best, &mut peak, &mut g)?;
     }
     if best == 0.0 {
         return Ok((0.0, 0.0, 0));
