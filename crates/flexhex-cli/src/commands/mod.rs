@@ -1,5 +1,9 @@
 //! One module per verb of the command line.
 
+pub mod decouple;
+pub mod excite;
+pub mod identify;
 pub mod lti;
 pub mod model;
+pub mod prioritize;
 pub mod reproduce;
