@@ -40,6 +40,8 @@ enum Command {
     Simulate(commands::simulate::Args),
     /// MIMO frequency response and coherence of a dataset.
     Frf(commands::frf::Args),
+    /// Norms and stability of any state-space system (`flexhex lti norm`).
+    Lti(commands::lti::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
     /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
@@ -61,6 +63,7 @@ fn main() {
         Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Frf(a) => commands::frf::run(a),
+        Command::Lti(a) => commands::lti::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Identify(a) => commands::identify::run(a),
         Command::Excite(a) => commands::excite::run(a),

@@ -47,6 +47,7 @@ pub mod frf;
 pub mod geometry;
 pub mod identify;
 pub mod kinematics;
+pub mod linalg;
 pub mod lti;
 pub mod model;
 pub mod prioritized;

@@ -6,6 +6,7 @@ pub mod decouple;
 pub mod excite;
 pub mod frf;
 pub mod identify;
+pub mod lti;
 pub mod model;
 pub mod prioritize;
 pub mod reproduce;
