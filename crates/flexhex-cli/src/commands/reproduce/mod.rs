@@ -4,6 +4,7 @@
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
 pub mod chen2001_fig3_3;
+mod chen2002_decoupling;
 
 use crate::error::{CliError, CliResult};
 use std::path::PathBuf;
@@ -41,6 +42,11 @@ pub struct Target {
 
 /// Every reproduction target.
 pub const TARGETS: &[Target] = &[
+    Target {
+        name: "chen2002-decoupling",
+        about: "Chen & McInroy Figs. 2-4 / Chen 2001 Figs. 2.1-2.3: J^T vs design V vs SPDE-identified V on the nonlinear UW plant",
+        run: chen2002_decoupling::run,
+    },
     Target {
         name: "chen2001-sec5-3",
         about: "Chen 2001 Sec. 5.3: fast steering mirror Jacobians and mappings (5.74)-(5.79)",
