@@ -4,6 +4,7 @@
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
 pub mod chen2001_fig3_3;
+mod chen2001_pointing;
 mod chen2002_decoupling;
 
 use crate::error::{CliError, CliResult};
@@ -46,6 +47,11 @@ pub const TARGETS: &[Target] = &[
         name: "chen2002-decoupling",
         about: "Chen & McInroy Figs. 2-4 / Chen 2001 Figs. 2.1-2.3: J^T vs design V vs SPDE-identified V on the nonlinear UW plant",
         run: chen2002_decoupling::run,
+    },
+    Target {
+        name: "chen2001-pointing",
+        about: "Chen 2001 Figs. 2.4-2.5: J-column vs new pointing decoupling (eqs. 2.31-2.32) on theta_x, theta_y",
+        run: chen2001_pointing::run,
     },
     Target {
         name: "chen2001-sec5-3",
