@@ -39,6 +39,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod lti;
+pub mod mvs;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).
