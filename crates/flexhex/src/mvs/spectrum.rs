@@ -199,7 +199,7 @@ pub fn amplitude_at(signal: &[f64], dt: f64, frequency_hz: f64) -> f64 {
 /// `df = 1 / (N dt)`: `(frequencies_hz, amplitudes)`.
 pub fn amplitude_spectrum(signal: &[f64], dt: f64, f_max: f64) -> (Vec<f64>, Vec<f64>) {
     let n = signal.len();
-    if n == 0 || !(dt > 0.0) {
+    if n == 0 || dt.is_nan() || dt <= 0.0 {
         return (Vec::new(), Vec::new());
     }
     let df = 1.0 / (n as f64 * dt);
