@@ -29,7 +29,9 @@
 //! (7), (14), (19), (27), (28), independently of the assembled `M, C, K`; the two agree (tested).
 
 use super::joints::LegJoints;
-use super::kinematics::{Kinematics, LegKinematics, Mechanism, PlatformKinematics};
+use super::kinematics::{
+    Kinematics, LegKinematics, Mechanism, PlatformKinematics, euler_rate_matrix, rotation_xyz_fixed,
+};
 use super::{MvsError, check_finite};
 use crate::spatial::skew;
 use crate::{Matrix6, Vector6};
@@ -86,7 +88,8 @@ fn platform_terms(mech: &Mechanism, plat: &PlatformKinematics) -> (Vector3<f64>,
     (rho_b, i_b)
 }
 
-/// The mass matrix `M(q)` and the elastic force from precomputed kinematics and joints.
+/// Reference (slow) mass matrix from the body Jacobians of [`Kinematics`].
+#[cfg(test)]
 fn mass_from(mech: &Mechanism, kin: &Kinematics) -> Matrix6 {
     let p = &mech.params;
     let plat = &kin.platform;
@@ -127,7 +130,8 @@ fn joints_of(mech: &Mechanism, kin: &Kinematics) -> Result<[LegJoints; 6], MvsEr
     Ok(out)
 }
 
-/// `C(q, q') q'` computed from the velocity-product accelerations (no `J'` matrices).
+/// Reference (slow) `C(q, q') q'` from the velocity-product accelerations.
+#[cfg(test)]
 fn coriolis_vector(mech: &Mechanism, kin: &Kinematics) -> Vector6 {
     let p = &mech.params;
     let plat = &kin.platform;
@@ -156,75 +160,44 @@ fn coriolis_vector(mech: &Mechanism, kin: &Kinematics) -> Vector6 {
 /// `M(q)` alone.
 ///
 /// # Errors
-/// As [`Kinematics::new`].
+/// As [`mass_and_bias`].
 pub fn mass_matrix(mech: &Mechanism, q: &Vector6) -> Result<Matrix6, MvsError> {
-    let kin = Kinematics::new(mech, q, &Vector6::zeros())?;
-    Ok(mass_from(mech, &kin))
+    Ok(assemble(mech, q, &Vector6::zeros(), Want::MassBias)?.mass())
 }
 
 /// `f_el(q) = K(q) q`: the elastic generalized force (N, N m), the gradient of the stored
 /// energy of [`super::energy::potential_energy`].
 ///
 /// # Errors
-/// As [`Kinematics::new`] and [`LegJoints::new`].
+/// As [`mass_and_bias`].
 pub fn elastic_force(mech: &Mechanism, q: &Vector6) -> Result<Vector6, MvsError> {
-    let kin = Kinematics::new(mech, q, &Vector6::zeros())?;
-    let joints = joints_of(mech, &kin)?;
-    Ok(elastic_from(mech, &kin, &joints))
+    Ok(assemble(mech, q, &Vector6::zeros(), Want::MassBias)?.elastic())
 }
 
 /// `M(q)`, `h = C(q, q') q' + K(q) q` and `J_dq` in one pass (what forward dynamics needs).
+/// Fixed-size, allocation-free.
 ///
 /// # Errors
-/// As [`Kinematics::new`] and [`LegJoints::new`].
+/// [`MvsError::NonFinite`] for NaN/infinite input, [`MvsError::Unreachable`] /
+/// [`MvsError::SingularLeg`] (eqs. 12, 24) and [`MvsError::JointSingular`] (eqs. 41, 45).
 pub fn mass_and_bias(mech: &Mechanism, q: &Vector6, qd: &Vector6) -> Result<MassBias, MvsError> {
-    let kin = Kinematics::new(mech, q, qd)?;
-    let joints = joints_of(mech, &kin)?;
+    let a = assemble(mech, q, qd, Want::MassBias)?;
     Ok(MassBias {
-        m: mass_from(mech, &kin),
-        h: coriolis_vector(mech, &kin) + elastic_from(mech, &kin, &joints),
-        j_dq: kin.j_dq(),
+        m: a.mass(),
+        h: a.coriolis() + a.elastic(),
+        j_dq: a.j_dq,
     })
 }
 
-/// The full eq. (61) terms `M, C, K` (and `f_el`, `J_dq`) at `(q, q')`.
+/// The full eq. (61) terms `M, C, K` (and `f_el`, `J_dq`) at `(q, q')`. Fixed-size,
+/// allocation-free.
 ///
 /// # Errors
-/// As [`Kinematics::new`] and [`LegJoints::new`].
+/// As [`mass_and_bias`].
 pub fn eq61(mech: &Mechanism, q: &Vector6, qd: &Vector6) -> Result<Eq61, MvsError> {
-    let p = &mech.params;
-    let kin = Kinematics::new(mech, q, qd)?;
-    let joints = joints_of(mech, &kin)?;
-    let m = mass_from(mech, &kin);
-    let elastic = elastic_from(mech, &kin, &joints);
-    // C(q, q').
-    let plat = &kin.platform;
-    let (rho_b, i_b) = platform_terms(mech, plat);
-    let j_c = plat.point_jacobian(&rho_b);
-    let j_c_dot = plat.point_jacobian_dot(&rho_b);
-    let mut c = j_c.tr_mul(&j_c_dot) * p.platform_mass;
-    let e_t = plat.e.transpose();
-    add_lower_right(
-        &mut c,
-        &(e_t * i_b * plat.e_dot + e_t * skew(&plat.omega) * i_b * plat.e),
-    );
-    let s2 = p.rod_length * p.rod_length;
-    let it = p.rod_inertia_transverse;
-    let mut k_gn = Matrix6::zeros();
-    for (i, (leg, j)) in kin.legs.iter().zip(joints.iter()).enumerate() {
-        let d3 = mech.d3(i);
-        let (j_p_dot, j_d_dot, j_u_dot) = leg.jacobian_dots(plat, &d3);
-        let j_cs = rod_centroid_jacobian(leg, &d3);
-        let j_cs_dot = (d3 * j_d_dot + j_p_dot) * 0.5;
-        let j_ws = skew(&leg.u) * leg.j_u / s2;
-        let j_ws_dot = (skew(&leg.u_dot) * leg.j_u + skew(&leg.u) * j_u_dot) / s2;
-        c += j_cs.tr_mul(&j_cs_dot) * p.rod_mass
-            + j_ws.tr_mul(&j_ws_dot) * it
-            + leg.j_d.tr_mul(&j_d_dot) * p.actuator_mass;
-        k_gn += leg.j_d.tr_mul(&leg.j_d) * p.membrane_stiffness
-            + (j.lower_grad.tr_mul(&j.lower_grad) + j.upper_grad.tr_mul(&j.upper_grad))
-                * p.flexure_stiffness;
-    }
+    let a = assemble(mech, q, qd, Want::Full)?;
+    let elastic = a.elastic();
+    let k_gn = congruence(&a.k_v, &a.e);
     let qn2 = q.norm_squared();
     let k = if qn2 > 1e-300 {
         k_gn + (elastic - k_gn * q) * (q.transpose() / qn2)
@@ -232,11 +205,11 @@ pub fn eq61(mech: &Mechanism, q: &Vector6, qd: &Vector6) -> Result<Eq61, MvsErro
         k_gn
     };
     Ok(Eq61 {
-        m,
-        c,
+        m: a.mass(),
+        c: a.c_matrix(),
         k,
         elastic,
-        j_dq: kin.j_dq(),
+        j_dq: a.j_dq,
     })
 }
 
@@ -298,6 +271,325 @@ pub fn inverse_dynamics(
     Ok(InverseDynamics { force, generalized })
 }
 
+// ---------------------------------------------------------------------------------------
+// Fast assembly. The bodies' Jacobians are taken with respect to the generalized speeds
+// v = [t'; omega] = T q' with T = diag(E_3, E), where every leg Jacobian factors through
+// J_p = [E_3, -[p]x] (the partial velocities of P_i, eq. 3): J_d = a^T J_p with
+// a = u / (u . d3), rod centroid (E_3 + d3 a^T) J_p / 2, rod angular velocity
+// [u]x (E_3 - d3 a^T) J_p / s^2. So a leg's contribution to M_v is J_p^T N J_p with a 3x3 N,
+// its velocity-product force J_p^T n, its elastic force J_p^T n_el + [0; mu]. Then
+// M = T^T M_v T, C = T^T (C_v T + M_v T'), h = T^T (h_v + M_v T' q'), f_el = T^T f_v.
+// ---------------------------------------------------------------------------------------
+
+/// `atan2(y, x)`, with a short odd series when `x > 0` and `|y| < 1e-2 x` (truncation below
+/// 1e-21 relative): the flexure angles of micro-vibrations are tiny.
+#[inline]
+fn atan2_small(y: f64, x: f64) -> f64 {
+    if x > 0.0 && y.abs() < 1e-2 * x {
+        let z = y / x;
+        let z2 = z * z;
+        z * (1.0 - z2 * (1.0 / 3.0 - z2 * (1.0 / 5.0 - z2 * (1.0 / 7.0 - z2 * (1.0 / 9.0)))))
+    } else {
+        y.atan2(x)
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Want {
+    MassBias,
+    Full,
+}
+
+struct Assembly {
+    m_v: Matrix6,
+    h_v: Vector6,
+    f_v: Vector6,
+    c_v: Matrix6,
+    k_v: Matrix6,
+    e: Matrix3<f64>,
+    e_dot: Matrix3<f64>,
+    alpha_bias: Vector3<f64>,
+    j_dq: Matrix6,
+}
+
+#[inline]
+fn add_block(m: &mut Matrix6, r: usize, c: usize, b: &Matrix3<f64>) {
+    let mut v = m.fixed_view_mut::<3, 3>(r, c);
+    v += b;
+}
+
+/// `[v; p x v]`: `J_p^T v` for `J_p = [E_3, -[p]x]`.
+#[inline]
+fn jp_t(p: &Vector3<f64>, v: &Vector3<f64>) -> Vector6 {
+    let w = p.cross(v);
+    Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+}
+
+/// Add `J_p^T N J_p` to `m`.
+#[inline]
+fn add_jp_t_n_jp(m: &mut Matrix6, p: &Vector3<f64>, n: &Matrix3<f64>) {
+    let sp = skew(p);
+    let n_spt = n * sp.transpose(); // N [p]^T = -N [p]
+    add_block(m, 0, 0, n);
+    add_block(m, 0, 3, &n_spt);
+    add_block(m, 3, 0, &n_spt.transpose());
+    add_block(m, 3, 3, &(sp * n_spt));
+}
+
+fn assemble(mech: &Mechanism, q: &Vector6, qd: &Vector6, want: Want) -> Result<Assembly, MvsError> {
+    check_finite("q", q)?;
+    check_finite("q_dot", qd)?;
+    let pr = &mech.params;
+    let s = pr.rod_length;
+    let s2 = s * s;
+    let (ms, md, it) = (pr.rod_mass, pr.actuator_mass, pr.rod_inertia_transverse);
+    let (ke, kt) = (pr.membrane_stiffness, pr.flexure_stiffness);
+    let r = rotation_xyz_fixed(q[3], q[4], q[5]);
+    let e = euler_rate_matrix(q[4], q[5]);
+    let rates = Vector3::new(qd[3], qd[4], qd[5]);
+    let w = e * rates;
+    let (col_g, col_b) = (e.column(0).into_owned(), e.column(1).into_owned());
+    let w_b = Vector3::z() * qd[5];
+    let w_g = w_b + col_b * qd[4];
+    let e_dot = Matrix3::from_columns(&[w_g.cross(&col_g), w_b.cross(&col_b), Vector3::zeros()]);
+    let alpha_bias = e_dot * rates;
+    let t = Vector3::new(q[0], q[1], mech.height + q[2]);
+    let t_dot = Vector3::new(qd[0], qd[1], qd[2]);
+    let full = want == Want::Full;
+
+    // Platform.
+    let rho = r * mech.rho_c;
+    let i_b = r * mech.inertia_p * r.transpose();
+    let mp = pr.platform_mass;
+    let mut m_v = Matrix6::zeros();
+    add_jp_t_n_jp(&mut m_v, &rho, &(Matrix3::identity() * mp));
+    add_block(&mut m_v, 3, 3, &i_b);
+    let wr = w.cross(&rho);
+    let mut h_v = jp_t(&rho, &(w.cross(&wr) * mp));
+    let gyro = w.cross(&(i_b * w));
+    h_v[3] += gyro.x;
+    h_v[4] += gyro.y;
+    h_v[5] += gyro.z;
+    let mut c_v = Matrix6::zeros();
+    let mut k_v = Matrix6::zeros();
+    if full {
+        let swr = skew(&wr) * (-mp);
+        add_block(&mut c_v, 0, 3, &swr);
+        add_block(&mut c_v, 3, 3, &(skew(&rho) * swr + skew(&w) * i_b));
+    }
+    let mut f_v = Vector6::zeros();
+    let mut j_dq = Matrix6::zeros();
+    let eye = Matrix3::identity();
+
+    for i in 0..6 {
+        let r_d = &mech.r_d[i];
+        let d3 = r_d.column(2).into_owned();
+        let p = r * mech.platform_p[i];
+        let l = t + p - mech.base_b[i];
+        let ad = d3.dot(&l);
+        let disc = ad * ad - l.norm_squared() + s2;
+        if disc.is_nan() || disc < 0.0 {
+            return Err(MvsError::Unreachable {
+                leg: i + 1,
+                discriminant: disc,
+            });
+        }
+        let d = ad - disc.sqrt();
+        let u = l - d3 * d;
+        let den = u.dot(&d3);
+        if den.abs() < 1e-6 * s {
+            return Err(MvsError::SingularLeg {
+                leg: i + 1,
+                cosine: den / s,
+            });
+        }
+        let a = u / den;
+        let v_p = t_dot + w.cross(&p);
+        let d_dot = a.dot(&v_p);
+        let u_dot = v_p - d3 * d_dot;
+        // Velocity-product accelerations in v-coordinates (v' = 0).
+        let a_p_b = w.cross(&w.cross(&p));
+        let dd_b = (u_dot.norm_squared() + u.dot(&a_p_b)) / den;
+        let u_b = a_p_b - d3 * dd_b;
+        let a_cs_b = (d3 * dd_b + a_p_b) * 0.5;
+        // Mass: N = ms A_cs^T A_cs + (It/s^2) A_u^T A_u + md a a^T.
+        let c_i = ms * 0.25 + it / s2;
+        let c_x = ms * 0.25 - it / s2;
+        let da = d3 * a.transpose();
+        let aa = a * a.transpose();
+        let n = eye * c_i + (da + da.transpose()) * c_x + aa * (c_i + md);
+        add_jp_t_n_jp(&mut m_v, &p, &n);
+        // Velocity products: n_h = ms A_cs^T a_cs + (It/s^2) A_u^T u_b + md dd_b a.
+        let n_h = (a_cs_b + a * d3.dot(&a_cs_b)) * (0.5 * ms)
+            + (u_b - a * d3.dot(&u_b)) * (it / s2)
+            + a * (md * dd_b);
+        h_v += jp_t(&p, &n_h);
+        // J_dq row in q-coordinates: [a^T, (p x a)^T E].
+        let pa = p.cross(&a);
+        let pa_e = e.transpose() * pa;
+        j_dq.set_row(
+            i,
+            &nalgebra::RowVector6::new(a.x, a.y, a.z, pa_e.x, pa_e.y, pa_e.z),
+        );
+
+        // Lower flexure (eqs. 38-41).
+        let aa_d = r_d.transpose() * u;
+        let n23 = aa_d.y * aa_d.y + aa_d.z * aa_d.z;
+        let c2s = n23.sqrt();
+        if c2s < 1e-9 * s {
+            return Err(MvsError::JointSingular {
+                leg: i + 1,
+                joint: "lower",
+                angle: aa_d.x.signum() * std::f64::consts::FRAC_PI_2,
+            });
+        }
+        let ql1 = atan2_small(-aa_d.y, aa_d.z);
+        let ql2 = atan2_small(aa_d.x, c2s);
+        let (sl1, cl1) = (-aa_d.y / c2s, aa_d.z / c2s);
+        let (sl2, cl2) = (aa_d.x / s, c2s / s);
+        // Rx(Q1) Ry(Q2).
+        let rxy = Matrix3::new(
+            cl2,
+            0.0,
+            sl2,
+            sl1 * sl2,
+            cl1,
+            -sl1 * cl2,
+            -cl1 * sl2,
+            sl1,
+            cl1 * cl2,
+        );
+        let r_rod = r_d * rxy;
+        // Upper flexure (eqs. 42-45): B = R_rod^T R R_d.
+        let bm = r_rod.transpose() * (r * r_d);
+        let c2u = (bm[(0, 0)] * bm[(0, 0)] + bm[(0, 1)] * bm[(0, 1)]).sqrt();
+        if c2u < 1e-9 {
+            return Err(MvsError::JointSingular {
+                leg: i + 1,
+                joint: "upper",
+                angle: bm[(0, 2)].signum() * std::f64::consts::FRAC_PI_2,
+            });
+        }
+        let qu1 = atan2_small(-bm[(1, 2)], bm[(2, 2)]);
+        let qu2 = atan2_small(bm[(0, 2)], c2u);
+        let qu3 = atan2_small(-bm[(0, 1)], bm[(0, 0)]);
+        let c12 = (bm[(1, 2)] * bm[(1, 2)] + bm[(2, 2)] * bm[(2, 2)]).sqrt();
+        let (su1, cu1) = (-bm[(1, 2)] / c12, bm[(2, 2)] / c12);
+        let (su2, cu2) = (bm[(0, 2)], c2u);
+        let g_inv = Matrix3::new(
+            1.0,
+            su1 * su2 / cu2,
+            -cu1 * su2 / cu2,
+            0.0,
+            cu1,
+            su1,
+            0.0,
+            -su1 / cu2,
+            cu1 / cu2,
+        );
+        let w_up = g_inv * r_rod.transpose(); // W: Q^p' = W (omega - omega_rod)
+        let qu = Vector3::new(qu1, qu2, qu3);
+        let mu = w_up.transpose() * (qu * kt); // upper elastic moment in {B}
+        // H = R_d [x, Rx(Q1) y] = [d1, cl1 d2 + sl1 d3].
+        let h1 = r_d.column(0).into_owned();
+        let h2 = r_d.column(1) * cl1 + d3 * sl1;
+        let nu1 = kt * ql1 - h1.dot(&mu);
+        let nu2 = kt * ql2 - h2.dot(&mu);
+        // dQ/dA^T nu, then R_d, then A_u^T.
+        let dq_t_nu = Vector3::new(nu2 / c2s, -aa_d.z / n23 * nu1, aa_d.y / n23 * nu1);
+        let x_el = r_d * dq_t_nu;
+        let n_el = a * (ke * (d - mech.d0)) + x_el - a * d3.dot(&x_el);
+        f_v += jp_t(&p, &n_el);
+        f_v[3] += mu.x;
+        f_v[4] += mu.y;
+        f_v[5] += mu.z;
+
+        if full {
+            // C_v: J_p^T x adot^T J_p + J_p^T N J_p'.
+            let a_dot = u_dot / den - u * (u_dot.dot(&d3) / (den * den));
+            let xv = (d3 + a) * (ms * 0.25) - (d3 - a) * (it / s2) + a * md;
+            let jx = jp_t(&p, &xv);
+            let ja = jp_t(&p, &a_dot);
+            c_v += jx * ja.transpose();
+            let swp = skew(&w.cross(&p));
+            let n_swp = n * swp * (-1.0);
+            add_block(&mut c_v, 0, 3, &n_swp);
+            add_block(&mut c_v, 3, 3, &(skew(&p) * n_swp));
+            // K_gn_v: J_p^T (ke a a^T + kt L^T L) J_p + kt U^T U.
+            let dq_da =
+                nalgebra::Matrix2x3::new(0.0, -aa_d.z / n23, aa_d.y / n23, 1.0 / c2s, 0.0, 0.0);
+            let a_u = eye - da;
+            let l_mat = dq_da * r_d.transpose() * a_u; // 2x3
+            let nk = aa * ke + l_mat.transpose() * l_mat * kt;
+            add_jp_t_n_jp(&mut k_v, &p, &nk);
+            let hm = nalgebra::Matrix3x2::from_columns(&[h1, h2]);
+            let pm = w_up * hm * l_mat; // P = W H L
+            let mut um = nalgebra::Matrix3x6::zeros();
+            um.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-pm));
+            um.fixed_view_mut::<3, 3>(0, 3)
+                .copy_from(&(w_up + pm * skew(&p)));
+            k_v += um.tr_mul(&um) * kt;
+        }
+    }
+    Ok(Assembly {
+        m_v,
+        h_v,
+        f_v,
+        c_v,
+        k_v,
+        e,
+        e_dot,
+        alpha_bias,
+        j_dq,
+    })
+}
+
+/// `T^T X T` for `T = diag(E_3, E)`.
+fn congruence(x: &Matrix6, e: &Matrix3<f64>) -> Matrix6 {
+    let mut out = *x;
+    let tr = x.fixed_view::<3, 3>(0, 3) * e;
+    let rt = e.transpose() * x.fixed_view::<3, 3>(3, 0);
+    let rr = e.transpose() * x.fixed_view::<3, 3>(3, 3) * e;
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&tr);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&rt);
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&rr);
+    out
+}
+
+/// `T^T v`.
+fn t_transpose(v: &Vector6, e: &Matrix3<f64>) -> Vector6 {
+    let r = e.transpose() * Vector3::new(v[3], v[4], v[5]);
+    Vector6::new(v[0], v[1], v[2], r.x, r.y, r.z)
+}
+
+impl Assembly {
+    fn mass(&self) -> Matrix6 {
+        congruence(&self.m_v, &self.e)
+    }
+
+    /// `h = T^T (h_v + M_v [0; alpha_bias])` (velocity products only).
+    fn coriolis(&self) -> Vector6 {
+        let extra = self.m_v.fixed_view::<6, 3>(0, 3) * self.alpha_bias;
+        t_transpose(&(self.h_v + extra), &self.e)
+    }
+
+    fn elastic(&self) -> Vector6 {
+        t_transpose(&self.f_v, &self.e)
+    }
+
+    /// `C = T^T (C_v T + M_v T')`.
+    fn c_matrix(&self) -> Matrix6 {
+        let mut ct = self.c_v;
+        let right = self.c_v.fixed_view::<6, 3>(0, 3) * self.e
+            + self.m_v.fixed_view::<6, 3>(0, 3) * self.e_dot;
+        ct.fixed_view_mut::<6, 3>(0, 3).copy_from(&right);
+        let mut out = ct;
+        let bottom = self.e.transpose() * ct.fixed_view::<3, 6>(3, 0);
+        out.fixed_view_mut::<3, 6>(3, 0).copy_from(&bottom);
+        out
+    }
+}
+
 /// Solve `J^T x = b` (LU with partial pivoting).
 ///
 /// # Errors
@@ -337,6 +629,40 @@ mod tests {
         let mb = mass_and_bias(&m, &q, &qd).unwrap();
         assert!((mb.h - (t.c * qd + t.elastic)).norm() < 1e-12 * mb.h.norm());
         assert!((t.k * q - t.elastic).norm() < 1e-12 * t.elastic.norm());
+    }
+
+    #[test]
+    fn fast_assembly_equals_reference_jacobians() {
+        let m = mech();
+        let (q, qd, _) = state();
+        let kin = Kinematics::new(&m, &q, &qd).unwrap();
+        let joints = joints_of(&m, &kin).unwrap();
+        let mb = mass_and_bias(&m, &q, &qd).unwrap();
+        let m_ref = mass_from(&m, &kin);
+        let h_ref = coriolis_vector(&m, &kin) + elastic_from(&m, &kin, &joints);
+        assert!((mb.m - m_ref).norm() < 1e-12 * m_ref.norm());
+        assert!(
+            (mb.h - h_ref).norm() < 1e-10 * h_ref.norm(),
+            "{} {}",
+            mb.h,
+            h_ref
+        );
+        assert!((mb.j_dq - kin.j_dq()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn k_at_home_is_tangent_stiffness() {
+        let m = mech();
+        let k0 = eq61(&m, &Vector6::zeros(), &Vector6::zeros()).unwrap().k;
+        let h = 1e-7;
+        for j in 0..6 {
+            let mut e = Vector6::zeros();
+            e[j] = h;
+            let col =
+                (elastic_force(&m, &e).unwrap() - elastic_force(&m, &(-e)).unwrap()) / (2.0 * h);
+            assert!((col - k0.column(j)).norm() < 1e-6 * k0.norm(), "column {j}");
+        }
+        assert!((k0 - k0.transpose()).norm() < 1e-9 * k0.norm());
     }
 
     #[test]
