@@ -76,6 +76,7 @@ fn rod_centroid_jacobian(leg: &LegKinematics, d3: &Vector3<f64>) -> Matrix3x6<f6
     (d3 * leg.j_d + leg.j_p) * 0.5
 }
 
+#[cfg(test)]
 fn add_lower_right(m: &mut Matrix6, blk: &Matrix3<f64>) {
     let mut v = m.fixed_view_mut::<3, 3>(3, 3);
     v += blk;
