@@ -34,6 +34,8 @@ enum Command {
     Model(commands::model::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
+    /// The 6-DOF micro-vibration simulator (Yang 2016): modes, inverse dynamics, tracking.
+    Mvs(commands::mvs::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
 }
@@ -43,6 +45,7 @@ fn main() {
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
+        Command::Mvs(a) => commands::mvs::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {

@@ -2,4 +2,5 @@
 
 pub mod decouple;
 pub mod model;
+pub mod mvs;
 pub mod reproduce;

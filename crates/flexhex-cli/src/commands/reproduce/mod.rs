@@ -4,6 +4,11 @@
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
 use crate::error::{CliError, CliResult};
+
+mod yang2016_fig8;
+mod yang2016_gains;
+mod yang2016_modes;
+mod yang2016_table4;
 use std::path::PathBuf;
 
 /// Arguments of `flexhex reproduce`.
@@ -36,7 +41,28 @@ pub struct Target {
 }
 
 /// Every reproduction target.
-pub const TARGETS: &[Target] = &[];
+pub const TARGETS: &[Target] = &[
+    Target {
+        name: "yang2016-modes",
+        about: "Yang 2016 Fig. 6: linearized body modes vs FEM, parameter sensitivities",
+        run: yang2016_modes::run,
+    },
+    Target {
+        name: "yang2016-fig8",
+        about: "Yang 2016 Sec. 5 / Fig. 8: inverse dynamics fed to forward dynamics",
+        run: yang2016_fig8::run,
+    },
+    Target {
+        name: "yang2016-gains",
+        about: "Yang 2016 Sec. 6.3 / Figs. 10-11: robust PI gain cases",
+        run: yang2016_gains::run,
+    },
+    Target {
+        name: "yang2016-table4",
+        about: "Yang 2016 Table 4 / Figs. 12-13: Table 3 spectrum tracking",
+        run: yang2016_table4::run,
+    },
+];
 
 /// Run `flexhex reproduce`.
 pub fn run(args: Args) -> CliResult<()> {
