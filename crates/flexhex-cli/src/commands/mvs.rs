@@ -49,7 +49,12 @@ enum Sub {
 pub struct ParamArgs {
     /// Override the platform inertia (kg m^2): IXX,IYY,IZZ (Table 2: 0.3314,0.3125,0.6571,
     /// which violates Ixx + Iyy >= Izz).
-    #[arg(long, value_delimiter = ',', num_args = 3, value_names = ["IXX", "IYY", "IZZ"])]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "IXX,IYY,IZZ"
+    )]
     pub platform_inertia: Option<Vec<f64>>,
     /// Keep d0 of Table 1 and solve the height instead of keeping H (see the module doc).
     #[arg(long)]
@@ -132,6 +137,9 @@ struct SimulateArgs {
     /// RK4 step (s).
     #[arg(long, default_value_t = 1e-4)]
     dt: f64,
+    /// Do not record the trajectory (timing runs).
+    #[arg(long)]
+    no_record: bool,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -319,6 +327,7 @@ fn read_csv(path: &Path, ncols: usize) -> CliResult<Vec<Vec<f64>>> {
     let what = path.display().to_string();
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
+        .flexible(true)
         .from_path(path)
         .map_err(|e| CliError::input(format!("{what}: {e}")))?;
     let mut out = Vec::new();

@@ -282,16 +282,17 @@ pub fn inverse_dynamics(
 // M = T^T M_v T, C = T^T (C_v T + M_v T'), h = T^T (h_v + M_v T' q'), f_el = T^T f_v.
 // ---------------------------------------------------------------------------------------
 
-/// `atan2(y, x)`, with a short odd series when `x > 0` and `|y| < 1e-2 x` (truncation below
-/// 1e-21 relative): the flexure angles of micro-vibrations are tiny.
+/// The angle with sine `sn` and cosine `cs` (`atan2(sn, cs)`), by the `asin` series when
+/// `cs > 0` and `|sn| < 1e-2` (truncation below 1e-21 relative): the flexure angles of
+/// micro-vibrations are tiny, and this avoids the cost of `atan2` in the hot path.
 #[inline]
-fn atan2_small(y: f64, x: f64) -> f64 {
-    if x > 0.0 && y.abs() < 1e-2 * x {
-        let z = y / x;
-        let z2 = z * z;
-        z * (1.0 - z2 * (1.0 / 3.0 - z2 * (1.0 / 5.0 - z2 * (1.0 / 7.0 - z2 * (1.0 / 9.0)))))
+fn angle_from(sn: f64, cs: f64) -> f64 {
+    if cs > 0.0 && sn.abs() < 1e-2 {
+        let x2 = sn * sn;
+        sn * (1.0
+            + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0)))))
     } else {
-        y.atan2(x)
+        sn.atan2(cs)
     }
 }
 
@@ -343,6 +344,8 @@ fn assemble(mech: &Mechanism, q: &Vector6, qd: &Vector6, want: Want) -> Result<A
     let pr = &mech.params;
     let s = pr.rod_length;
     let s2 = s * s;
+    let inv_s = 1.0 / s;
+    let inv_s2 = inv_s * inv_s;
     let (ms, md, it) = (pr.rod_mass, pr.actuator_mass, pr.rod_inertia_transverse);
     let (ke, kt) = (pr.membrane_stiffness, pr.flexure_stiffness);
     let r = rotation_xyz_fixed(q[3], q[4], q[5]);
@@ -404,25 +407,27 @@ fn assemble(mech: &Mechanism, q: &Vector6, qd: &Vector6, want: Want) -> Result<A
                 cosine: den / s,
             });
         }
-        let a = u / den;
+        let inv_den = 1.0 / den;
+        let a = u * inv_den;
         let v_p = t_dot + w.cross(&p);
         let d_dot = a.dot(&v_p);
         let u_dot = v_p - d3 * d_dot;
         // Velocity-product accelerations in v-coordinates (v' = 0).
         let a_p_b = w.cross(&w.cross(&p));
-        let dd_b = (u_dot.norm_squared() + u.dot(&a_p_b)) / den;
+        let dd_b = (u_dot.norm_squared() + u.dot(&a_p_b)) * inv_den;
         let u_b = a_p_b - d3 * dd_b;
         let a_cs_b = (d3 * dd_b + a_p_b) * 0.5;
         // Mass: N = ms A_cs^T A_cs + (It/s^2) A_u^T A_u + md a a^T.
-        let c_i = ms * 0.25 + it / s2;
-        let c_x = ms * 0.25 - it / s2;
+        let it_s2 = it * inv_s2;
+        let c_i = ms * 0.25 + it_s2;
+        let c_x = ms * 0.25 - it_s2;
         let da = d3 * a.transpose();
         let aa = a * a.transpose();
         let n = eye * c_i + (da + da.transpose()) * c_x + aa * (c_i + md);
         add_jp_t_n_jp(&mut m_v, &p, &n);
         // Velocity products: n_h = ms A_cs^T a_cs + (It/s^2) A_u^T u_b + md dd_b a.
         let n_h = (a_cs_b + a * d3.dot(&a_cs_b)) * (0.5 * ms)
-            + (u_b - a * d3.dot(&u_b)) * (it / s2)
+            + (u_b - a * d3.dot(&u_b)) * it_s2
             + a * (md * dd_b);
         h_v += jp_t(&p, &n_h);
         // J_dq row in q-coordinates: [a^T, (p x a)^T E].
@@ -444,10 +449,12 @@ fn assemble(mech: &Mechanism, q: &Vector6, qd: &Vector6, want: Want) -> Result<A
                 angle: aa_d.x.signum() * std::f64::consts::FRAC_PI_2,
             });
         }
-        let ql1 = atan2_small(-aa_d.y, aa_d.z);
-        let ql2 = atan2_small(aa_d.x, c2s);
-        let (sl1, cl1) = (-aa_d.y / c2s, aa_d.z / c2s);
-        let (sl2, cl2) = (aa_d.x / s, c2s / s);
+        let inv_c2s = 1.0 / c2s;
+        let inv_n23 = inv_c2s * inv_c2s;
+        let (sl1, cl1) = (-aa_d.y * inv_c2s, aa_d.z * inv_c2s);
+        let (sl2, cl2) = (aa_d.x * inv_s, c2s * inv_s);
+        let ql1 = angle_from(sl1, cl1);
+        let ql2 = angle_from(sl2, cl2);
         // Rx(Q1) Ry(Q2).
         let rxy = Matrix3::new(
             cl2,
@@ -471,33 +478,39 @@ fn assemble(mech: &Mechanism, q: &Vector6, qd: &Vector6, want: Want) -> Result<A
                 angle: bm[(0, 2)].signum() * std::f64::consts::FRAC_PI_2,
             });
         }
-        let qu1 = atan2_small(-bm[(1, 2)], bm[(2, 2)]);
-        let qu2 = atan2_small(bm[(0, 2)], c2u);
-        let qu3 = atan2_small(-bm[(0, 1)], bm[(0, 0)]);
-        let c12 = (bm[(1, 2)] * bm[(1, 2)] + bm[(2, 2)] * bm[(2, 2)]).sqrt();
-        let (su1, cu1) = (-bm[(1, 2)] / c12, bm[(2, 2)] / c12);
+        // For a rotation B23^2 + B33^2 = B11^2 + B12^2 = cos^2 Q2.
+        let inv_c2u = 1.0 / c2u;
+        let (su1, cu1) = (-bm[(1, 2)] * inv_c2u, bm[(2, 2)] * inv_c2u);
         let (su2, cu2) = (bm[(0, 2)], c2u);
+        let (su3, cu3) = (-bm[(0, 1)] * inv_c2u, bm[(0, 0)] * inv_c2u);
+        let qu1 = angle_from(su1, cu1);
+        let qu2 = angle_from(su2, cu2);
+        let qu3 = angle_from(su3, cu3);
         let g_inv = Matrix3::new(
             1.0,
-            su1 * su2 / cu2,
-            -cu1 * su2 / cu2,
+            su1 * su2 * inv_c2u,
+            -cu1 * su2 * inv_c2u,
             0.0,
             cu1,
             su1,
             0.0,
-            -su1 / cu2,
-            cu1 / cu2,
+            -su1 * inv_c2u,
+            cu1 * inv_c2u,
         );
-        let w_up = g_inv * r_rod.transpose(); // W: Q^p' = W (omega - omega_rod)
         let qu = Vector3::new(qu1, qu2, qu3);
-        let mu = w_up.transpose() * (qu * kt); // upper elastic moment in {B}
+        // Upper elastic moment in {B}: mu = W^T k_theta Q^p with W = G^-1 R_rod^T.
+        let mu = r_rod * (g_inv.transpose() * (qu * kt));
         // H = R_d [x, Rx(Q1) y] = [d1, cl1 d2 + sl1 d3].
         let h1 = r_d.column(0).into_owned();
         let h2 = r_d.column(1) * cl1 + d3 * sl1;
         let nu1 = kt * ql1 - h1.dot(&mu);
         let nu2 = kt * ql2 - h2.dot(&mu);
         // dQ/dA^T nu, then R_d, then A_u^T.
-        let dq_t_nu = Vector3::new(nu2 / c2s, -aa_d.z / n23 * nu1, aa_d.y / n23 * nu1);
+        let dq_t_nu = Vector3::new(
+            nu2 * inv_c2s,
+            -aa_d.z * inv_n23 * nu1,
+            aa_d.y * inv_n23 * nu1,
+        );
         let x_el = r_d * dq_t_nu;
         let n_el = a * (ke * (d - mech.d0)) + x_el - a * d3.dot(&x_el);
         f_v += jp_t(&p, &n_el);
@@ -507,8 +520,8 @@ fn assemble(mech: &Mechanism, q: &Vector6, qd: &Vector6, want: Want) -> Result<A
 
         if full {
             // C_v: J_p^T x adot^T J_p + J_p^T N J_p'.
-            let a_dot = u_dot / den - u * (u_dot.dot(&d3) / (den * den));
-            let xv = (d3 + a) * (ms * 0.25) - (d3 - a) * (it / s2) + a * md;
+            let a_dot = (u_dot - u * (u_dot.dot(&d3) * inv_den)) * inv_den;
+            let xv = (d3 + a) * (ms * 0.25) - (d3 - a) * it_s2 + a * md;
             let jx = jp_t(&p, &xv);
             let ja = jp_t(&p, &a_dot);
             c_v += jx * ja.transpose();
@@ -523,6 +536,7 @@ fn assemble(mech: &Mechanism, q: &Vector6, qd: &Vector6, want: Want) -> Result<A
             let l_mat = dq_da * r_d.transpose() * a_u; // 2x3
             let nk = aa * ke + l_mat.transpose() * l_mat * kt;
             add_jp_t_n_jp(&mut k_v, &p, &nk);
+            let w_up = g_inv * r_rod.transpose(); // W: Q^p' = W (omega - omega_rod)
             let hm = nalgebra::Matrix3x2::from_columns(&[h1, h2]);
             let pm = w_up * hm * l_mat; // P = W H L
             let mut um = nalgebra::Matrix3x6::zeros();
@@ -649,6 +663,16 @@ mod tests {
             h_ref
         );
         assert!((mb.j_dq - kin.j_dq()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn angle_series_matches_atan2() {
+        for &a in &[0.0, 1e-8, -3e-4, 0.0099, -0.00999, 0.0101, 0.3, -1.2, 2.5] {
+            let (sn, cs) = f64::sin_cos(a);
+            assert!(
+                (angle_from(sn, cs) - sn.atan2(cs)).abs() < 1e-16 * a.abs().max(1e-300) + 1e-18
+            );
+        }
     }
 
     #[test]

@@ -1,0 +1,141 @@
+//! The `mvs` verb and the Yang 2016 reproduce targets: JSON keys, CSV outputs, error paths.
+
+use std::process::Command;
+
+fn flexhex(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexhex"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmpdir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("flexhex-cli-mvs-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn mvs_modes_json_keys_and_fig6_agreement() {
+    let (code, out, err) = flexhex(&["mvs", "modes", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = v["natural_frequencies_hz"].as_array().unwrap();
+    assert_eq!(f.len(), 6);
+    assert_eq!(v["mode_shapes"].as_array().unwrap().len(), 6);
+    let fem = [9.06, 9.06, 10.2, 12.88, 13.69, 13.69];
+    for k in 0..6 {
+        let x = f[k].as_f64().unwrap();
+        assert!((x - fem[k]).abs() / fem[k] < 0.07, "mode {k}: {x}");
+    }
+    assert!(
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("Ixx + Iyy >= Izz"))
+    );
+}
+
+#[test]
+fn mvs_modes_inertia_override_removes_warning() {
+    let (code, out, err) = flexhex(&[
+        "mvs",
+        "modes",
+        "--json",
+        "--platform-inertia",
+        "0.3314,0.3125,0.6",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(
+        !v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("Izz"))
+    );
+    let (code, _, err) = flexhex(&["mvs", "modes", "--platform-inertia", "0.3,-1,0.6"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("platform_inertia[1]"), "{err}");
+}
+
+#[test]
+fn mvs_inverse_default_writes_time_f1_f6() {
+    let d = tmpdir("inverse");
+    let out = d.join("f.csv");
+    let (code, _, err) = flexhex(&["mvs", "inverse", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time,F1,F2,F3,F4,F5,F6");
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 1001);
+    let last: Vec<f64> = rows[1000].split(',').map(|s| s.parse().unwrap()).collect();
+    assert!((last[0] - 1.0).abs() < 1e-12);
+    assert!(last[1..].iter().all(|f| f.is_finite() && f.abs() < 10.0));
+}
+
+#[test]
+fn mvs_inverse_bad_trajectory_is_input_error() {
+    let d = tmpdir("badtraj");
+    let traj = d.join("t.csv");
+    let header = "time,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,qdd1,qdd2,qdd3,qdd4,qdd5,qdd6\n";
+    std::fs::write(
+        &traj,
+        format!("{header}0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,x\n"),
+    )
+    .unwrap();
+    let out = d.join("f.csv");
+    let (code, _, err) = flexhex(&[
+        "mvs",
+        "inverse",
+        "--trajectory",
+        traj.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("row 1, column 19"), "{err}");
+    assert!(!out.exists());
+    std::fs::write(&traj, format!("{header}0,0,0,0\n")).unwrap();
+    let (code, _, err) = flexhex(&[
+        "mvs",
+        "inverse",
+        "--trajectory",
+        traj.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("expected 19 columns"), "{err}");
+}
+
+#[test]
+fn mvs_track_rejects_unknown_robust_term() {
+    let (code, _, err) = flexhex(&["mvs", "track", "--robust", "bogus"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--robust"), "{err}");
+}
+
+#[test]
+fn reproduce_yang2016_modes_writes_json_and_svg() {
+    let d = tmpdir("repmodes");
+    let (code, _, err) = flexhex(&["reproduce", "yang2016-modes", "--out", d.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("yang2016_modes.json")).unwrap())
+            .unwrap();
+    assert_eq!(v["within_7_percent_of_fem"], true);
+    assert!(v["log_sensitivity_d_ln_f_d_ln_p"].is_object());
+    assert!(
+        std::fs::read_to_string(d.join("yang2016_modes.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+}
