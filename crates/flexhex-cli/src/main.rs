@@ -8,6 +8,8 @@
 
 mod commands;
 mod config;
+#[allow(dead_code)] // the in-memory reader and writers serve `simulate`/`excite` as they land
+mod dataset;
 #[allow(dead_code)]
 mod error;
 #[allow(dead_code)] // used by the verbs as they land
@@ -32,21 +34,36 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// The main job: excite -> measure -> identify Mp -> decouple -> validate -> report.
+    Calibrate(commands::calibrate::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
     /// The 6-DOF micro-vibration simulator (Yang 2016): modes, inverse dynamics, tracking.
     Mvs(commands::mvs::Args),
+    /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
+    Identify(commands::identify::Args),
+    /// Excitation signals for an identification experiment (motor force CSV).
+    Excite(commands::excite::Args),
+    /// Loop margins of a decoupled controller design; export it as a C header.
+    Control(commands::control::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
+    /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
+    Prioritize(commands::prioritize::Args),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
         Command::Mvs(a) => commands::mvs::run(a),
+        Command::Identify(a) => commands::identify::run(a),
+        Command::Excite(a) => commands::excite::run(a),
+        Command::Control(a) => commands::control::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
+        Command::Prioritize(a) => commands::prioritize::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

@@ -1,6 +1,11 @@
 //! One module per verb of the command line.
 
+pub mod calibrate;
+pub mod control;
 pub mod decouple;
+pub mod excite;
+pub mod identify;
 pub mod model;
 pub mod mvs;
+pub mod prioritize;
 pub mod reproduce;

@@ -3,6 +3,8 @@
 //!
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
+pub mod chen2001_fig3_3;
+
 use crate::error::{CliError, CliResult};
 
 mod yang2016_fig8;
@@ -10,6 +12,8 @@ mod yang2016_gains;
 mod yang2016_modes;
 mod yang2016_table4;
 use std::path::PathBuf;
+
+mod chen2001_sec5_3;
 
 /// Arguments of `flexhex reproduce`.
 #[derive(clap::Args, Debug, Clone)]
@@ -61,6 +65,16 @@ pub const TARGETS: &[Target] = &[
         name: "yang2016-table4",
         about: "Yang 2016 Table 4 / Figs. 12-13: Table 3 spectrum tracking",
         run: yang2016_table4::run,
+    },
+    Target {
+        name: "chen2001-sec5-3",
+        about: "Chen 2001 Sec. 5.3: fast steering mirror Jacobians and mappings (5.74)-(5.79)",
+        run: chen2001_sec5_3::run,
+    },
+    Target {
+        name: "chen2001-fig3.3",
+        about: "Chen 2001 Fig. 3.3: LS (symmetric Procrustes) vs SPDE on the 2x2 example, STD{v_a} 0..1.9",
+        run: chen2001_fig3_3::run,
     },
 ];
 
