@@ -44,6 +44,8 @@ enum Command {
     Lti(commands::lti::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
+    /// The 6-DOF micro-vibration simulator (Yang 2016): modes, inverse dynamics, tracking.
+    Mvs(commands::mvs::Args),
     /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
     Identify(commands::identify::Args),
     /// Excitation signals for an identification experiment (motor force CSV).
@@ -65,6 +67,7 @@ fn main() {
         Command::Frf(a) => commands::frf::run(a),
         Command::Lti(a) => commands::lti::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
+        Command::Mvs(a) => commands::mvs::run(a),
         Command::Identify(a) => commands::identify::run(a),
         Command::Excite(a) => commands::excite::run(a),
         Command::Control(a) => commands::control::run(a),

@@ -50,6 +50,7 @@ pub mod kinematics;
 pub mod linalg;
 pub mod lti;
 pub mod model;
+pub mod mvs;
 pub mod prioritized;
 pub mod reference;
 pub mod signal;

@@ -8,6 +8,7 @@ pub mod frf;
 pub mod identify;
 pub mod lti;
 pub mod model;
+pub mod mvs;
 pub mod prioritize;
 pub mod reproduce;
 pub mod simulate;

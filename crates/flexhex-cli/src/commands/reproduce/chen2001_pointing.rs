@@ -14,7 +14,9 @@ use flexhex::decouple::{DecoupleOptions, pointing, pointing_jacobian};
 use flexhex::frf::{WelchConfig, h1};
 use flexhex::model::JointSpaceModel;
 use flexhex::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
-use flexhex::sim::{NonlinearConfig, NonlinearPlant, Plant, PlantInput, PlantOutput, run_experiment};
+use flexhex::sim::{
+    NonlinearConfig, NonlinearPlant, Plant, PlantInput, PlantOutput, run_experiment,
+};
 use serde_json::json;
 
 fn err<E: std::fmt::Display>(e: E) -> CliError {
@@ -28,7 +30,10 @@ fn err<E: std::fmt::Display>(e: E) -> CliError {
 pub fn run(args: &Args) -> CliResult<()> {
     let sc = Scenario::chen2002(args.seed);
     let truth = sc.true_plant().map_err(err)?;
-    let cfg = NonlinearConfig { substeps: 2, ..NonlinearConfig::default() };
+    let cfg = NonlinearConfig {
+        substeps: 2,
+        ..NonlinearConfig::default()
+    };
     let mut plant = NonlinearPlant::new(&truth, cfg).map_err(err)?;
     // Identify Mp as calibrate does.
     let exc = band_limited_noise(&sc.excitation).map_err(err)?;
@@ -38,14 +43,24 @@ pub fn run(args: &Args) -> CliResult<()> {
     model.mp = flexhex::Matrix6::from_fn(|i, j| est.x[(i, j)]);
     let decs = [
         ("jacobian_columns", pointing_jacobian(&model).map_err(err)?),
-        ("new_method", pointing(&model, DecoupleOptions::default()).map_err(err)?),
+        (
+            "new_method",
+            pointing(&model, DecoupleOptions::default()).map_err(err)?,
+        ),
     ];
     let n = 131_072;
     let rate = sc.excitation.rate_hz;
     let mut table = serde_json::Map::new();
     let mut panels = Vec::new();
     for (vi, (name, d)) in decs.iter().enumerate() {
-        let u = band_limited_noise(&NoiseConfig { samples: n, seed: args.seed + 50 + vi as u64, amplitude: Amplitude::Rms(1.0), cutoff_hz: 40.0, ..sc.excitation.clone() }).map_err(err)?;
+        let u = band_limited_noise(&NoiseConfig {
+            samples: n,
+            seed: args.seed + 50 + vi as u64,
+            amplitude: Amplitude::Rms(1.0),
+            cutoff_hz: 40.0,
+            ..sc.excitation.clone()
+        })
+        .map_err(err)?;
         // Scale so the largest motor-force channel has 4 N RMS.
         let mut fm_rms = [0.0f64; 6];
         for k in 0..n {
@@ -56,7 +71,10 @@ pub fn run(args: &Args) -> CliResult<()> {
         }
         let scale = 4.0 / (fm_rms.iter().copied().fold(0.0, f64::max) / n as f64).sqrt();
         plant.reset();
-        let mut input = PlantInput { base: plant.rest_base(), ..PlantInput::default() };
+        let mut input = PlantInput {
+            base: plant.rest_base(),
+            ..PlantInput::default()
+        };
         let mut out = PlantOutput::default();
         let mut u_s = [Vec::with_capacity(n), Vec::with_capacity(n)];
         let mut y = [Vec::with_capacity(n), Vec::with_capacity(n)];
@@ -70,11 +88,28 @@ pub fn run(args: &Args) -> CliResult<()> {
             y[0].push(yk[0]);
             y[1].push(yk[1]);
         }
-        let frf = h1(&[&u_s[0], &u_s[1]], &[&y[0], &y[1]], rate, &WelchConfig::new(8192)).map_err(err)?;
-        let bins: Vec<usize> = (0..frf.freq_hz.len()).filter(|&k| frf.freq_hz[k] >= 1.0 && frf.freq_hz[k] <= 20.0).collect();
-        let sep: f64 = bins.iter().map(|&k| 20.0 * (frf.h[0][0][k].norm() / frf.h[1][0][k].norm()).log10()).sum::<f64>() / bins.len().max(1) as f64;
-        table.insert(name.to_string(), json!({ "separation_db_1_20_hz": sep, "modes": d.modes }));
-        let keep: Vec<usize> = (1..frf.freq_hz.len()).filter(|&k| frf.freq_hz[k] <= 200.0).collect();
+        let frf = h1(
+            &[&u_s[0], &u_s[1]],
+            &[&y[0], &y[1]],
+            rate,
+            &WelchConfig::new(8192),
+        )
+        .map_err(err)?;
+        let bins: Vec<usize> = (0..frf.freq_hz.len())
+            .filter(|&k| frf.freq_hz[k] >= 1.0 && frf.freq_hz[k] <= 20.0)
+            .collect();
+        let sep: f64 = bins
+            .iter()
+            .map(|&k| 20.0 * (frf.h[0][0][k].norm() / frf.h[1][0][k].norm()).log10())
+            .sum::<f64>()
+            / bins.len().max(1) as f64;
+        table.insert(
+            name.to_string(),
+            json!({ "separation_db_1_20_hz": sep, "modes": d.modes }),
+        );
+        let keep: Vec<usize> = (1..frf.freq_hz.len())
+            .filter(|&k| frf.freq_hz[k] <= 200.0)
+            .collect();
         let x: Vec<f64> = keep.iter().map(|&k| frf.freq_hz[k]).collect();
         panels.push(Panel {
             title: format!("{name}: u1 to y, separation {sep:.1} dB over 1-20 Hz"),
@@ -82,7 +117,17 @@ pub fn run(args: &Args) -> CliResult<()> {
             y_label: "magnitude (dB)".into(),
             log_x: true,
             log_y: false,
-            series: (0..2).map(|o| Series { label: format!("y{}", o + 1), x: x.clone(), y: keep.iter().map(|&k| 20.0 * frf.h[o][0][k].norm().log10()).collect(), style: if o == 0 { Style::Markers } else { Style::Line } }).collect(),
+            series: (0..2)
+                .map(|o| Series {
+                    label: format!("y{}", o + 1),
+                    x: x.clone(),
+                    y: keep
+                        .iter()
+                        .map(|&k| 20.0 * frf.h[o][0][k].norm().log10())
+                        .collect(),
+                    style: if o == 0 { Style::Markers } else { Style::Line },
+                })
+                .collect(),
         });
         panels.push(Panel {
             title: "coherence".into(),
@@ -90,7 +135,14 @@ pub fn run(args: &Args) -> CliResult<()> {
             y_label: "coherence".into(),
             log_x: true,
             log_y: false,
-            series: (0..2).map(|o| Series { label: format!("y{}", o + 1), x: x.clone(), y: keep.iter().map(|&k| frf.coherence[o][0][k]).collect(), style: if o == 0 { Style::Markers } else { Style::Line } }).collect(),
+            series: (0..2)
+                .map(|o| Series {
+                    label: format!("y{}", o + 1),
+                    x: x.clone(),
+                    y: keep.iter().map(|&k| frf.coherence[o][0][k]).collect(),
+                    style: if o == 0 { Style::Markers } else { Style::Line },
+                })
+                .collect(),
         });
     }
     let doc = json!({ "separation": table, "paper": "about 20 dB between the two channels over 1-20 Hz for the new method (Fig. 2.5); strong coupling with the J columns (Fig. 2.4)", "mp_identified_samples": rec.len() });

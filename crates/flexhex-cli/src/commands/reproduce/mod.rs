@@ -8,6 +8,11 @@ mod chen2001_pointing;
 mod chen2002_decoupling;
 
 use crate::error::{CliError, CliResult};
+
+mod yang2016_fig8;
+mod yang2016_gains;
+mod yang2016_modes;
+mod yang2016_table4;
 use std::path::PathBuf;
 
 mod chen2001_sec5_3;
@@ -52,6 +57,26 @@ pub const TARGETS: &[Target] = &[
         name: "chen2001-pointing",
         about: "Chen 2001 Figs. 2.4-2.5: J-column vs new pointing decoupling (eqs. 2.31-2.32) on theta_x, theta_y",
         run: chen2001_pointing::run,
+    },
+    Target {
+        name: "yang2016-modes",
+        about: "Yang 2016 Fig. 6: linearized body modes vs FEM, parameter sensitivities",
+        run: yang2016_modes::run,
+    },
+    Target {
+        name: "yang2016-fig8",
+        about: "Yang 2016 Sec. 5 / Fig. 8: inverse dynamics fed to forward dynamics",
+        run: yang2016_fig8::run,
+    },
+    Target {
+        name: "yang2016-gains",
+        about: "Yang 2016 Sec. 6.3 / Figs. 10-11: robust PI gain cases",
+        run: yang2016_gains::run,
+    },
+    Target {
+        name: "yang2016-table4",
+        about: "Yang 2016 Table 4 / Figs. 12-13: Table 3 spectrum tracking",
+        run: yang2016_table4::run,
     },
     Target {
         name: "chen2001-sec5-3",
