@@ -5,8 +5,8 @@ use super::IdentifyError;
 use nalgebra::DMatrix;
 
 /// Samples buffered before they are folded into the Gram sums. The buffer is allocated once
-/// in [`Gram::new`]; folding a full block uses contiguous per-channel dot products (vectorized),
-/// which is several times faster than a rank-one update per sample.
+/// in [`Gram::new`]; folding a full block keeps the accumulators in registers (for n = 6 with
+/// AVX2/FMA when the CPU has them), several times faster than a rank-one update per sample.
 const BLOCK: usize = 256;
 
 /// Running Gram matrices of the data of `A X ~ B` (rows = samples; Chen 2001 eq. (3.1)).
@@ -33,9 +33,9 @@ const BLOCK: usize = 256;
 pub struct Gram {
     n: usize,
     samples: u64,
-    /// Upper triangle of the joint Gram, row-major, (2n) x (2n).
+    /// The joint Gram, row-major, (2n) x (2n), both triangles.
     g: Vec<f64>,
-    /// Pending samples, channel-major: channel c of pending sample k at `buf[c * BLOCK + k]`.
+    /// Pending samples, sample-major: channel c of pending sample k at `buf[k * 2n + c]`.
     buf: Vec<f64>,
     pending: usize,
 }
@@ -92,43 +92,31 @@ impl Gram {
             });
         }
         let mut gram = Gram::new(n)?;
-        for (name, mat) in [("A", a), ("B", b)] {
-            for j in 0..n {
-                if let Some((i, v)) = mat
-                    .column(j)
-                    .iter()
-                    .enumerate()
-                    .find(|(_, v)| !v.is_finite())
-                {
-                    return Err(IdentifyError::NonFinite {
-                        matrix: name,
-                        sample: i as u64,
-                        column: j,
-                        value: *v,
-                    });
-                }
-            }
-        }
-        // nalgebra is column-major: each column is a contiguous channel.
+        // nalgebra is column-major: copy blocks of rows into the sample-major buffer,
+        // checking finiteness on the way (the exact entry is located only on failure).
         let rows = a.nrows();
+        let m = 2 * n;
+        let (sa, sb) = (a.as_slice(), b.as_slice());
         let mut r0 = 0;
         while r0 < rows {
-            let r1 = (r0 + BLOCK).min(rows);
-            let mut cols: [&[f64]; 64] = [&[]; 64];
-            if 2 * n <= cols.len() {
-                for j in 0..n {
-                    cols[j] = &a.as_slice()[j * rows + r0..j * rows + r1];
-                    cols[n + j] = &b.as_slice()[j * rows + r0..j * rows + r1];
+            let k = (rows - r0).min(BLOCK);
+            let mut finite = true;
+            for j in 0..n {
+                let ca = &sa[j * rows + r0..j * rows + r0 + k];
+                let cb = &sb[j * rows + r0..j * rows + r0 + k];
+                for (dst, (&va, &vb)) in gram.buf.chunks_exact_mut(m).zip(ca.iter().zip(cb)) {
+                    finite &= va.is_finite() & vb.is_finite();
+                    if let [x, .., y] = &mut dst[j..=n + j] {
+                        *x = va;
+                        *y = vb;
+                    }
                 }
-                accumulate(&mut gram.g, &cols[..2 * n]);
-            } else {
-                let acol: Vec<&[f64]> = (0..n)
-                    .map(|j| &a.as_slice()[j * rows + r0..j * rows + r1])
-                    .chain((0..n).map(|j| &b.as_slice()[j * rows + r0..j * rows + r1]))
-                    .collect();
-                accumulate(&mut gram.g, &acol);
             }
-            r0 = r1;
+            if !finite {
+                return Err(first_non_finite(a, b));
+            }
+            accumulate(&mut gram.g, m, &gram.buf[..k * m]);
+            r0 += k;
         }
         gram.samples = rows as u64;
         Ok(gram)
@@ -164,11 +152,10 @@ impl Gram {
         let s = 2 * n;
         for i in 0..n {
             for j in 0..n {
-                if j >= i {
-                    gram.g[i * s + j] = 0.5 * (m.ata[(i, j)] + m.ata[(j, i)]);
-                    gram.g[(n + i) * s + n + j] = 0.5 * (m.btb[(i, j)] + m.btb[(j, i)]);
-                }
+                gram.g[i * s + j] = 0.5 * (m.ata[(i, j)] + m.ata[(j, i)]);
+                gram.g[(n + i) * s + n + j] = 0.5 * (m.btb[(i, j)] + m.btb[(j, i)]);
                 gram.g[i * s + n + j] = m.atb[(i, j)];
+                gram.g[(n + j) * s + i] = m.atb[(i, j)];
             }
         }
         gram.samples = samples;
@@ -207,11 +194,13 @@ impl Gram {
                 });
             }
         }
-        let k = self.pending;
-        for (j, &v) in a.iter().chain(b.iter()).enumerate() {
-            if let Some(slot) = self.buf.get_mut(j * BLOCK + k) {
-                *slot = v;
-            }
+        let m = 2 * n;
+        let base = self.pending * m;
+        if let Some(slot) = self.buf.get_mut(base..base + n) {
+            slot.copy_from_slice(a);
+        }
+        if let Some(slot) = self.buf.get_mut(base + n..base + m) {
+            slot.copy_from_slice(b);
         }
         self.pending += 1;
         self.samples += 1;
@@ -233,33 +222,19 @@ impl Gram {
                 expected: self.n,
             });
         }
-        let mut o = other.clone();
-        o.flush();
-        for (x, y) in self.g.iter_mut().zip(&o.g) {
+        for (x, y) in self.g.iter_mut().zip(&other.g) {
             *x += y;
         }
+        let m = 2 * self.n;
+        accumulate(&mut self.g, m, &other.buf[..other.pending * m]);
         self.samples += other.samples;
         Ok(())
     }
 
     /// Fold the pending samples into the sums.
     fn flush(&mut self) {
-        let k = self.pending;
-        if k == 0 {
-            return;
-        }
         let m = 2 * self.n;
-        let buf = &self.buf;
-        let mut cols: [&[f64]; 64] = [&[]; 64];
-        if m <= cols.len() {
-            for (c, slot) in cols.iter_mut().enumerate().take(m) {
-                *slot = &buf[c * BLOCK..c * BLOCK + k];
-            }
-            accumulate(&mut self.g, &cols[..m]);
-        } else {
-            let v: Vec<&[f64]> = (0..m).map(|c| &buf[c * BLOCK..c * BLOCK + k]).collect();
-            accumulate(&mut self.g, &v);
-        }
+        accumulate(&mut self.g, m, &self.buf[..self.pending * m]);
         self.pending = 0;
     }
 
@@ -276,18 +251,15 @@ impl Gram {
     /// The three Gram matrices `A^T A`, `B^T B`, `A^T B` (n x n each), including pending
     /// samples.
     pub fn matrices(&self) -> GramMatrices {
-        let mut full = self.clone();
-        full.flush();
         let n = self.n;
         let s = 2 * n;
-        let upper = |i: usize, j: usize| {
-            let (r, c) = if i <= j { (i, j) } else { (j, i) };
-            full.g[r * s + c]
-        };
+        let mut g = self.g.clone();
+        accumulate(&mut g, s, &self.buf[..self.pending * s]);
+        let at = |i: usize, j: usize| g[i * s + j];
         GramMatrices {
-            ata: DMatrix::from_fn(n, n, upper),
-            btb: DMatrix::from_fn(n, n, |i, j| upper(n + i, n + j)),
-            atb: DMatrix::from_fn(n, n, |i, j| upper(i, n + j)),
+            ata: DMatrix::from_fn(n, n, at),
+            btb: DMatrix::from_fn(n, n, |i, j| at(n + i, n + j)),
+            atb: DMatrix::from_fn(n, n, |i, j| at(i, n + j)),
         }
     }
 
@@ -307,73 +279,96 @@ impl Gram {
     }
 }
 
-/// `g[i][j] += dot(cols[i], cols[j])` for the upper triangle `i <= j` of the `m x m` row-major
-/// `g`, `m = cols.len()`, all columns of the same length. Columns are taken in pairs so each
-/// load feeds two products.
-fn accumulate(g: &mut [f64], cols: &[&[f64]]) {
-    let m = cols.len();
-    let mut i = 0;
-    while i < m {
-        let ci = cols[i];
-        if i + 1 < m {
-            let ci1 = cols[i + 1];
-            // Two rows of the triangle at once: (i, j) and (i+1, j) for j >= i+1,
-            // plus the single entry (i, i).
-            g[i * m + i] += dot(ci, ci);
-            let mut j = i + 1;
-            while j < m {
-                let (d0, d1) = dot2(ci, ci1, cols[j]);
-                g[i * m + j] += d0;
-                g[(i + 1) * m + j] += d1;
-                j += 1;
+/// The first (row-major order) NaN/Inf entry of `A`, then of `B`.
+fn first_non_finite(a: &DMatrix<f64>, b: &DMatrix<f64>) -> IdentifyError {
+    for (matrix, mat) in [("A", a), ("B", b)] {
+        for i in 0..mat.nrows() {
+            for j in 0..mat.ncols() {
+                let value = mat[(i, j)];
+                if !value.is_finite() {
+                    return IdentifyError::NonFinite {
+                        matrix,
+                        sample: i as u64,
+                        column: j,
+                        value,
+                    };
+                }
             }
-            i += 2;
-        } else {
-            g[i * m + i] += dot(ci, ci);
-            i += 1;
+        }
+    }
+    IdentifyError::NonFinite {
+        matrix: "A",
+        sample: 0,
+        column: 0,
+        value: f64::NAN,
+    }
+}
+
+/// `g += sum_k z_k z_k^T` for the samples `z_k` (rows of length `m`) of the sample-major
+/// `block`; `g` is the full row-major `m x m` Gram.
+fn accumulate(g: &mut [f64], m: usize, block: &[f64]) {
+    if block.is_empty() {
+        return;
+    }
+    if m == 12 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above), the only
+            // precondition of calling a `#[target_feature(enable = "avx2,fma")]` function.
+            unsafe { accumulate12_avx2_fma(g, block) };
+            return;
+        }
+        fixed_kernel::<12, 2, false>(g, block);
+        return;
+    }
+    for z in block.chunks_exact(m) {
+        for (i, &zi) in z.iter().enumerate() {
+            if let Some(row) = g.get_mut(i * m..(i + 1) * m) {
+                for (gj, &zj) in row.iter_mut().zip(z) {
+                    *gj += zi * zj;
+                }
+            }
         }
     }
 }
 
-/// Dot product with four independent accumulators (lets the compiler vectorize).
-#[inline]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let xc = x.chunks_exact(4);
-    let yc = y.chunks_exact(4);
-    let (xr, yr) = (xc.remainder(), yc.remainder());
-    for (xa, ya) in xc.zip(yc) {
-        for l in 0..4 {
-            acc[l] += xa[l] * ya[l];
-        }
-    }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (a, b) in xr.iter().zip(yr) {
-        s += a * b;
-    }
-    s
+/// The n = 6 kernel compiled for AVX2 + FMA (3 rows of accumulators = 9 ymm registers, leaving room for the sample and broadcasts).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn accumulate12_avx2_fma(g: &mut [f64], block: &[f64]) {
+    fixed_kernel::<12, 3, true>(g, block);
 }
 
-/// `(dot(x0, y), dot(x1, y))` sharing the loads of `y`.
-#[inline]
-fn dot2(x0: &[f64], x1: &[f64], y: &[f64]) -> (f64, f64) {
-    let mut a0 = [0.0f64; 4];
-    let mut a1 = [0.0f64; 4];
-    let c0 = x0.chunks_exact(4);
-    let c1 = x1.chunks_exact(4);
-    let cy = y.chunks_exact(4);
-    let (r0, r1, ry) = (c0.remainder(), c1.remainder(), cy.remainder());
-    for ((p, q), w) in c0.zip(c1).zip(cy) {
-        for l in 0..4 {
-            a0[l] += p[l] * w[l];
-            a1[l] += q[l] * w[l];
+/// Fixed-size kernel: rows `i0..i0+R` of the Gram accumulate in local arrays (registers)
+/// over the whole block, then are added to `g`. `R` must divide `M`.
+#[inline(always)]
+fn fixed_kernel<const M: usize, const R: usize, const FMA: bool>(g: &mut [f64], block: &[f64]) {
+    let mut i0 = 0;
+    while i0 + R <= M {
+        let mut acc = [[0.0f64; M]; R];
+        for z in block.chunks_exact(M) {
+            let Ok(z) = <&[f64; M]>::try_from(z) else {
+                continue;
+            };
+            for (r, row) in acc.iter_mut().enumerate() {
+                let zi = z[i0 + r];
+                for (a, &zj) in row.iter_mut().zip(z) {
+                    *a = if FMA {
+                        zi.mul_add(zj, *a)
+                    } else {
+                        *a + zi * zj
+                    };
+                }
+            }
         }
+        for (r, row) in acc.iter().enumerate() {
+            if let Some(grow) = g.get_mut((i0 + r) * M..(i0 + r + 1) * M) {
+                for (x, y) in grow.iter_mut().zip(row) {
+                    *x += y;
+                }
+            }
+        }
+        i0 += R;
     }
-    let mut s0 = (a0[0] + a0[1]) + (a0[2] + a0[3]);
-    let mut s1 = (a1[0] + a1[1]) + (a1[2] + a1[3]);
-    for ((p, q), w) in r0.iter().zip(r1).zip(ry) {
-        s0 += p * w;
-        s1 += q * w;
-    }
-    (s0, s1)
 }
