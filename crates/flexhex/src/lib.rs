@@ -40,13 +40,19 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod calibrate;
+pub mod control;
 pub mod decouple;
+pub mod frf;
 pub mod geometry;
 pub mod identify;
 pub mod kinematics;
 pub mod lti;
 pub mod model;
+pub mod prioritized;
 pub mod reference;
+pub mod signal;
+pub mod sim;
 pub mod spatial;
 
 /// A 6x6 real matrix (joint-space and Cartesian quantities).

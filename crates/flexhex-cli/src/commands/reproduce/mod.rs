@@ -8,6 +8,8 @@ pub mod chen2001_fig3_3;
 use crate::error::{CliError, CliResult};
 use std::path::PathBuf;
 
+mod chen2001_sec5_3;
+
 /// Arguments of `flexhex reproduce`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
@@ -38,11 +40,18 @@ pub struct Target {
 }
 
 /// Every reproduction target.
-pub const TARGETS: &[Target] = &[Target {
-    name: "chen2001-fig3.3",
-    about: "Chen 2001 Fig. 3.3: LS (symmetric Procrustes) vs SPDE on the 2x2 example, STD{v_a} 0..1.9",
-    run: chen2001_fig3_3::run,
-}];
+pub const TARGETS: &[Target] = &[
+    Target {
+        name: "chen2001-sec5-3",
+        about: "Chen 2001 Sec. 5.3: fast steering mirror Jacobians and mappings (5.74)-(5.79)",
+        run: chen2001_sec5_3::run,
+    },
+    Target {
+        name: "chen2001-fig3.3",
+        about: "Chen 2001 Fig. 3.3: LS (symmetric Procrustes) vs SPDE on the 2x2 example, STD{v_a} 0..1.9",
+        run: chen2001_fig3_3::run,
+    },
+];
 
 /// Run `flexhex reproduce`.
 pub fn run(args: Args) -> CliResult<()> {
