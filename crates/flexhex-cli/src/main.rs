@@ -42,6 +42,8 @@ enum Command {
     Excite(commands::excite::Args),
     /// Loop margins of a decoupled controller design; export it as a C header.
     Control(commands::control::Args),
+    /// Norms and stability of any state-space system (`flexhex lti norm`).
+    Lti(commands::lti::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
@@ -56,6 +58,7 @@ fn main() {
         Command::Identify(a) => commands::identify::run(a),
         Command::Excite(a) => commands::excite::run(a),
         Command::Control(a) => commands::control::run(a),
+        Command::Lti(a) => commands::lti::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
     };

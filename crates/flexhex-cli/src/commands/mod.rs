@@ -4,6 +4,7 @@ pub mod control;
 pub mod decouple;
 pub mod excite;
 pub mod identify;
+pub mod lti;
 pub mod model;
 pub mod prioritize;
 pub mod reproduce;
