@@ -8,6 +8,7 @@ pub mod chen2001_fig3_3;
 use crate::error::{CliError, CliResult};
 use std::path::PathBuf;
 
+mod chen2001_ch4;
 mod chen2001_sec5_3;
 
 /// Arguments of `flexhex reproduce`.
@@ -50,6 +51,11 @@ pub const TARGETS: &[Target] = &[
         name: "chen2001-fig3.3",
         about: "Chen 2001 Fig. 3.3: LS (symmetric Procrustes) vs SPDE on the 2x2 example, STD{v_a} 0..1.9",
         run: chen2001_fig3_3::run,
+    },
+    Target {
+        name: "chen2001-ch4",
+        about: "Chen 2001 Ch. 4: Theorems 4.1-4.3 on uw (L_i vs L_o per decoupler, ||W1 T_o|| for equal loci)",
+        run: chen2001_ch4::run,
     },
 ];
 
