@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 mod chen2001_ch4;
 mod chen2001_sec5_3;
+mod isolation;
 
 /// Arguments of `flexhex reproduce`.
 #[derive(clap::Args, Debug, Clone)]
@@ -56,6 +57,11 @@ pub const TARGETS: &[Target] = &[
         name: "chen2001-ch4",
         about: "Chen 2001 Ch. 4: Theorems 4.1-4.3 on uw (L_i vs L_o per decoupler, ||W1 T_o|| for equal loci)",
         run: chen2001_ch4::run,
+    },
+    Target {
+        name: "isolation",
+        about: "Closed-loop dirty-box isolation (IFF) on the nonlinear uw plant at 5 kHz with noise and quantization",
+        run: isolation::run,
     },
 ];
 
