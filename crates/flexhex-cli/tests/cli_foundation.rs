@@ -144,7 +144,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["model".into(), "--preset".into(), "nope".into()],
-            "--preset: unknown hexapod \"nope\"; known: uw, cubic",
+            "--preset: unknown hexapod \"nope\"; known: uw, cubic, mvs",
         ),
         (
             vec![
