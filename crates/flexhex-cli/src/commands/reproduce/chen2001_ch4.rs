@@ -106,7 +106,7 @@ fn channel_design(
             .next()
             .ok_or_else(|| ctl("empty P at crossover"))?;
         let g = (d1 * p_i * d2)[(i, i)].norm();
-        if !(g > 0.0) {
+        if g.is_nan() || g <= 0.0 {
             return Err(ctl(format!("channel {i}: zero plant gain at crossover")));
         }
         comps.push(lead.clone().scaled(1.0 / g));

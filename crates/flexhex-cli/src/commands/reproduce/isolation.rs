@@ -109,8 +109,8 @@ fn simulate(
         ..PlantInput::default()
     };
     let mut out = PlantOutput::default();
-    let mut inputs = vec![Vec::with_capacity(n); 6];
-    let mut outputs = vec![Vec::with_capacity(n); 6];
+    let mut inputs: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(n)).collect();
+    let mut outputs: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(n)).collect();
     let mut max_ext = 0.0f64;
     let mut finite = true;
     let mut ctl = ctl;
