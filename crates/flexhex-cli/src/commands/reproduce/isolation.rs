@@ -53,6 +53,9 @@ struct ChannelMargin {
     /// Every gain crossover [Hz, phase margin deg]: IFF crosses |L| = 1 twice; the lower
     /// crossing has phase near +90 deg (reported as about -90 after wrapping, harmless).
     phase_crossings_hz_deg: Vec<[f64; 2]>,
+    /// Smallest angular distance of L to -1 at the gain crossovers (deg): min |PM| over the
+    /// crossings (a wrapped -86 deg is a phase of +94 deg, 86 deg away from -180).
+    phase_margin_min_deg: f64,
     closed_loop_damping_estimate: f64,
 }
 
@@ -219,6 +222,11 @@ pub fn run(args: &Args) -> CliResult<()> {
             gain_margin: m.gain_margin,
             phase_margin_deg: m.phase_margin_deg,
             peak_sensitivity: m.peak_sensitivity,
+            phase_margin_min_deg: m
+                .phase_margins
+                .iter()
+                .map(|c| c.margin.abs())
+                .fold(f64::INFINITY, f64::min),
             phase_crossings_hz_deg: m
                 .phase_margins
                 .iter()
@@ -328,8 +336,12 @@ pub fn run(args: &Args) -> CliResult<()> {
         );
         for m in &table.margins {
             println!(
-                "  ch {}: {:.2} Hz, GM {:.3e}, PM {:.1} deg, Ms {:.2}",
-                m.channel, m.suspension_hz, m.gain_margin, m.phase_margin_deg, m.peak_sensitivity
+                "  ch {}: {:.2} Hz, GM {:.3e}, min |PM| {:.1} deg, Ms {:.2}",
+                m.channel,
+                m.suspension_hz,
+                m.gain_margin,
+                m.phase_margin_min_deg,
+                m.peak_sensitivity
             );
         }
         println!("  wrote {}", args.out.display());
