@@ -5,6 +5,8 @@
 #![deny(missing_docs)]
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod commands;
 mod config;
@@ -34,16 +36,24 @@ struct Cli {
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
     Model(commands::model::Args),
+    /// The main job: excite -> measure -> identify Mp -> decouple -> validate -> report.
+    Calibrate(commands::calibrate::Args),
+    /// Run a plant on an excitation and write a dataset.
+    Simulate(commands::simulate::Args),
+    /// MIMO frequency response and coherence of a dataset.
+    Frf(commands::frf::Args),
+    /// Norms and stability of any state-space system (`flexhex lti norm`).
+    Lti(commands::lti::Args),
     /// Decoupling transforms and coupling metrics; export JSON/CSV/C header.
     Decouple(commands::decouple::Args),
+    /// The 6-DOF micro-vibration simulator (Yang 2016): modes, inverse dynamics, tracking.
+    Mvs(commands::mvs::Args),
     /// Estimate Mp from a dataset of base forces and strut accelerations (streaming).
     Identify(commands::identify::Args),
     /// Excitation signals for an identification experiment (motor force CSV).
     Excite(commands::excite::Args),
     /// Loop margins of a decoupled controller design; export it as a C header.
     Control(commands::control::Args),
-    /// Norms and stability of any state-space system (`flexhex lti norm`).
-    Lti(commands::lti::Args),
     /// Re-run a figure or table of the papers (`flexhex reproduce list`).
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
@@ -54,11 +64,15 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Frf(a) => commands::frf::run(a),
+        Command::Lti(a) => commands::lti::run(a),
         Command::Decouple(a) => commands::decouple::run(a),
+        Command::Mvs(a) => commands::mvs::run(a),
         Command::Identify(a) => commands::identify::run(a),
         Command::Excite(a) => commands::excite::run(a),
         Command::Control(a) => commands::control::run(a),
-        Command::Lti(a) => commands::lti::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
     };

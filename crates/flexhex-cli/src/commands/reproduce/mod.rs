@@ -4,8 +4,15 @@
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
 pub mod chen2001_fig3_3;
+mod chen2001_pointing;
+mod chen2002_decoupling;
 
 use crate::error::{CliError, CliResult};
+
+mod yang2016_fig8;
+mod yang2016_gains;
+mod yang2016_modes;
+mod yang2016_table4;
 use std::path::PathBuf;
 
 mod chen2001_ch4;
@@ -43,6 +50,36 @@ pub struct Target {
 
 /// Every reproduction target.
 pub const TARGETS: &[Target] = &[
+    Target {
+        name: "chen2002-decoupling",
+        about: "Chen & McInroy Figs. 2-4 / Chen 2001 Figs. 2.1-2.3: J^T vs design V vs SPDE-identified V on the nonlinear UW plant",
+        run: chen2002_decoupling::run,
+    },
+    Target {
+        name: "chen2001-pointing",
+        about: "Chen 2001 Figs. 2.4-2.5: J-column vs new pointing decoupling (eqs. 2.31-2.32) on theta_x, theta_y",
+        run: chen2001_pointing::run,
+    },
+    Target {
+        name: "yang2016-modes",
+        about: "Yang 2016 Fig. 6: linearized body modes vs FEM, parameter sensitivities",
+        run: yang2016_modes::run,
+    },
+    Target {
+        name: "yang2016-fig8",
+        about: "Yang 2016 Sec. 5 / Fig. 8: inverse dynamics fed to forward dynamics",
+        run: yang2016_fig8::run,
+    },
+    Target {
+        name: "yang2016-gains",
+        about: "Yang 2016 Sec. 6.3 / Figs. 10-11: robust PI gain cases",
+        run: yang2016_gains::run,
+    },
+    Target {
+        name: "yang2016-table4",
+        about: "Yang 2016 Table 4 / Figs. 12-13: Table 3 spectrum tracking",
+        run: yang2016_table4::run,
+    },
     Target {
         name: "chen2001-sec5-3",
         about: "Chen 2001 Sec. 5.3: fast steering mirror Jacobians and mappings (5.74)-(5.79)",
