@@ -102,7 +102,7 @@ impl EigenvalueWorkspace {
             return Ok(());
         }
         balance(&mut self.h, n);
-        hessenberg(&mut self.h, n, &mut self.v);
+        hessenberg(&mut self.h, n, &mut self.v, &mut self.wr);
         hqr(&mut self.h, n, &mut self.wr, &mut self.wi)?;
         for i in 1..=n {
             out.push(Complex64::new(self.wr[i], self.wi[i]));
@@ -171,7 +171,7 @@ fn balance(a: &mut [f64], n: usize) {
 }
 
 /// Householder reduction to upper Hessenberg form (entries below the subdiagonal set to 0).
-fn hessenberg(a: &mut [f64], n: usize, v: &mut [f64]) {
+fn hessenberg(a: &mut [f64], n: usize, v: &mut [f64], tmp: &mut [f64]) {
     let w = n + 1;
     for k in 1..n.saturating_sub(1) {
         // Reflector for column k, rows k+1..=n.
@@ -198,26 +198,34 @@ fn hessenberg(a: &mut [f64], n: usize, v: &mut [f64]) {
             continue;
         }
         let tau = 2.0 / vtv;
-        // A <- (I - tau v v^T) A  (rows k+1..n, columns k..n)
-        for j in k..=n {
-            let mut s = 0.0;
-            for i in (k + 1)..=n {
-                s += v[i] * a[i * w + j];
+        // A <- (I - tau v v^T) A  (rows k+1..n, columns k..n), row-wise: t = tau v^T A
+        // accumulated over contiguous rows, then rank-one update row by row.
+        let t = &mut tmp[k..=n];
+        t.fill(0.0);
+        for i in (k + 1)..=n {
+            let vi = v[i];
+            let row = &a[i * w + k..=i * w + n];
+            for (tj, &aij) in t.iter_mut().zip(row) {
+                *tj += vi * aij;
             }
-            s *= tau;
-            for i in (k + 1)..=n {
-                a[i * w + j] -= s * v[i];
+        }
+        for tj in t.iter_mut() {
+            *tj *= tau;
+        }
+        for i in (k + 1)..=n {
+            let vi = v[i];
+            let row = &mut a[i * w + k..=i * w + n];
+            for (aij, &tj) in row.iter_mut().zip(t.iter()) {
+                *aij -= tj * vi;
             }
         }
         // A <- A (I - tau v v^T)  (all rows, columns k+1..n)
+        let vk = &v[k + 1..=n];
         for i in 1..=n {
-            let mut s = 0.0;
-            for j in (k + 1)..=n {
-                s += a[i * w + j] * v[j];
-            }
-            s *= tau;
-            for j in (k + 1)..=n {
-                a[i * w + j] -= s * v[j];
+            let row = &mut a[i * w + k + 1..=i * w + n];
+            let s = tau * row.iter().zip(vk).map(|(x, y)| x * y).sum::<f64>();
+            for (aij, &vj) in row.iter_mut().zip(vk) {
+                *aij -= s * vj;
             }
         }
         a[(k + 1) * w + k] = beta;

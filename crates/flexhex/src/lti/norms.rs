@@ -58,6 +58,24 @@ fn check_boundary<T: TimeDomain>(time: &T, poles: &[Complex64]) -> Result<(), Lt
     Ok(())
 }
 
+/// `Ok(())` when every pole is strictly stable (same test and error as
+/// [`StateSpace::require_stable`], on already computed poles).
+fn require_stable_poles<T: TimeDomain>(time: &T, poles: &[Complex64]) -> Result<(), LtiError> {
+    let margin = poles
+        .iter()
+        .map(|&p| time.stability_margin(p))
+        .fold(f64::INFINITY, f64::min);
+    if margin > 0.0 {
+        Ok(())
+    } else {
+        Err(LtiError::Unstable {
+            measure: T::stability_measure(),
+            value: T::measure_of_margin(margin),
+            bound: T::stability_bound(),
+        })
+    }
+}
+
 /// Core of the two-step method for a continuous system without imaginary-axis poles.
 /// Returns `(norm, peak omega in rad/s, iterations)`.
 ///
@@ -113,14 +131,26 @@ fn hinf_core(
     try_freq(0.0, &mut best, &mut peak, &mut g)?;
     // Bruinsma-Steinbuch start: the resonances of the most lightly damped poles (largest
     // |Im p| / (|Re p| |p|)); a few of them, and the modulus of the fastest real pole.
-    let mut ranked: Vec<(f64, f64)> = poles
+    let mut ranked: Vec<(f64, f64, f64)> = poles
         .iter()
         .filter(|p| p.im > 0.0)
-        .map(|p| (p.im / (p.re.abs().max(f64::MIN_POSITIVE) * p.norm()), p.im))
+        .map(|p| {
+            (
+                p.im / (p.re.abs().max(f64::MIN_POSITIVE) * p.norm()),
+                p.im,
+                p.re.abs(),
+            )
+        })
         .collect();
     ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for &(_, w) in ranked.iter().take(4) {
+    // Half-width of the resonance hump of the pole whose frequency gave the best value.
+    let mut width = 0.0;
+    for &(_, w, re) in ranked.iter().take(4) {
+        let before = best;
         try_freq(w, &mut best, &mut peak, &mut g)?;
+        if best > before {
+            width = re;
+        }
     }
     if ranked.is_empty()
         && let Some(w) = poles
@@ -131,6 +161,20 @@ fn hinf_core(
     {
         try_freq(w, &mut best, &mut peak, &mut g)?;
     }
+    // Refine the best resonance to its local maximum (Brent's parabolic / golden-section
+    // search on sigma_max over [w - 3 |Re p|, w + 3 |Re p|]) so that, when it is the global
+    // peak, the first Hamiltonian test at (1 + 2 tol) best already certifies it and one
+    // eigenvalue computation suffices. Only attained values of sigma_max enter `best`.
+    if width > 0.0 && peak.is_finite() && peak > 0.0 {
+        let lo = (peak - 3.0 * width).max(0.0);
+        let hi = peak + 3.0 * width;
+        let xtol = 0.1 * tol.sqrt() * width;
+        let (w, s) = brent_max(&mut eval, &mut g, lo, peak, best, hi, xtol)?;
+        if s > best {
+            best = s;
+            peak = w;
+        }
+    }
     if best == 0.0 {
         return Ok((0.0, 0.0, 0));
     }
@@ -140,6 +184,7 @@ fn hinf_core(
     let mut eigs = Vec::with_capacity(2 * n);
     let mut omegas: Vec<f64> = Vec::with_capacity(2 * n + 1);
     let mut near: Vec<f64> = Vec::with_capacity(2 * n);
+    let mut near_re: Vec<f64> = Vec::with_capacity(2 * n);
     let mut iterations = 0;
     for _ in 0..MAX_ITER {
         iterations += 1;
@@ -166,6 +211,7 @@ fn hinf_core(
         let hscale = ham.amax();
         omegas.clear();
         near.clear();
+        near_re.clear();
         for e in &eigs {
             if e.im < 0.0 {
                 continue;
@@ -173,7 +219,16 @@ fn hinf_core(
             if e.re.abs() <= 1e-6 * e.norm() + 1e-14 * hscale {
                 omegas.push(e.im);
             } else if e.re.abs() <= 1e-2 * e.norm() {
-                near.push(e.im);
+                // The spectrum is symmetric about the imaginary axis: skip the mirror
+                // (-conj) of a near-axis eigenvalue already taken (same Im to well within
+                // its distance from the axis).
+                let mirror = near_re.iter().zip(&near).any(|(&r, &w)| {
+                    r * e.re < 0.0 && (w - e.im).abs() <= 1e-3 * r.abs().min(e.re.abs())
+                });
+                if !mirror {
+                    near.push(e.im);
+                    near_re.push(e.re);
+                }
             }
         }
         if omegas.is_empty() && near.is_empty() {
@@ -183,6 +238,8 @@ fn hinf_core(
         let mut round_peak = peak;
         // Near-axis eigenvalues: a pair of crossings close to a sharp peak can be pushed
         // off the axis by rounding; they join the candidates (midpoints) and are evaluated.
+        near.sort_by(f64::total_cmp);
+        near.dedup_by(|b, a| (*b - *a).abs() <= 1e-12 * b.abs());
         for &w in &near {
             let s = eval(w, &mut g)?;
             if s > round_best {
@@ -193,7 +250,10 @@ fn hinf_core(
         omegas.extend_from_slice(&near);
         omegas.push(0.0);
         omegas.sort_by(f64::total_cmp);
-        omegas.dedup();
+        // The Hamiltonian spectrum is symmetric about the imaginary axis, so a near-axis
+        // eigenvalue comes with its mirror of the same Im to rounding; frequencies that agree
+        // to 1e-12 relative have both been evaluated and their midpoint adds nothing.
+        omegas.dedup_by(|b, a| (*b - *a).abs() <= 1e-12 * b.abs());
         for k in 0..omegas.len() - 1 {
             let (lo, hi) = (omegas[k], omegas[k + 1]);
             let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
@@ -220,6 +280,102 @@ fn hinf_core(
     Ok((best, peak, iterations))
 }
 
+/// Brent's method (golden section with parabolic steps, Numerical Recipes `brent`) for a
+/// local maximum of `f > 0` on `[a, b]`, starting from the interior point `x0` with value
+/// `f0`. It minimises `1 / f^2`, which near a single resonance `|G| ~ 1/|j w - p|` is exactly
+/// the parabola `(w - Im p)^2 + (Re p)^2`, so the parabolic steps converge in a few
+/// evaluations. Stops when the bracket is below about `4 xtol` or after 60 evaluations.
+/// Returns the best `(x, f(x))` evaluated.
+fn brent_max<F>(
+    f: &mut F,
+    g: &mut DMatrix<Complex64>,
+    a: f64,
+    x0: f64,
+    f0: f64,
+    b: f64,
+    xtol: f64,
+) -> Result<(f64, f64), LtiError>
+where
+    F: FnMut(f64, &mut DMatrix<Complex64>) -> Result<f64, LtiError>,
+{
+    const CGOLD: f64 = 0.381_966_011_250_105;
+    let (mut a, mut b) = (a, b);
+    let (mut x, mut w, mut v) = (x0, x0, x0);
+    let inv2 = |s: f64| {
+        if s > 0.0 {
+            1.0 / (s * s)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let h0 = inv2(f0);
+    let (mut fx, mut fw, mut fv) = (h0, h0, h0);
+    let mut d: f64 = 0.0;
+    let mut e: f64 = 0.0;
+    for _ in 0..60 {
+        let xm = 0.5 * (a + b);
+        let tol1 = xtol + 1e-12 * x.abs();
+        let tol2 = 2.0 * tol1;
+        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let etemp = e;
+            e = d;
+            if p.abs() < (0.5 * q * etemp).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = if xm >= x { tol1 } else { -tol1 };
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = CGOLD * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
+        } else {
+            x + if d >= 0.0 { tol1 } else { -tol1 }
+        };
+        let fu = inv2(f(u, g)?);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv) = (w, fw);
+            (w, fw) = (x, fx);
+            (x, fx) = (u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv) = (w, fw);
+                (w, fw) = (u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    Ok((x, if fx.is_finite() { 1.0 / fx.sqrt() } else { 0.0 }))
+}
+
 fn hz(omega: f64) -> f64 {
     omega / (2.0 * std::f64::consts::PI)
 }
@@ -244,8 +400,10 @@ impl StateSpace<Continuous> {
     /// [`LtiError::NoConvergence`].
     pub fn hinf_norm_tol(&self, tol: f64) -> Result<HinfNorm, LtiError> {
         check_tol(tol)?;
-        self.require_stable()?;
-        self.linf_norm(tol)
+        // One eigenvalue computation of A serves the stability check and the algorithm.
+        let poles = self.poles()?;
+        require_stable_poles(&self.time, &poles)?;
+        self.linf_norm_with_poles(tol, &poles)
     }
 
     /// L-infinity norm `sup_w sigma_max(G(j w))` of a system with no pole on the imaginary
@@ -258,8 +416,12 @@ impl StateSpace<Continuous> {
     pub fn linf_norm(&self, tol: f64) -> Result<HinfNorm, LtiError> {
         check_tol(tol)?;
         let poles = self.poles()?;
-        check_boundary(&self.time, &poles)?;
-        let (norm, w, iterations) = hinf_core(self, &poles, tol)?;
+        self.linf_norm_with_poles(tol, &poles)
+    }
+
+    fn linf_norm_with_poles(&self, tol: f64, poles: &[Complex64]) -> Result<HinfNorm, LtiError> {
+        check_boundary(&self.time, poles)?;
+        let (norm, w, iterations) = hinf_core(self, poles, tol)?;
         Ok(HinfNorm {
             norm,
             peak_frequency_hz: hz(w),
