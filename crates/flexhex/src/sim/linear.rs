@@ -44,14 +44,19 @@ pub fn zoh(
             value: *bad,
         });
     }
-    let mut aug = DMatrix::zeros(n + m, n + m);
-    aug.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
-    aug.view_mut((0, n), (n, m)).copy_from(&(b * dt));
-    let e = aug.exp();
-    Ok((
-        e.view((0, 0), (n, n)).into_owned(),
-        e.view((0, n), (n, m)).into_owned(),
-    ))
+    // The exact discretization is the lti module's (matrix exponential of the augmented
+    // matrix); this wrapper keeps the plant's error type and shape messages.
+    let ss = crate::lti::StateSpace::<crate::lti::Continuous>::new(
+        a.clone(),
+        b.clone(),
+        DMatrix::zeros(0, n),
+        DMatrix::zeros(0, m),
+    )
+    .map_err(|e| SimError::Model(ModelError::Lti(e)))?;
+    let d = ss
+        .c2d_zoh(dt)
+        .map_err(|e| SimError::Model(ModelError::Lti(e)))?;
+    Ok((d.a, d.b))
 }
 
 /// The joint-space LTI model (Chen 2001 eqs. 1.6 and 1.9, the state space of
