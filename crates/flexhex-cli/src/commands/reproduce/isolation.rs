@@ -9,7 +9,16 @@
 //! base forces, open vs closed loop, estimated with `frf::h1` (Welch). Design target: 20 dB
 //! reduction of the peak `sigma_max` of the transmissibility over the suspension band.
 //!
-//! (b) Quiet box: not done in this version (`attenuation_db.quiet` is null).
+//! (b) Quiet box: a broadband translational base acceleration (white, with a weak
+//! second-order drift restoring term so that the base stays near its rest pose; the twist and
+//! pose are its exact constant-acceleration integrals, consistent with the plant's
+//! extrapolation) drives the base. The payload strut-axis accelerometers (`PlantOutput::acc`,
+//! with `ChainConfig` accelerometer noise and ADC) feed, through the quiet similarity
+//! decoupler, a per-channel leaky integrator to absolute velocity with direct velocity
+//! feedback (skyhook), `K_i(s) = c_i / (s + w_i)`, `c_i` set for a closed-loop channel damping
+//! ratio of [`QUIET_ZETA`]. Transmissibility from the 3 base accelerations to the 6 payload
+//! strut-axis accelerations (true signals), `sigma_max` per frequency, open vs closed loop.
+//! Design target: 20 dB reduction of the band peak (the suspension resonances).
 
 use super::Args;
 use crate::error::{CliError, CliResult};
@@ -36,6 +45,12 @@ const NPERSEG: usize = 4096;
 /// Disturbance force std (N) and torque std (N m) of the payload wrench.
 const DIST_FORCE: f64 = 0.5;
 const DIST_TORQUE: f64 = 0.05;
+/// Base acceleration std per translational axis (m/s^2), white at 5 kHz.
+const BASE_ACC: f64 = 0.5;
+/// Drift restoring natural frequency of the base motion (Hz), far below the suspension.
+const BASE_DRIFT_HZ: f64 = 0.2;
+/// Closed-loop channel damping ratio of the skyhook design.
+const QUIET_ZETA: f64 = 0.7;
 
 fn err(e: impl std::fmt::Display) -> CliError {
     CliError::Runtime(format!("reproduce isolation: {e}"))
@@ -57,6 +72,39 @@ struct ChannelMargin {
     /// crossings (a wrapped -86 deg is a phase of +94 deg, 86 deg away from -180).
     phase_margin_min_deg: f64,
     closed_loop_damping_estimate: f64,
+}
+
+#[derive(serde::Serialize)]
+struct QuietChannel {
+    channel: usize,
+    suspension_hz: f64,
+    open_loop_damping: f64,
+    skyhook_gain_n_s_per_m: f64,
+    leak_rad_s: f64,
+    gain_margin: f64,
+    phase_margin_deg: f64,
+    phase_margin_min_deg: f64,
+    peak_sensitivity: f64,
+    phase_crossings_hz_deg: Vec<[f64; 2]>,
+}
+
+#[derive(serde::Serialize)]
+struct Quiet {
+    design_target_db: f64,
+    target_met: bool,
+    /// 20 log10 of the band peaks of sigma_max (base accel -> payload strut-axis accel).
+    attenuation_db: f64,
+    /// sigma_max at the open-loop peak frequency, open over closed (dB).
+    attenuation_at_open_peak_db: f64,
+    open_peak: [f64; 2],
+    closed_peak: [f64; 2],
+    base_acc_std_m_s2: f64,
+    stable: bool,
+    max_stroke_fraction: f64,
+    max_stroke_fraction_open: f64,
+    max_command_n: f64,
+    controller_faults: u64,
+    margins: Vec<QuietChannel>,
 }
 
 #[derive(serde::Serialize)]
@@ -82,6 +130,7 @@ struct Table {
     controller_faults: u64,
     max_stroke_fraction_open: f64,
     margins: Vec<ChannelMargin>,
+    quiet: Quiet,
     notes: Vec<String>,
 }
 
@@ -91,6 +140,90 @@ struct Run {
     max_ext: f64,
     finite: bool,
     faults: u64,
+    max_u: f64,
+}
+
+/// Quiet box run: base acceleration in, payload strut-axis accelerations out.
+fn simulate_quiet(
+    hex: &flexhex::geometry::Hexapod,
+    ctl: Option<&mut DecoupledController<2>>,
+    seed: u64,
+) -> CliResult<Run> {
+    let chain = ChainConfig::default();
+    let mut plant = NonlinearPlant::new(hex, NonlinearConfig::default()).map_err(err)?;
+    let dt = plant.dt();
+    let n = (DURATION_S / dt).round() as usize;
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed ^ 0xba5e);
+    let mut noise_rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed ^ 0xacc);
+    let rest = plant.rest_base();
+    let mut input = PlantInput {
+        base: rest,
+        ..PlantInput::default()
+    };
+    let mut out = PlantOutput::default();
+    let mut inputs: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(n)).collect();
+    let mut outputs: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(n)).collect();
+    let (mut max_ext, mut max_u) = (0.0f64, 0.0f64);
+    let mut finite = true;
+    let mut ctl = ctl;
+    let mut u = Vector6::zeros();
+    let wd = 2.0 * std::f64::consts::PI * BASE_DRIFT_HZ;
+    // base translation p, velocity v (rest-relative, {U} axes)
+    let mut p = nalgebra::Vector3::<f64>::zeros();
+    let mut v = nalgebra::Vector3::<f64>::zeros();
+    for _ in 0..n {
+        let mut a = nalgebra::Vector3::<f64>::zeros();
+        for j in 0..3 {
+            let w: f64 = StandardNormal.sample(&mut rng);
+            a[j] = BASE_ACC * w - 2.0 * 0.7 * wd * v[j] - wd * wd * p[j];
+        }
+        input.base.pose = rest.pose;
+        input.base.pose.translation.vector += p;
+        input.base.twist = Vector6::zeros();
+        input.base.accel = Vector6::zeros();
+        for j in 0..3 {
+            input.base.twist[3 + j] = v[j];
+            input.base.accel[3 + j] = a[j];
+        }
+        for i in 0..6 {
+            input.f_m[i] = chain.dac.apply(u[i]).0;
+            max_u = max_u.max(input.f_m[i].abs());
+        }
+        if plant.step(&input, &mut out).is_err() {
+            finite = false;
+            break;
+        }
+        // constant-acceleration integration over the period, as the plant extrapolates
+        p += v * dt + a * (0.5 * dt * dt);
+        v += a * dt;
+        let mut y = Vector6::zeros();
+        for i in 0..6 {
+            let nz: f64 = StandardNormal.sample(&mut noise_rng);
+            y[i] = chain.acc_adc.apply(out.acc[i] + chain.acc_noise_rms * nz).0;
+        }
+        if let Some(c) = ctl.as_deref_mut() {
+            u = c.step(&y);
+        }
+        for j in 0..3 {
+            inputs[j].push(a[j]);
+        }
+        for (o, v) in outputs.iter_mut().zip(out.acc.iter()) {
+            o.push(*v);
+        }
+        max_ext = max_ext.max(out.extension.amax());
+        if !out.acc.iter().all(|x| x.is_finite()) {
+            finite = false;
+            break;
+        }
+    }
+    Ok(Run {
+        inputs,
+        outputs,
+        max_ext,
+        finite,
+        faults: ctl.map(|c| c.faults()).unwrap_or(0),
+        max_u,
+    })
 }
 
 fn simulate(
@@ -160,6 +293,7 @@ fn simulate(
         max_ext,
         finite,
         faults: ctl.map(|c| c.faults()).unwrap_or(0),
+        max_u: 0.0,
     })
 }
 
@@ -170,7 +304,8 @@ fn sigma_curve(run: &Run, rate: f64) -> CliResult<(Vec<f64>, Vec<f64>)> {
     let frf = h1(&ins, &outs, rate, &WelchConfig::new(NPERSEG)).map_err(err)?;
     let mut sig = Vec::with_capacity(frf.freq_hz.len());
     for k in 0..frf.freq_hz.len() {
-        let m = nalgebra::DMatrix::<Complex64>::from_fn(6, 6, |i, j| frf.h[i][j][k]);
+        let m =
+            nalgebra::DMatrix::<Complex64>::from_fn(outs.len(), ins.len(), |i, j| frf.h[i][j][k]);
         let s = if m.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
             m.singular_values().max()
         } else {
@@ -264,7 +399,100 @@ pub fn run(args: &Args) -> CliResult<()> {
             .fold(0.0, f64::max)
     };
     let att = 20.0 * (peak(&s_open) / peak(&s_closed)).log10();
-    let stable = closed.finite && closed.faults == 0 && closed.max_ext < UW_STROKE;
+    // ---- (b) quiet box: skyhook DVF on the quiet similarity channels ----
+    let qdec = decouple(
+        &model,
+        Method::Similarity,
+        Problem::Quiet,
+        DecoupleOptions::default(),
+    )
+    .map_err(err)?;
+    let qv = qdec.input_transform;
+    let qlam = qdec.output_transform * model.mp * qv;
+    let mut qchannels = Vec::with_capacity(6);
+    let mut qrows = Vec::with_capacity(6);
+    for i in 0..6 {
+        let d = qlam[(i, i)];
+        let wn = (k0 / d).sqrt();
+        let zeta0 = b0 / (2.0 * (k0 * d).sqrt());
+        // closed-loop channel d s^2 + (b + c) s + k: c = 2 zeta sqrt(k d) - b
+        let c = (2.0 * QUIET_ZETA * (k0 * d).sqrt() - b0).max(0.0);
+        let wi = wn / 10.0;
+        // leaky integrator acc -> velocity, times the skyhook gain: c / (s + wi)
+        let comp = Compensator::from_biquad(
+            flexhex::control::Biquad::new([0.0, 0.0, c], [0.0, 1.0, wi]).map_err(err)?,
+        );
+        let plant_i = |w: f64| {
+            let s = Complex64::new(0.0, w);
+            s * s / (d * s * s + b0 * s + k0)
+        };
+        let grid = log_grid(wn * 1e-3, wn * 1e3, 4000).map_err(err)?;
+        let m = margins(|w| plant_i(w) * comp.freq(w), &grid).map_err(err)?;
+        qrows.push(QuietChannel {
+            channel: i + 1,
+            suspension_hz: wn / (2.0 * std::f64::consts::PI),
+            open_loop_damping: zeta0,
+            skyhook_gain_n_s_per_m: c,
+            leak_rad_s: wi,
+            gain_margin: m.gain_margin,
+            phase_margin_deg: m.phase_margin_deg,
+            phase_margin_min_deg: m
+                .phase_margins
+                .iter()
+                .map(|c| c.margin.abs())
+                .fold(f64::INFINITY, f64::min),
+            peak_sensitivity: m.peak_sensitivity,
+            phase_crossings_hz_deg: m
+                .phase_margins
+                .iter()
+                .map(|c| [c.omega / (2.0 * std::f64::consts::PI), c.margin])
+                .collect(),
+        });
+        qchannels.push(comp.tustin(dt, None).map_err(err)?);
+    }
+    let qchannels: [flexhex::control::discrete::DiscreteCompensator; 6] = qchannels
+        .try_into()
+        .map_err(|_| err("six channels expected"))?;
+    let mut qctl = DecoupledController::<2>::new(
+        &qdec.output_transform,
+        &qdec.input_transform,
+        &qchannels,
+        ControllerOptions::default(),
+    )
+    .map_err(err)?;
+    let qopen = simulate_quiet(&hex, None, args.seed)?;
+    let qclosed = simulate_quiet(&hex, Some(&mut qctl), args.seed)?;
+    let (qf, q_open) = sigma_curve(&qopen, rate)?;
+    let (_, q_closed) = sigma_curve(&qclosed, rate)?;
+    let peak_at = |s: &[f64]| {
+        qf.iter()
+            .zip(s)
+            .filter(|(fk, v)| **fk >= band[0] && **fk <= band[1] && v.is_finite())
+            .map(|(fk, v)| (*fk, *v))
+            .fold((f64::NAN, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc })
+    };
+    let qpo = peak_at(&q_open);
+    let qpc = peak_at(&q_closed);
+    let q_att = 20.0 * (qpo.1 / qpc.1).log10();
+    let k_open = qf.iter().position(|fk| *fk == qpo.0).unwrap_or(0);
+    let q_att_at_peak = 20.0 * (q_open[k_open] / q_closed[k_open]).log10();
+    let q_stable = qclosed.finite && qclosed.faults == 0 && qclosed.max_ext < UW_STROKE;
+    let quiet = Quiet {
+        design_target_db: TARGET_DB,
+        target_met: q_att >= TARGET_DB,
+        attenuation_db: q_att,
+        attenuation_at_open_peak_db: q_att_at_peak,
+        open_peak: [qpo.0, qpo.1],
+        closed_peak: [qpc.0, qpc.1],
+        base_acc_std_m_s2: BASE_ACC,
+        stable: q_stable,
+        max_stroke_fraction: qclosed.max_ext / UW_STROKE,
+        max_stroke_fraction_open: qopen.max_ext / UW_STROKE,
+        max_command_n: qclosed.max_u,
+        controller_faults: qclosed.faults,
+        margins: qrows,
+    };
+    let stable = q_stable && closed.finite && closed.faults == 0 && closed.max_ext < UW_STROKE;
     let table = Table {
         target: "isolation",
         plant: "uw nonlinear (RK4, gravity), 5 kHz, ChainConfig default DAC/ADC quantization and force noise",
@@ -275,18 +503,20 @@ pub fn run(args: &Args) -> CliResult<()> {
         band_hz: band,
         attenuation_db: Attenuation {
             dirty: att,
-            quiet: None,
+            quiet: Some(q_att),
         },
         target_met: att >= TARGET_DB,
         stable,
-        max_stroke_fraction: closed.max_ext / UW_STROKE,
+        max_stroke_fraction: (closed.max_ext.max(qclosed.max_ext)) / UW_STROKE,
         controller_faults: closed.faults,
         max_stroke_fraction_open: open.max_ext / UW_STROKE,
         margins: margin_rows,
+        quiet,
         notes: vec![
             "dirty box: IFF g/(s + wn/10), g = wn per similarity channel, Tustin at 5 kHz; transmissibility wrench_e -> f_b (6x6 H1, Welch 4096), sigma_max per frequency; attenuation = ratio of band peaks".into(),
             "stable = the closed-loop nonlinear simulation stayed finite, without controller faults and inside the stroke for the whole duration (a finite-duration check, not a proof)".into(),
-            "quiet box (b) not done (time box)".into(),
+            format!("quiet box: base translational acceleration, white {BASE_ACC} m/s^2 per axis with a {BASE_DRIFT_HZ} Hz drift restoring term (pose and twist are its exact integrals); transmissibility base accel (3) -> payload strut-axis accel PlantOutput::acc (6), H1 Welch {NPERSEG}, sigma_max; controller: quiet similarity decoupler, per channel c/(s + wn/10) on the noisy quantized accelerometers (leaky integrator to velocity, skyhook DVF), c for closed-loop damping {QUIET_ZETA}; attenuation = ratio of band peaks"),
+            "top-level stable / max_stroke_fraction / target_met cover both boxes (target_met: dirty; quiet.target_met for the quiet box)".into(),
         ],
     };
     std::fs::create_dir_all(&args.out)
@@ -326,6 +556,41 @@ pub fn run(args: &Args) -> CliResult<()> {
         900,
         450,
     )?;
+    let keepq = |s: &[f64]| -> (Vec<f64>, Vec<f64>) {
+        qf.iter()
+            .zip(s)
+            .filter(|(fk, v)| **fk > 0.0 && v.is_finite())
+            .map(|(a, b)| (*a, *b))
+            .unzip()
+    };
+    let (xo, yo) = keepq(&q_open);
+    let (xc, yc) = keepq(&q_closed);
+    write_svg(
+        &args.out.join("isolation_quiet.svg"),
+        &[Panel {
+            title: "uw quiet box: sigma_max of base accel -> payload strut-axis accel".into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "sigma_max (m/s^2 per m/s^2)".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![
+                Series {
+                    label: "open loop".into(),
+                    x: xo,
+                    y: yo,
+                    style: Style::Line,
+                },
+                Series {
+                    label: "closed loop (skyhook DVF)".into(),
+                    x: xc,
+                    y: yc,
+                    style: Style::Dashed,
+                },
+            ],
+        }],
+        900,
+        450,
+    )?;
     write_json(&args.out.join("isolation.json"), &table)?;
     if args.json {
         println!("{}", to_json(&table)?);
@@ -339,6 +604,29 @@ pub fn run(args: &Args) -> CliResult<()> {
                 "  ch {}: {:.2} Hz, GM {:.3e}, min |PM| {:.1} deg, Ms {:.2}",
                 m.channel,
                 m.suspension_hz,
+                m.gain_margin,
+                m.phase_margin_min_deg,
+                m.peak_sensitivity
+            );
+        }
+        let q = &table.quiet;
+        println!(
+            "  quiet attenuation {:.1} dB (at open peak {:.1} Hz: {:.1} dB; target met: {}), stable {}, stroke fraction {:.3}, max |f_m| {:.2} N",
+            q.attenuation_db,
+            q.open_peak[0],
+            q.attenuation_at_open_peak_db,
+            q.target_met,
+            q.stable,
+            q.max_stroke_fraction,
+            q.max_command_n
+        );
+        for m in &q.margins {
+            println!(
+                "  quiet ch {}: {:.2} Hz, zeta0 {:.3}, c {:.1} N s/m, GM {:.3e}, min |PM| {:.1} deg, Ms {:.2}",
+                m.channel,
+                m.suspension_hz,
+                m.open_loop_damping,
+                m.skyhook_gain_n_s_per_m,
                 m.gain_margin,
                 m.phase_margin_min_deg,
                 m.peak_sensitivity
