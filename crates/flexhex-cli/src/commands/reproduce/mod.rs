@@ -3,6 +3,7 @@
 //!
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
+mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;
 mod chen2001_pointing;
 mod chen2002_decoupling;
@@ -89,6 +90,11 @@ pub const TARGETS: &[Target] = &[
         name: "chen2001-fig3.3",
         about: "Chen 2001 Fig. 3.3: LS (symmetric Procrustes) vs SPDE on the 2x2 example, STD{v_a} 0..1.9",
         run: chen2001_fig3_3::run,
+    },
+    Target {
+        name: "chen2001-fig3.2",
+        about: "Chen 2001 Fig. 3.2: LS (symmetric Procrustes) vs SPDE identifying the uw Mp, 100 simulated experiments, 21 entries",
+        run: chen2001_fig3_2::run,
     },
     Target {
         name: "chen2001-ch4",
