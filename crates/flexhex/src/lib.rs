@@ -53,6 +53,7 @@ pub mod model;
 pub mod mvs;
 pub mod prioritized;
 pub mod reference;
+pub mod scenario;
 pub mod signal;
 pub mod sim;
 pub mod spatial;
