@@ -18,6 +18,8 @@ mod error;
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land
 mod plot;
+#[allow(dead_code)] // used by the reproduce targets as they move to the library
+mod progress;
 #[allow(dead_code)] // used by calibrate
 mod report;
 
