@@ -61,10 +61,12 @@ pub fn preset(name: &str) -> CliResult<Loaded> {
             flexhex::reference::PRESETS.join(", ")
         ))
     })?;
-    let warnings = hexapod
-        .validate()
+    let warnings = flexhex::kinematics::validate(&hexapod)
         .map_err(|e| CliError::input(format!("preset {name}: {e}")))?
-        .warnings;
+        .warnings
+        .iter()
+        .map(ToString::to_string)
+        .collect();
     Ok(Loaded { hexapod, warnings })
 }
 
@@ -292,9 +294,10 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
             ));
         }
     };
+    flexhex::kinematics::check_home(&hexapod).map_err(geometry_err)?;
     Ok(Loaded {
         hexapod,
-        warnings: validation.warnings,
+        warnings: validation.warnings.iter().map(ToString::to_string).collect(),
     })
 }
 

@@ -3,7 +3,7 @@
 //! criterion (Corollary 3.5), and recovers the 2x2 example of Sec. 3.4 exactly.
 
 mod identify_common;
-use flexhex::identify::example::chen2001_sec3_4;
+use flexhex::reference::chen2001_sec3_4;
 use flexhex::identify::{Gram, spde, symmetric_procrustes};
 use identify_common::{data, rel, spd};
 use nalgebra::DMatrix;

@@ -40,7 +40,7 @@ fn stroke_saturation_is_counted_per_strut() {
     let mut plant = LinearPlant::new(&hex, DT).unwrap();
     let chain = ChainConfig {
         record_truth: true,
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let n = 5000;
     // Strut 5 alone driven at 10 Hz (quasi-static, compliance about 1/k): 90 N is 1.4 strokes.
@@ -85,7 +85,7 @@ fn dac_and_adc_clipping_are_counted() {
     }
     let chain = ChainConfig {
         force_adc: Quantizer::bits16(20.0),
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let rec = run_experiment(&mut plant, &cmd, &chain, 0).unwrap();
     assert_eq!(rec.saturation.dac, [0, 100, 0, 0, 0, 0]);
@@ -106,7 +106,7 @@ fn noise_levels_and_seeding() {
     let chain = ChainConfig {
         force_noise_rms: 0.05,
         acc_noise_rms: 0.02,
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let a = run_experiment(&mut plant, &cmd, &chain, 11).unwrap();
     let b = run_experiment(&mut plant, &cmd, &chain, 11).unwrap();
@@ -130,7 +130,7 @@ fn noise_levels_and_seeding() {
 fn experiment_errors_are_named() {
     let hex = reference::uw();
     let mut plant = LinearPlant::new(&hex, DT).unwrap();
-    let chain = ChainConfig::default();
+    let chain = flexhex::reference::uw_chain();
     let e = run_experiment(&mut plant, &vec![vec![0.0; 10]; 5], &chain, 0).unwrap_err();
     assert_eq!(
         e.to_string(),
@@ -155,7 +155,7 @@ fn experiment_errors_are_named() {
     assert!(matches!(e, SimError::SampleRate { .. }), "{e}");
     let bad = ChainConfig {
         acc_noise_rms: -1.0,
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let e = run_experiment(&mut plant, &vec![vec![0.0; 10]; 6], &bad, 0).unwrap_err();
     assert_eq!(
@@ -170,7 +170,7 @@ fn nonlinear_plant_runs_in_the_chain() {
     let mut plant = NonlinearPlant::new(&hex, NonlinearConfig::default()).unwrap();
     let n = 500;
     let cmd: Vec<Vec<f64>> = (0..6).map(|i| sine(n, 5.0, 40.0, i as f64)).collect();
-    let rec = run_experiment(&mut plant, &cmd, &ChainConfig::default(), 5).unwrap();
+    let rec = run_experiment(&mut plant, &cmd, &flexhex::reference::uw_chain(), 5).unwrap();
     assert_eq!(rec.len(), n);
     assert!(rec.acc[0].iter().any(|a| a.abs() > 0.1));
     assert_eq!(rec.saturation.total(), 0);
@@ -276,7 +276,7 @@ fn experiment_starts_from_the_plants_rest_base() {
     let mut plant = NonlinearPlant::new(&hex, cfg).unwrap();
     let chain = ChainConfig {
         record_truth: true,
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let rec = run_experiment(&mut plant, &vec![vec![0.0; 200]; 6], &chain, 0).unwrap();
     let tr = rec.truth.unwrap();

@@ -22,7 +22,7 @@ fn measured_coriolis_energy_ratio_is_below_eq_28() {
     .unwrap();
     let chain = ChainConfig {
         record_truth: true,
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let mut plant = NonlinearPlant::new(&hex, NonlinearConfig::default()).unwrap();
     let rec = run_experiment(&mut plant, &exc.channels, &chain, 1).unwrap();

@@ -160,7 +160,7 @@ fn coriolis_terms_grow_with_amplitude_squared_and_vanish_in_linear_plant() {
             bits: 40,
             full_scale: 500.0,
         },
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let n = 5000;
     let mut ratios = Vec::new();

@@ -178,7 +178,7 @@ pub fn run(args: Args) -> CliResult<()> {
                     ),
                 },
                 coupling(&to_dynamic(&g)),
-                d.warnings,
+                d.warnings.iter().map(ToString::to_string).collect(),
             )
         }
     };

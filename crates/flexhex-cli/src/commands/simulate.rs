@@ -152,7 +152,7 @@ pub fn run(args: Args) -> CliResult<()> {
     };
     let chain = ChainConfig {
         sample_rate_hz: exc.rate_hz,
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
     let rec = run_experiment(plant.as_mut(), &exc.fm, &chain, args.seed).map_err(sim_err)?;
     let d = Dataset {

@@ -146,7 +146,7 @@ impl Scenario {
             },
             validation_samples: 131_072,
             validation_rms_n: 4.0,
-            chain: ChainConfig::default(),
+            chain: crate::reference::uw_chain(),
             plant: PlantKind::Nonlinear,
             welch: WelchConfig::new(8192),
             band_hz: (30.0, 100.0),

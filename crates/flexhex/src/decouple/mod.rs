@@ -145,7 +145,46 @@ pub struct Decoupler {
     pub output_transform: Matrix6,
     /// Conditions of the method that the model does not meet (the decoupling is then
     /// approximate), e.g. `J^T J` not diagonal for the Jacobian methods.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<DecoupleWarning>,
+}
+
+/// A condition of a decoupling method that the model does not meet: the decoupling is then
+/// approximate. `Display` gives the sentence shown to people.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DecoupleWarning {
+    /// `J^T J` is not diagonal (Jacobian methods, Chen 2001 Sec. 2.1).
+    JtjNotDiagonal {
+        /// Largest off-diagonal entry relative to the largest entry.
+        offdiag_rel: f64,
+    },
+    /// `^B M_x` is not diagonal (Jacobian methods).
+    MxNotDiagonal {
+        /// Largest off-diagonal entry relative to the largest entry.
+        offdiag_rel: f64,
+    },
+    /// A strut matrix that the method needs to be `c I` is not.
+    NotScaledIdentity {
+        /// Which matrix (`Ms`, `B`, `K`).
+        matrix: &'static str,
+    },
+}
+
+impl std::fmt::Display for DecoupleWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DecoupleWarning::JtjNotDiagonal { offdiag_rel } => write!(
+                f,
+                "J^T J is not diagonal (largest off-diagonal {offdiag_rel:.3e} relative): the Jacobian decoupling of Chen 2001 Sec. 2.1 is approximate"
+            ),
+            DecoupleWarning::MxNotDiagonal { offdiag_rel } => write!(
+                f,
+                "^B M_x is not diagonal (largest off-diagonal {offdiag_rel:.3e} relative)"
+            ),
+            DecoupleWarning::NotScaledIdentity { matrix } => {
+                write!(f, "{matrix} is not a scaled identity")
+            }
+        }
+    }
 }
 
 fn inv(name: &'static str, m: &Matrix6) -> Result<Matrix6, DecoupleError> {
@@ -281,20 +320,16 @@ pub fn decouple(
             let jtj = j.transpose() * j;
             let off = offdiag_max(&jtj) / jtj.amax();
             if off > 1e-9 {
-                warnings.push(format!(
-                    "J^T J is not diagonal (largest off-diagonal {off:.3e} relative): the Jacobian decoupling of Chen 2001 Sec. 2.1 is approximate"
-                ));
+                warnings.push(DecoupleWarning::JtjNotDiagonal { offdiag_rel: off });
             }
             let mxb = &model.mx;
             let off = offdiag_max(mxb) / mxb.amax();
             if off > 1e-9 {
-                warnings.push(format!(
-                    "^B M_x is not diagonal (largest off-diagonal {off:.3e} relative)"
-                ));
+                warnings.push(DecoupleWarning::MxNotDiagonal { offdiag_rel: off });
             }
             for (name, m) in [("Ms", &model.ms), ("B", &model.b), ("K", &model.k)] {
                 if check_scaled_identity(name, m, tol).is_err() {
-                    warnings.push(format!("{name} is not a scaled identity"));
+                    warnings.push(DecoupleWarning::NotScaledIdentity { matrix: name });
                 }
             }
             let jinv = inv("J", j)?;
@@ -699,7 +734,7 @@ mod tests {
         assert!(
             d.warnings
                 .iter()
-                .any(|w| w.starts_with("J^T J is not diagonal"))
+                .any(|w| w.to_string().starts_with("J^T J is not diagonal"))
         );
         let m = JointSpaceModel::new(&reference::cubic()).unwrap();
         let d = decouple(

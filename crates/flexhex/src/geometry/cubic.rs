@@ -46,7 +46,8 @@ pub struct CubicDesign {
 ///
 /// # Errors
 /// [`GeometryError::OutOfRange`] for a non-positive edge or a strut length outside
-/// `(0, edge]`; otherwise what [`Hexapod::validate`] reports.
+/// `(0, edge]`; otherwise what [`Hexapod::validate_geometry`] reports (the home Jacobian is
+/// checked by [`crate::kinematics::check_home`]).
 pub fn cubic_hexapod(design: &CubicDesign) -> Result<(Hexapod, Validation), GeometryError> {
     let a = design.edge;
     if !(a.is_finite() && a > 0.0) {

@@ -113,11 +113,37 @@ pub struct Hexapod {
     pub payload: RigidBody,
 }
 
-/// Result of [`Hexapod::validate`]: warnings that do not stop a computation.
+/// A finding of validation that does not stop a computation. `Display` gives the sentence
+/// shown to people.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GeometryWarning {
+    /// The payload's principal moments violate the triangle inequality `I1 + I2 >= I3`
+    /// (no rigid body does this; Yang 2016 Table 2 does, so the data is kept as given).
+    TriangleInequality {
+        /// Principal moments about the centre of mass, ascending (kg m^2).
+        moments: [f64; 3],
+    },
+}
+
+impl std::fmt::Display for GeometryWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GeometryWarning::TriangleInequality { moments } => write!(
+                f,
+                "payload principal moments {:.6}, {:.6}, {:.6} kg m^2 violate the triangle \
+                 inequality I1 + I2 >= I3 (no rigid body does this; kept as given)",
+                moments[0], moments[1], moments[2]
+            ),
+        }
+    }
+}
+
+/// Result of [`Hexapod::validate_geometry`] and [`crate::kinematics::validate`]: warnings that
+/// do not stop a computation.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Validation {
-    /// Human-readable warnings (e.g. a principal-moment triangle inequality violated).
-    pub warnings: Vec<String>,
+    /// Warnings (e.g. a principal-moment triangle inequality violated).
+    pub warnings: Vec<GeometryWarning>,
 }
 
 fn finite(field: impl FnOnce() -> String, value: f64) -> Result<(), GeometryError> {
@@ -159,8 +185,12 @@ impl Hexapod {
     /// and the payload centre of mass, with the payload inertia about the centre of mass in
     /// {B} axes. {P} is placed at the centre of mass with the orientation of {B}.
     ///
+    /// Only the geometry stage of validation runs here ([`Hexapod::validate_geometry`]); a
+    /// caller that needs the home Jacobian checked too calls [`crate::kinematics::check_home`]
+    /// on the result.
+    ///
     /// # Errors
-    /// Whatever [`Hexapod::validate`] reports.
+    /// Whatever [`Hexapod::validate_geometry`] reports.
     pub fn from_home_points(
         name: impl Into<String>,
         base_b: [Point3<f64>; 6],
@@ -170,7 +200,7 @@ impl Hexapod {
         struts: [Strut; 6],
     ) -> Result<(Self, Validation), GeometryError> {
         let hex = Self::assemble(name, base_b, payload_home_b, com_home_b, payload, struts);
-        let v = hex.validate()?;
+        let v = hex.validate_geometry()?;
         Ok((hex, v))
     }
 
@@ -210,9 +240,11 @@ impl Hexapod {
         std::array::from_fn(|i| (p[i] - self.base_b[i]).norm())
     }
 
-    /// Check the hexapod: finite values, positive masses and stiffnesses, non-negative
-    /// damping, struts of non-zero length, non-collinear joints, a symmetric positive
-    /// definite inertia, and a non-singular strut Jacobian at home.
+    /// Check the hexapod's geometry and mass data (stage one of validation): finite values,
+    /// positive masses and stiffnesses, non-negative damping, struts of non-zero length,
+    /// non-collinear joints and a symmetric positive definite inertia. The second stage, a
+    /// non-singular strut Jacobian at home, needs the kinematics (a layer above geometry):
+    /// [`crate::kinematics::validate`] runs both, [`crate::kinematics::check_home`] the second.
     ///
     /// A violated triangle inequality of the principal moments (`I1 + I2 >= I3`, which no
     /// physical body violates) is a warning, not an error, because a paper's own data does it
@@ -220,7 +252,7 @@ impl Hexapod {
     ///
     /// # Errors
     /// The first [`GeometryError`] found.
-    pub fn validate(&self) -> Result<Validation, GeometryError> {
+    pub fn validate_geometry(&self) -> Result<Validation, GeometryError> {
         let mut warnings = Vec::new();
         for i in 0..6 {
             check_point("base", i, &self.base_b[i])?;
@@ -291,11 +323,9 @@ impl Hexapod {
             });
         }
         if moments[0] + moments[1] < moments[2] * (1.0 - 1e-12) {
-            warnings.push(format!(
-                "payload principal moments {:.6}, {:.6}, {:.6} kg m^2 violate the triangle \
-                 inequality I1 + I2 >= I3 (no rigid body does this; kept as given)",
-                moments[0], moments[1], moments[2]
-            ));
+            warnings.push(GeometryWarning::TriangleInequality {
+                moments: [moments[0], moments[1], moments[2]],
+            });
         }
         let lengths = self.home_lengths();
         for (i, &l) in lengths.iter().enumerate() {
@@ -312,13 +342,6 @@ impl Hexapod {
             if spread < 1e-9 * scale.max(1e-300) {
                 return Err(GeometryError::Collinear { which, spread });
             }
-        }
-        let j = crate::kinematics::jacobian_unchecked(self, &self.home_bp);
-        let sv = j.singular_values();
-        let (mx, mn) = (sv.max(), sv.min());
-        let condition = if mn > 0.0 { mx / mn } else { f64::INFINITY };
-        if !(condition < 1e10) {
-            return Err(GeometryError::SingularJacobian { condition });
         }
         Ok(Validation { warnings })
     }
@@ -348,7 +371,7 @@ mod tests {
     fn nan_joint_is_named() {
         let mut h = reference::uw();
         h.base_b[2].y = f64::NAN;
-        let e = h.validate().unwrap_err();
+        let e = h.validate_geometry().unwrap_err();
         assert_eq!(e.to_string(), "base joint 3 (y) is not finite (NaN)");
     }
 
@@ -356,7 +379,7 @@ mod tests {
     fn negative_stiffness_is_named() {
         let mut h = reference::uw();
         h.struts[4].stiffness = -1.0;
-        let e = h.validate().unwrap_err();
+        let e = h.validate_geometry().unwrap_err();
         assert_eq!(e.to_string(), "strut 5 stiffness must be positive, got -1");
     }
 
@@ -365,7 +388,7 @@ mod tests {
         let mut h = reference::uw();
         h.struts[0].moving_mass = -0.1;
         assert!(
-            h.validate()
+            h.validate_geometry()
                 .unwrap_err()
                 .to_string()
                 .contains("strut 1 moving_mass must be non-negative")
@@ -373,7 +396,7 @@ mod tests {
         let mut h = reference::uw();
         h.payload.mass = 0.0;
         assert!(
-            h.validate()
+            h.validate_geometry()
                 .unwrap_err()
                 .to_string()
                 .contains("payload mass must be positive, got 0")
@@ -384,7 +407,7 @@ mod tests {
     fn coincident_joints_rejected() {
         let mut h = reference::uw();
         h.base_b[1] = h.home_bp * h.payload_p[1];
-        let e = h.validate().unwrap_err();
+        let e = h.validate_geometry().unwrap_err();
         assert!(
             matches!(e, GeometryError::ZeroLengthStrut { strut: 2, .. }),
             "{e}"
@@ -401,35 +424,9 @@ mod tests {
         for i in 0..6 {
             h.base_b[i] = Point3::new(0.1 * i as f64, 0.0, -0.3);
         }
-        let e = h.validate().unwrap_err();
+        let e = h.validate_geometry().unwrap_err();
         assert!(
             e.to_string().starts_with("the base joints are collinear"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn singular_jacobian_rejected() {
-        // All six struts through one payload point: the payload can rotate freely about it.
-        let mut h = reference::uw();
-        let p0 = h.payload_p[0];
-        h.payload_p = [p0; 6];
-        let e = h.validate().unwrap_err();
-        // Payload joints all coincide, which the collinearity test catches first.
-        assert!(
-            e.to_string().contains("payload joints are collinear"),
-            "{e}"
-        );
-        // A planar but degenerate case: rotate every strut to be vertical.
-        let mut h = reference::uw();
-        for i in 0..6 {
-            let p = h.home_bp * h.payload_p[i];
-            h.base_b[i] = Point3::new(p.x, p.y, p.z - 0.4);
-        }
-        let e = h.validate().unwrap_err();
-        assert!(
-            e.to_string()
-                .starts_with("singular geometry: the strut Jacobian"),
             "{e}"
         );
     }
@@ -439,12 +436,12 @@ mod tests {
         let mut h = reference::uw();
         h.payload.inertia_c[(0, 1)] = 0.1;
         assert!(matches!(
-            h.validate(),
+            h.validate_geometry(),
             Err(GeometryError::InertiaAsymmetric { .. })
         ));
         let mut h = reference::uw();
         h.payload.inertia_c = Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, -0.3));
-        let e = h.validate().unwrap_err();
+        let e = h.validate_geometry().unwrap_err();
         assert!(
             e.to_string()
                 .contains("not positive definite: smallest principal moment -3e-1"),
@@ -452,8 +449,8 @@ mod tests {
         );
         let mut h = reference::uw();
         h.payload.inertia_c = Matrix3::from_diagonal(&Vector3::new(0.1, 0.1, 0.3));
-        let v = h.validate().unwrap();
+        let v = h.validate_geometry().unwrap();
         assert_eq!(v.warnings.len(), 1);
-        assert!(v.warnings[0].contains("triangle inequality"));
+        assert!(v.warnings[0].to_string().contains("triangle inequality"));
     }
 }

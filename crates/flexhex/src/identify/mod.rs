@@ -24,7 +24,6 @@
 
 mod error;
 mod estimate;
-pub mod example;
 mod gram;
 pub mod monte_carlo;
 

@@ -9,7 +9,7 @@
 //! `u_i` the unit strut direction from base joint to payload joint, both in {B}. Strut forces
 //! `f` then give the payload wrench `J^T f` (`[torque; force]` about the reference point).
 
-use crate::geometry::Hexapod;
+use crate::geometry::{GeometryError, Hexapod, Validation};
 use crate::spatial::{Pose, join, motion_transform, pose_from_chi};
 use crate::{Matrix6, Vector6};
 use nalgebra::{Point3, Unit, Vector3};
@@ -99,7 +99,7 @@ fn rows(offsets: &[Vector3<f64>; 6], units: &[Unit<Vector3<f64>>; 6]) -> Matrix6
 }
 
 /// The strut Jacobian at pose `x_bp` about the payload centre of mass, without the
-/// singularity check (used by validation itself).
+/// singularity check (used by [`check_home`] itself).
 pub(crate) fn jacobian_unchecked(hex: &Hexapod, x_bp: &Pose) -> Matrix6 {
     let payload_b = hex.payload_p.map(|p| x_bp * p);
     let com = x_bp.translation.vector;
@@ -279,10 +279,67 @@ pub fn forward(
     })
 }
 
+/// The second stage of hexapod validation: the strut Jacobian at home must be non-singular
+/// (2-norm condition number below `1e10`, the same bound as [`MAX_CONDITION`]).
+///
+/// Geometry alone cannot tell (it sits below kinematics), so [`Hexapod::validate_geometry`]
+/// checks everything else and this function the Jacobian; [`validate`] runs both.
+///
+/// # Errors
+/// [`GeometryError::SingularJacobian`] with the condition number.
+pub fn check_home(hex: &Hexapod) -> Result<(), GeometryError> {
+    let j = jacobian_unchecked(hex, &hex.home_bp);
+    let sv = j.singular_values();
+    let (mx, mn) = (sv.max(), sv.min());
+    let condition = if mn > 0.0 { mx / mn } else { f64::INFINITY };
+    if !(condition < 1e10) {
+        return Err(GeometryError::SingularJacobian { condition });
+    }
+    Ok(())
+}
+
+/// Full validation of a hexapod: [`Hexapod::validate_geometry`] (finite values, positive
+/// masses and stiffnesses, non-degenerate joints, SPD inertia), then [`check_home`] (a
+/// non-singular strut Jacobian at home).
+///
+/// # Errors
+/// The first [`GeometryError`] found, in that order.
+pub fn validate(hex: &Hexapod) -> Result<Validation, GeometryError> {
+    let v = hex.validate_geometry()?;
+    check_home(hex)?;
+    Ok(v)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::reference;
+    #[test]
+    fn singular_jacobian_rejected() {
+        // All six struts through one payload point: the payload can rotate freely about it.
+        let mut h = reference::uw();
+        let p0 = h.payload_p[0];
+        h.payload_p = [p0; 6];
+        let e = validate(&h).unwrap_err();
+        // Payload joints all coincide, which the collinearity test catches first.
+        assert!(
+            e.to_string().contains("payload joints are collinear"),
+            "{e}"
+        );
+        // A planar but degenerate case: rotate every strut to be vertical.
+        let mut h = reference::uw();
+        for i in 0..6 {
+            let p = h.home_bp * h.payload_p[i];
+            h.base_b[i] = Point3::new(p.x, p.y, p.z - 0.4);
+        }
+        let e = validate(&h).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("singular geometry: the strut Jacobian"),
+            "{e}"
+        );
+    }
+
 
     #[test]
     fn jacobian_matches_finite_difference() {

@@ -179,7 +179,7 @@ impl JointSpaceModel {
     /// # Errors
     /// Validation errors of the hexapod, a singular Jacobian, or a non-SPD `Mp`.
     pub fn new(hex: &Hexapod) -> Result<Self, ModelError> {
-        hex.validate()?;
+        crate::kinematics::validate(hex)?;
         Self::at_pose(hex, &hex.home_bp)
     }
 

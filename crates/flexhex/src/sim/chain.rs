@@ -3,7 +3,6 @@
 //! noise and 16-bit ADCs, 5 kHz, strut stroke +-0.025 in; and the experiment runner.
 
 use super::{Plant, PlantInput, PlantOutput, SimError, UW_SAMPLE_RATE_HZ};
-use crate::reference::UW_STROKE;
 use rand::RngExt;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -70,10 +69,11 @@ impl Quantizer {
 }
 
 /// The measurement chain. The papers state 16-bit converters, 5 kHz and the stroke; the
-/// ranges and noise levels of [`ChainConfig::default`] are our choice for the `uw` preset.
+/// ranges and noise levels of [`ChainConfig::new`] are our choice for the `uw` preset (whose
+/// chain, with the UW stroke, is `reference::uw_chain`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainConfig {
-    /// Sample rate (Hz); the plant's `dt` must be its inverse. Default 5000.
+    /// Sample rate (Hz); the plant's `dt` must be its inverse. 5000 in [`ChainConfig::new`].
     pub sample_rate_hz: f64,
     /// Voice-coil force command DAC (N): the command is quantized and clipped, and the
     /// (ideal) amplifier and coil produce exactly the DAC's output as motor force. Default
@@ -87,16 +87,21 @@ pub struct ChainConfig {
     pub acc_adc: Quantizer,
     /// White noise added to each acceleration before the ADC, RMS (m/s^2). Default 2 mm/s^2.
     pub acc_noise_rms: f64,
-    /// Strut stroke limit (m), `|l - l_0|` beyond it is counted per strut. Default
-    /// +-0.025 in ([`UW_STROKE`]).
+    /// Strut stroke limit (m), `|l - l_0|` beyond it is counted per strut (a parameter of
+    /// [`ChainConfig::new`]; the UW hexapod's +-0.025 in is `reference::UW_STROKE`).
     pub stroke_m: f64,
     /// Keep the true (noise-free, unquantized) signals in [`ExperimentRecord::truth`].
     /// Default `false`.
     pub record_truth: bool,
 }
 
-impl Default for ChainConfig {
-    fn default() -> Self {
+impl ChainConfig {
+    /// The chain with strut stroke `stroke_m` (m) and the converters and noise levels chosen
+    /// for the `uw` preset: 5000 Hz, DAC 16 bits over +-100 N, force ADC 16 bits over +-200 N
+    /// with 5 mN RMS noise, accelerometer ADC 16 bits over +-50 m/s^2 with 2 mm/s^2 RMS noise,
+    /// no truth recorded. The stroke is a parameter because it is the hexapod's, not the
+    /// chain's.
+    pub fn new(stroke_m: f64) -> Self {
         Self {
             sample_rate_hz: UW_SAMPLE_RATE_HZ,
             dac: Quantizer::bits16(100.0),
@@ -104,7 +109,7 @@ impl Default for ChainConfig {
             force_noise_rms: 5e-3,
             acc_adc: Quantizer::bits16(50.0),
             acc_noise_rms: 2e-3,
-            stroke_m: UW_STROKE,
+            stroke_m,
             record_truth: false,
         }
     }

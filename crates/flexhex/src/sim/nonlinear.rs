@@ -163,7 +163,7 @@ impl NonlinearPlant {
                 });
             }
         }
-        hex.validate()?;
+        crate::kinematics::validate(hex)?;
         let st = crate::kinematics::inverse(hex, &hex.home_bp)?;
         let x_up = cfg.base_rest_u * hex.home_bp;
         let c_home_u = x_up.translation.vector;

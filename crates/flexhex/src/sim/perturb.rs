@@ -117,7 +117,7 @@ pub fn perturb(
         hex.payload_p[i] += normal3(&mut rng) * spread.joint_position_m;
     }
     let hex = move_com(hex, &dc);
-    hex.validate()?;
+    crate::kinematics::validate(&hex)?;
     Ok(hex)
 }
 
@@ -181,6 +181,6 @@ pub fn with_point_mass(hex: &Hexapod, mass: f64, pos_p: &Point3<f64>) -> Result<
     out.payload.mass = total;
     out.payload.inertia_c = (inertia + inertia.transpose()) * 0.5;
     let out = move_com(out, &c);
-    out.validate()?;
+    crate::kinematics::validate(&out)?;
     Ok(out)
 }

@@ -20,7 +20,7 @@
 //! The main run takes the neutral assumption — the same relative measurement error on
 //! forces and accelerations — at [`MAIN_SNR_DB`] = 40 dB (1 % RMS: sensor electronics plus
 //! the cabling, mounting and unmodelled dynamics a real rig has and a linear simulation does
-//! not), followed by the 16-bit ADCs of [`ChainConfig::default`] (+-200 N, +-50 m/s^2). Two
+//! not), followed by the 16-bit ADCs of [`ChainConfig::new`] (+-200 N, +-50 m/s^2). Two
 //! sweeps on the same simulated experiments (re-measured from their noise-free signals) show
 //! where the claim holds and where it does not:
 //! * the same relative noise on both sides from 80 dB to 30 dB SNR (no ADC): at very high SNR
@@ -298,9 +298,9 @@ pub fn run(args: &Args) -> CliResult<()> {
         record_truth: true,
         force_noise_rms: 0.0,
         acc_noise_rms: 0.0,
-        ..ChainConfig::default()
+        ..flexhex::reference::uw_chain()
     };
-    let adc = ChainConfig::default();
+    let adc = flexhex::reference::uw_chain();
     let rate = chain.sample_rate_hz;
     let specs = specs();
 

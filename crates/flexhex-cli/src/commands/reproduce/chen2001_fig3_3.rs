@@ -11,7 +11,7 @@ use super::Args;
 use crate::error::{CliError, CliResult};
 use crate::output::{to_json, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
-use flexhex::identify::example::chen2001_sec3_4;
+use flexhex::reference::chen2001_sec3_4;
 use flexhex::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run as mc_run};
 use flexhex::identify::{Gram, spde, symmetric_procrustes};
 use nalgebra::DMatrix;

@@ -246,7 +246,7 @@ fn simulate_quiet(
     ctl: Option<&mut DecoupledController<2>>,
     seed: u64,
 ) -> CliResult<Run> {
-    let chain = ChainConfig::default();
+    let chain = flexhex::reference::uw_chain();
     let mut plant = NonlinearPlant::new(hex, NonlinearConfig::default()).map_err(err)?;
     let dt = plant.dt();
     let n = (DURATION_S / dt).round() as usize;
@@ -328,7 +328,7 @@ fn simulate(
     ctl: Option<&mut DecoupledController<2>>,
     seed: u64,
 ) -> CliResult<Run> {
-    let chain = ChainConfig::default();
+    let chain = flexhex::reference::uw_chain();
     let mut plant = NonlinearPlant::new(hex, NonlinearConfig::default()).map_err(err)?;
     let dt = plant.dt();
     let n = (DURATION_S / dt).round() as usize;
