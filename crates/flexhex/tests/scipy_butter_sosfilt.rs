@@ -4,7 +4,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use flexhex::signal::{Band, Sos, butter, sosfilt};
+use flexhex::signal::{Band, SosCascade, butter, sosfilt};
 use serde_json::Value;
 
 fn load() -> Value {
@@ -52,7 +52,7 @@ fn butter_sos_matches_scipy() {
         // largest coefficient of the row.
         for (s, (got, w)) in sos.sections().iter().zip(&want).enumerate() {
             let scale = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for (i, (g, wv)) in got.iter().zip(w).enumerate() {
+            for (i, (g, wv)) in got.to_row().iter().zip(w).enumerate() {
                 assert!(
                     (g - wv).abs() <= 1e-12 * scale,
                     "{kind} N={order} {f:?} section {s} coeff {i}: {g:e} vs scipy {wv:e}"
@@ -79,7 +79,7 @@ fn sosfilt_matches_scipy() {
             .collect();
         let want = floats(&c["sosfilt_output"]);
         let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let y = sosfilt(&Sos::new(sections).unwrap(), &x);
+        let y = sosfilt(&SosCascade::new(sections).unwrap(), &x);
         for (k, (a, b)) in y.iter().zip(&want).enumerate() {
             assert!((a - b).abs() <= 1e-12 * scale, "sample {k}: {a} vs {b}");
         }

@@ -2,45 +2,8 @@
 
 use super::ControlError;
 use super::compensator::{Biquad, Compensator};
+pub use crate::signal::Sos;
 use num_complex::Complex64;
-
-/// A discrete second-order section in scipy's `sos` layout
-/// `H(z) = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2)`, with `a = [1, a1, a2]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sos {
-    /// Numerator `[b0, b1, b2]`.
-    pub b: [f64; 3],
-    /// Denominator `[1, a1, a2]` (normalized, `a[0] = 1`).
-    pub a: [f64; 3],
-}
-
-impl Sos {
-    /// The identity section `H(z) = 1`.
-    pub const IDENTITY: Sos = Sos {
-        b: [1.0, 0.0, 0.0],
-        a: [1.0, 0.0, 0.0],
-    };
-
-    /// `H(z)` at complex `z`.
-    pub fn eval(&self, z: Complex64) -> Complex64 {
-        let zi = z.inv();
-        let n = self.b[0] + zi * (self.b[1] + zi * self.b[2]);
-        let d = self.a[0] + zi * (self.a[1] + zi * self.a[2]);
-        n / d
-    }
-
-    /// Largest pole magnitude (the roots of `z^2 + a1 z + a2`).
-    pub fn pole_radius(&self) -> f64 {
-        let (a1, a2) = (self.a[1], self.a[2]);
-        let disc = a1 * a1 - 4.0 * a2;
-        if disc >= 0.0 {
-            let r = disc.sqrt();
-            ((-a1 + r) / 2.0).abs().max(((-a1 - r) / 2.0).abs())
-        } else {
-            a2.abs().sqrt()
-        }
-    }
-}
 
 /// Tustin substitution of one continuous section:
 /// `s = c (1 - z^-1)/(1 + z^-1)` with `c = 2/dt`, or `c = wp / tan(wp dt / 2)` when

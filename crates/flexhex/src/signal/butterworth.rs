@@ -17,7 +17,7 @@
 //! The resulting magnitude response of an order-N low-pass with cutoff `f_c` is exactly
 //! `|H(e^{jw})|^2 = 1 / (1 + (tan(w/2) / tan(w_c/2))^{2N})`, `w = 2 pi f / rate_hz`.
 
-use super::{SignalError, Sos, check_freq, check_rate};
+use super::{SignalError, SosCascade, check_freq, check_rate};
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -63,7 +63,7 @@ pub enum Band {
 /// assert!((sos.response(0.0, 5000.0).norm() - 1.0).abs() < 1e-12);
 /// assert!((sos.response(80.0, 5000.0).norm_sqr() - 0.5).abs() < 1e-12);
 /// ```
-pub fn butter(order: usize, band: Band, rate_hz: f64) -> Result<Sos, SignalError> {
+pub fn butter(order: usize, band: Band, rate_hz: f64) -> Result<SosCascade, SignalError> {
     check_rate(rate_hz)?;
     if !(1..=64).contains(&order) {
         return Err(SignalError::Order(order));
@@ -124,7 +124,7 @@ pub fn butter(order: usize, band: Band, rate_hz: f64) -> Result<Sos, SignalError
     let den: Complex64 = p.iter().map(|&q| fs2 - q).product();
     let kz = k * (num / den).re;
     // Step 5.
-    Ok(Sos::from_sections_unchecked(zpk2sos_nearest(zz, pz, kz)))
+    Ok(SosCascade::from_sections_unchecked(zpk2sos_nearest(zz, pz, kz)))
 }
 
 /// Split into (complex with positive imaginary part, real), sorted as scipy's `_cplxreal`.

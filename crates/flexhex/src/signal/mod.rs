@@ -4,7 +4,7 @@
 //!
 //! | item | what |
 //! | --- | --- |
-//! | [`butter`], [`Sos`], [`SosFilter`], [`sosfilt`] | digital Butterworth design (bilinear transform with prewarping, as `scipy.signal.butter(..., output='sos')`) and filtering (as `scipy.signal.sosfilt`) |
+//! | [`butter`], [`Sos`], [`SosCascade`], [`SosFilter`], [`sosfilt`] | digital Butterworth design (bilinear transform with prewarping, as `scipy.signal.butter(..., output='sos')`) and filtering (as `scipy.signal.sosfilt`) |
 //! | [`window::hann`] | periodic Hann window (as `scipy.signal.get_window('hann', n)`) |
 //! | [`excitation`] | six-channel band-limited noise and random-phase multisine (Chen & McInroy Sec. V) |
 //! | [`coriolis`] | the energy-ratio bound of Chen & McInroy eq. (28) and its inverse |
@@ -18,7 +18,7 @@ mod sos;
 pub mod window;
 
 pub use butterworth::{Band, butter};
-pub use sos::{Sos, SosFilter, sosfilt};
+pub use sos::{Sos, SosCascade, SosFilter, sosfilt};
 
 /// Errors of the `signal` module.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -5,17 +5,68 @@ use super::SignalError;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
-/// A digital IIR filter as a cascade of second-order sections.
-///
-/// Each section is `[b0, b1, b2, a0, a1, a2]` with `a0 = 1` (scipy's SOS layout):
-/// `H_s(z) = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2)`, `H = prod_s H_s`.
-#[derive(Debug, Clone, PartialEq)]
+/// One second-order section in scipy's `sos` layout,
+/// `H(z) = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2)` with `a = [1, a1, a2]`:
+/// the one SOS section type of the crate (the Butterworth cascades of [`SosCascade`], the
+/// Tustin-discretized compensators of `control::discrete` and the real-time controller).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sos {
-    sections: Vec<[f64; 6]>,
+    /// Numerator `[b0, b1, b2]`.
+    pub b: [f64; 3],
+    /// Denominator `[1, a1, a2]` (normalized, `a[0] = 1`).
+    pub a: [f64; 3],
 }
 
 impl Sos {
-    /// Sections given by the caller (e.g. read from a file or from scipy).
+    /// The identity section `H(z) = 1`.
+    pub const IDENTITY: Sos = Sos {
+        b: [1.0, 0.0, 0.0],
+        a: [1.0, 0.0, 0.0],
+    };
+
+    /// A section from a scipy `sos` row `[b0, b1, b2, a0, a1, a2]` (unchecked).
+    pub fn from_row(r: [f64; 6]) -> Self {
+        Self {
+            b: [r[0], r[1], r[2]],
+            a: [r[3], r[4], r[5]],
+        }
+    }
+
+    /// The scipy `sos` row `[b0, b1, b2, a0, a1, a2]`.
+    pub fn to_row(&self) -> [f64; 6] {
+        [self.b[0], self.b[1], self.b[2], self.a[0], self.a[1], self.a[2]]
+    }
+
+    /// `H(z)` at complex `z`.
+    pub fn eval(&self, z: Complex64) -> Complex64 {
+        let zi = z.inv();
+        let n = self.b[0] + zi * (self.b[1] + zi * self.b[2]);
+        let d = self.a[0] + zi * (self.a[1] + zi * self.a[2]);
+        n / d
+    }
+
+    /// Largest pole magnitude (the roots of `z^2 + a1 z + a2`).
+    pub fn pole_radius(&self) -> f64 {
+        let (a1, a2) = (self.a[1], self.a[2]);
+        let disc = a1 * a1 - 4.0 * a2;
+        if disc >= 0.0 {
+            let r = disc.sqrt();
+            ((-a1 + r) / 2.0).abs().max(((-a1 - r) / 2.0).abs())
+        } else {
+            a2.abs().sqrt()
+        }
+    }
+}
+
+/// A digital IIR filter as a cascade of second-order sections ([`Sos`]), `H = prod_s H_s`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SosCascade {
+    sections: Vec<Sos>,
+}
+
+impl SosCascade {
+    /// Sections given by the caller as scipy `sos` rows `[b0, b1, b2, a0, a1, a2]` (e.g. read
+    /// from a file or from scipy).
     ///
     /// # Errors
     /// [`SignalError::Section`] when there is no section, a coefficient is not finite or
@@ -41,15 +92,17 @@ impl Sos {
                 });
             }
         }
-        Ok(Self { sections })
+        Ok(Self::from_sections_unchecked(sections))
     }
 
     pub(crate) fn from_sections_unchecked(sections: Vec<[f64; 6]>) -> Self {
-        Self { sections }
+        Self {
+            sections: sections.into_iter().map(Sos::from_row).collect(),
+        }
     }
 
-    /// The sections, `[b0, b1, b2, a0, a1, a2]` each.
-    pub fn sections(&self) -> &[[f64; 6]] {
+    /// The sections, in signal order.
+    pub fn sections(&self) -> &[Sos] {
         &self.sections
     }
 
@@ -64,7 +117,7 @@ impl Sos {
         let z2 = z1 * z1;
         self.sections
             .iter()
-            .map(|s| (s[0] + s[1] * z1 + s[2] * z2) / (s[3] + s[4] * z1 + s[5] * z2))
+            .map(|s| (s.b[0] + s.b[1] * z1 + s.b[2] * z2) / (s.a[0] + s.a[1] * z1 + s.a[2] * z2))
             .product()
     }
 
@@ -84,7 +137,7 @@ impl Sos {
 /// `y = b0 x + s0`, `s0 <- b1 x - a1 y + s1`, `s1 <- b2 x - a2 y`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SosFilter {
-    sections: Vec<[f64; 6]>,
+    sections: Vec<Sos>,
     state: Vec<[f64; 2]>,
 }
 
@@ -94,9 +147,9 @@ impl SosFilter {
     pub fn process(&mut self, x: f64) -> f64 {
         let mut v = x;
         for (s, z) in self.sections.iter().zip(self.state.iter_mut()) {
-            let y = s[0] * v + z[0];
-            z[0] = s[1] * v - s[4] * y + z[1];
-            z[1] = s[2] * v - s[5] * y;
+            let y = s.b[0] * v + z[0];
+            z[0] = s.b[1] * v - s.a[1] * y + z[1];
+            z[1] = s.b[2] * v - s.a[2] * y;
             v = y;
         }
         v
@@ -116,7 +169,7 @@ impl SosFilter {
 }
 
 /// Filter a whole signal from zero initial state (as `scipy.signal.sosfilt(sos, x)`).
-pub fn sosfilt(sos: &Sos, x: &[f64]) -> Vec<f64> {
+pub fn sosfilt(sos: &SosCascade, x: &[f64]) -> Vec<f64> {
     let mut f = sos.filter();
     let mut y = x.to_vec();
     f.process_in_place(&mut y);
