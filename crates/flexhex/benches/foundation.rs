@@ -2,7 +2,7 @@
 //! on a grid, and a decoupler.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexhex::decouple::{DecoupleOptions, Method, decouple, log_grid};
+use flexhex::decouple::{DecoupleOptions, Method, decouple};
 use flexhex::kinematics::{ForwardOptions, forward, inverse, jacobian};
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::reference;
@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| forward(black_box(&hex), &l, &hex.home_bp, ForwardOptions::default()))
     });
     let m = JointSpaceModel::new(&hex).unwrap();
-    let grid = log_grid(0.1, 1000.0, 1000);
+    let grid = flexhex::lti::log_grid_hz(0.1, 1000.0, 1000).unwrap();
     c.bench_function("dirty-box G(jw), 1000 frequencies", |b| {
         b.iter(|| m.frequency_response(Problem::Dirty, black_box(&grid)))
     });

@@ -4,13 +4,13 @@
 //!
 //! `cargo run --release --example 02_decouple_uw`
 
-use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, log_grid, to_dynamic};
+use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, to_dynamic};
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::reference;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = JointSpaceModel::new(&reference::uw())?;
-    let band = log_grid(30.0, 100.0, 100);
+    let band = flexhex::lti::log_grid_hz(30.0, 100.0, 100)?;
     for method in [
         Method::JacobianTranspose,
         Method::Similarity,

@@ -5,7 +5,7 @@
 
 use flexhex::Matrix6;
 use flexhex::control::Compensator;
-use flexhex::control::log_grid;
+use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::control::robust::{CMatrix, decoupling_symmetry, joint_space_frf};
 use flexhex::decouple::{DecoupleOptions, Method, decouple};
 use flexhex::model::{JointSpaceModel, Problem};

@@ -1,7 +1,8 @@
 //! Static decoupling on the `uw` and `cubic` presets (Chen 2001 Chapter 2; issue acceptance
 //! 2 and 3).
 
-use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, log_grid, to_dynamic};
+use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, to_dynamic};
+use flexhex::lti::log_grid_hz;
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::reference;
 
@@ -43,7 +44,7 @@ fn cubic_jtj_is_diagonal_at_home() {
 #[test]
 fn eq2_13_and_eq2_23_uw_dirty_box_decoupled_to_1e_9_over_0_1_to_1000_hz() {
     let m = JointSpaceModel::new(&reference::uw()).unwrap();
-    let f = log_grid(0.1, 1000.0, 400);
+    let f = log_grid_hz(0.1, 1000.0, 400).unwrap();
     for method in [Method::Congruence, Method::Similarity] {
         let d = decouple(&m, method, Problem::Dirty, DecoupleOptions::default()).unwrap();
         let g = d.decoupled_response(&m, &f).unwrap();
@@ -56,7 +57,7 @@ fn eq2_13_and_eq2_23_uw_dirty_box_decoupled_to_1e_9_over_0_1_to_1000_hz() {
 #[test]
 fn eq2_20_uw_quiet_box_congruence_decoupled() {
     let m = JointSpaceModel::new(&reference::uw()).unwrap();
-    let f = log_grid(0.1, 1000.0, 200);
+    let f = log_grid_hz(0.1, 1000.0, 200).unwrap();
     let d = decouple(
         &m,
         Method::Congruence,
@@ -71,7 +72,7 @@ fn eq2_20_uw_quiet_box_congruence_decoupled() {
 #[test]
 fn eq2_34_jacobian_transpose_leaves_visible_coupling_on_uw() {
     let m = JointSpaceModel::new(&reference::uw()).unwrap();
-    let f = log_grid(30.0, 100.0, 100);
+    let f = log_grid_hz(30.0, 100.0, 100).unwrap();
     let d = decouple(
         &m,
         Method::JacobianTranspose,
@@ -112,7 +113,7 @@ fn eq2_34_jacobian_transpose_leaves_visible_coupling_on_uw() {
 fn jacobian_transpose_is_exact_on_cubic() {
     // The conditions of Sec. 2.1 hold on the cubic preset, so J^T decouples it.
     let m = JointSpaceModel::new(&reference::cubic()).unwrap();
-    let f = log_grid(1.0, 500.0, 100);
+    let f = log_grid_hz(1.0, 500.0, 100).unwrap();
     let d = decouple(
         &m,
         Method::JacobianTranspose,

@@ -3,7 +3,8 @@
 
 mod control_common;
 use control_common::*;
-use flexhex::control::{log_grid, margins, margins_from_samples};
+use flexhex::control::{margins, margins_from_samples};
+use flexhex::lti::log_grid_rad as log_grid;
 
 #[test]
 fn margins_match_python_control() {

@@ -6,7 +6,8 @@
 //! `d s^2 + b s + k` + IFF is stable (all closed-loop poles in the left half plane, checked by
 //! `1 + L` having no encirclement: Ms finite and the characteristic cubic Hurwitz).
 
-use flexhex::control::{Compensator, log_grid};
+use flexhex::control::Compensator;
+use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::decouple::{DecoupleOptions, Method, decouple};
 use flexhex::model::{JointSpaceModel, Problem};
 use num_complex::Complex64;

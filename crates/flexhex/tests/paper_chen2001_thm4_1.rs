@@ -5,7 +5,7 @@
 
 use flexhex::Matrix6;
 use flexhex::control::Compensator;
-use flexhex::control::log_grid;
+use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::control::robust::{
     CMatrix, Weight, decoupling_symmetry, joint_space_frf, robust_stability,
 };

@@ -4,7 +4,8 @@
 //! `flexhex::control::robust`).
 
 use flexhex::control::robust::{CMatrix, Weight, WeightSide, weighted_t_peak};
-use flexhex::control::{Compensator, log_grid};
+use flexhex::control::Compensator;
+use flexhex::lti::log_grid_rad as log_grid;
 use nalgebra::DVector;
 use num_complex::Complex64;
 

@@ -41,7 +41,7 @@ use crate::output::{rows, to_json, write_atomic};
 use flexhex::control::design::{closed_loop_poles, iff_max_damping};
 use flexhex::control::{
     AntiWindup, ChannelPlant, Compensator, ControllerOptions, DecoupledController,
-    DiscreteCompensator, LoopShape, Margins, PlantOutput, log_grid, margins,
+    DiscreteCompensator, LoopShape, Margins, PlantOutput, margins,
 };
 use flexhex::{Matrix6, Vector6};
 use num_complex::Complex64;
@@ -534,7 +534,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let f_min = g.and_then(|g| g.f_min_hz).unwrap_or(0.01);
     let f_max = g.and_then(|g| g.f_max_hz).unwrap_or(0.999 * fs / 2.0);
     let points = g.and_then(|g| g.points).unwrap_or(4000);
-    let grid = log_grid(TWO_PI * f_min, TWO_PI * f_max, points).map_err(|e| {
+    let grid = flexhex::lti::log_grid_rad(TWO_PI * f_min, TWO_PI * f_max, points).map_err(|e| {
         CliError::input(format!(
             "grid (f_min_hz = {f_min}, f_max_hz = {f_max}, points = {points}): {e}"
         ))

@@ -5,7 +5,7 @@ use crate::config::HexapodArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{rows, to_json, write_atomic};
 use flexhex::decouple::{
-    DecoupleOptions, Method, coupling, decouple, log_grid, pointing, pointing_jacobian, to_dynamic,
+    DecoupleOptions, Method, coupling, decouple, pointing, pointing_jacobian, to_dynamic,
 };
 use flexhex::model::{JointSpaceModel, Problem};
 use nalgebra::DMatrix;
@@ -106,7 +106,8 @@ pub fn run(args: Args) -> CliResult<()> {
             "--band: need 0 < LO < HI, got {lo} {hi}"
         )));
     }
-    let grid = log_grid(lo, hi, 200);
+    let grid = flexhex::lti::log_grid_hz(lo, hi, 200)
+        .map_err(|e| CliError::input(format!("--band: {e}")))?;
     let opts = DecoupleOptions::default();
     let problem = Problem::parse(&args.problem).ok_or_else(|| {
         CliError::input(format!(

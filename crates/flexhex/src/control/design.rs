@@ -8,7 +8,8 @@
 
 use super::ControlError;
 use super::compensator::Compensator;
-use super::margins::{Margins, log_grid, margins};
+use super::margins::{Margins, margins};
+use crate::lti::log_grid_rad as log_grid;
 use super::poly::{poly_add, poly_eval, poly_mul, poly_roots};
 use num_complex::Complex64;
 

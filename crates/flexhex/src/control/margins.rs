@@ -85,22 +85,6 @@ fn check_grid(omega: &[f64]) -> Result<(), ControlError> {
     Ok(())
 }
 
-/// `n` logarithmically spaced frequencies from `w_min` to `w_max` (rad/s), inclusive.
-///
-/// # Errors
-/// [`ControlError::Grid`] when `n < 2` or the bounds are not `0 < w_min < w_max`.
-pub fn log_grid(w_min: f64, w_max: f64, n: usize) -> Result<Vec<f64>, ControlError> {
-    if n < 2 || !(w_min.is_finite() && w_max.is_finite() && w_min > 0.0 && w_max > w_min) {
-        return Err(ControlError::Grid {
-            why: format!("log grid needs 0 < w_min < w_max and n >= 2, got {w_min}, {w_max}, {n}"),
-        });
-    }
-    let (a, b) = (w_min.ln(), w_max.ln());
-    Ok((0..n)
-        .map(|k| (a + (b - a) * k as f64 / (n - 1) as f64).exp())
-        .collect())
-}
-
 /// Bisection in log frequency for a sign change of `f` in `[lo, hi]`.
 fn bisect(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     let mut flo = f(lo);
@@ -330,6 +314,7 @@ fn analyse(l: &dyn Fn(f64) -> Complex64, omega: &[f64], vals: &[Complex64]) -> M
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lti::log_grid_rad as log_grid;
 
     #[test]
     fn integrator_loop_has_90_deg() {

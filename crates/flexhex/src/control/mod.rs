@@ -29,7 +29,7 @@ pub mod robust;
 pub use compensator::{Biquad, Compensator};
 pub use design::{ChannelPlant, IffDesign, LoopShape, PlantOutput};
 pub use discrete::{DiscreteCompensator, Sos};
-pub use margins::{Margins, log_grid, margins, margins_from_samples};
+pub use margins::{Margins, margins, margins_from_samples};
 pub use realtime::{AntiWindup, ControllerOptions, DecoupledController};
 
 /// Errors of the `control` module.

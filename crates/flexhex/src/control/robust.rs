@@ -111,24 +111,10 @@ pub fn loop_matrices(p: &CMatrix, k: &CMatrix) -> Result<LoopMatrices, ControlEr
     })
 }
 
-/// Largest singular value of a complex matrix.
-///
-/// # Errors
-/// [`ControlError::Eigen`] when the SVD iteration does not converge;
-/// [`ControlError::NonFinite`] on a NaN/inf entry.
-pub fn sigma_max(m: &CMatrix) -> Result<f64, ControlError> {
-    if let Some(v) = m.iter().find(|v| !(v.re.is_finite() && v.im.is_finite())) {
-        return Err(ControlError::NonFinite {
-            what: "matrix entry for sigma_max".into(),
-            value: if v.re.is_finite() { v.im } else { v.re },
-        });
-    }
-    if m.is_empty() {
-        return Ok(0.0);
-    }
-    let svd = nalgebra::linalg::SVD::try_new(m.clone(), false, false, 1e-15, 10_000)
-        .ok_or(ControlError::Eigen { n: m.nrows() })?;
-    Ok(svd.singular_values.iter().copied().fold(0.0, f64::max))
+/// Largest singular value of a complex matrix: [`crate::lti::sigma_max`] with its error
+/// as a [`ControlError`].
+fn sigma_max(m: &CMatrix) -> Result<f64, ControlError> {
+    Ok(crate::lti::sigma_max(m)?)
 }
 
 /// A frequency weight `W(jw)` (`n x n`).
@@ -263,7 +249,7 @@ fn check_samples(omega: &[f64], what: &str, len: usize) -> Result<(), ControlErr
 ///
 /// # Errors
 /// [`ControlError::Grid`] when sample counts differ from `omega`; errors of
-/// [`loop_matrices`], [`Weight::at`], [`sigma_max`].
+/// [`loop_matrices`], [`Weight::at`], [`crate::lti::sigma_max`].
 pub fn robust_stability(
     omega: &[f64],
     p: &[CMatrix],
@@ -334,7 +320,7 @@ fn offdiag_ratio(m: &CMatrix) -> f64 {
 ///
 /// # Errors
 /// [`ControlError::Grid`] for sample counts unlike `omega`, [`ControlError::Shape`] for sizes
-/// that disagree; errors of [`loop_matrices`] and [`sigma_max`].
+/// that disagree; errors of [`loop_matrices`] and [`crate::lti::sigma_max`].
 pub fn decoupling_symmetry(
     omega: &[f64],
     p: &[CMatrix],

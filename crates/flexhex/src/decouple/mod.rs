@@ -609,17 +609,6 @@ pub fn to_dynamic<const R: usize>(
         .collect()
 }
 
-/// Logarithmically spaced frequencies from `lo` to `hi` (Hz), `n` points.
-pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    if n <= 1 {
-        return vec![lo];
-    }
-    let (a, b) = (lo.ln(), hi.ln());
-    (0..n)
-        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp())
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -714,7 +703,7 @@ mod tests {
     fn pointing_decoupler_is_diagonal() {
         let m = uw();
         let p = pointing(&m, DecoupleOptions::default()).unwrap();
-        let g = p.decoupled_response(&m, &log_grid(1.0, 20.0, 30)).unwrap();
+        let g = p.decoupled_response(&m, &crate::lti::log_grid_hz(1.0, 20.0, 30).unwrap()).unwrap();
         for gi in &g {
             let off = gi[(0, 1)].norm().max(gi[(1, 0)].norm());
             let dia = gi[(0, 0)].norm().min(gi[(1, 1)].norm());

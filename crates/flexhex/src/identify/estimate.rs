@@ -111,7 +111,7 @@ pub fn rank_tolerance(n: usize) -> f64 {
 }
 
 /// Singular values (descending) of a data matrix from ascending Gram eigenvalues.
-fn singular_values(values: &[f64]) -> Vec<f64> {
+fn gram_singular_values(values: &[f64]) -> Vec<f64> {
     values.iter().rev().map(|&l| l.max(0.0).sqrt()).collect()
 }
 
@@ -158,7 +158,7 @@ fn prepare(gram: &Gram) -> Result<Prepared, IdentifyError> {
     let m = gram.matrices();
     let eig_p = sym_eig(&m.ata, "A^T A")?;
     let eig_q = sym_eig(&m.btb, "B^T B")?;
-    let sv = singular_values(&eig_p.values);
+    let sv = gram_singular_values(&eig_p.values);
     if numerical_rank(&sv, rank_tolerance(n)) < n {
         return Err(rank_error(
             "A",
@@ -302,7 +302,7 @@ pub fn symmetric_procrustes(gram: &Gram) -> Result<ProcrustesEstimate, IdentifyE
 /// (no estimate exists) or `B` does (use [`spde_rank_deficient`]); [`IdentifyError::NoConvergence`].
 pub fn spde(gram: &Gram) -> Result<SpdeEstimate, IdentifyError> {
     let p = prepare(gram)?;
-    let sv_b = singular_values(&p.eig_q.values);
+    let sv_b = gram_singular_values(&p.eig_q.values);
     if numerical_rank(&sv_b, rank_tolerance(p.n)) < p.n {
         return Err(rank_error(
             "B",
@@ -330,7 +330,7 @@ pub fn spde(gram: &Gram) -> Result<SpdeEstimate, IdentifyError> {
 /// As [`spde`] for `A`; [`IdentifyError::RankDeficient`] for `B` only when `B` has rank 0.
 pub fn spde_rank_deficient(gram: &Gram) -> Result<SpdeEstimate, IdentifyError> {
     let p = prepare(gram)?;
-    let sv_b = singular_values(&p.eig_q.values);
+    let sv_b = gram_singular_values(&p.eig_q.values);
     if numerical_rank(&sv_b, rank_tolerance(p.n)) == 0 {
         return Err(rank_error("B", sv_b, p.n, "; B carries no signal"));
     }
@@ -361,7 +361,7 @@ fn spde_core(p: &Prepared) -> Result<SpdeEstimate, IdentifyError> {
     let mm = lq.transpose() * w;
     let (sv, vmat) = jacobi_svd(mm)?;
     // Singular values descending; keep the `rank` largest (rank of Q = rank of Q~).
-    let rank = numerical_rank(&singular_values(&p.eig_q.values), rank_tolerance(n));
+    let rank = numerical_rank(&gram_singular_values(&p.eig_q.values), rank_tolerance(n));
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&i, &j| sv[j].total_cmp(&sv[i]));
     let sigma_q: Vec<f64> = order

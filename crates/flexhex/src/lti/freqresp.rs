@@ -42,12 +42,51 @@ pub struct SigmaResponse {
     pub sv: Vec<Vec<f64>>,
 }
 
-/// Largest singular value of a complex matrix.
+/// Largest singular value of a complex matrix (0 for an empty one): the crate's one
+/// `sigma_max` (loop, sensitivity and weighted norms of Chen 2001 Ch. 4, H-infinity norms).
 ///
 /// # Errors
-/// [`LtiError::NoConvergence`] when the SVD does not converge.
+/// [`LtiError::NonFiniteValue`] on a NaN/inf entry, [`LtiError::NoConvergence`] when the SVD
+/// does not converge.
 pub fn sigma_max(g: &DMatrix<Complex64>) -> Result<f64, LtiError> {
+    if let Some(v) = g.iter().find(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(LtiError::NonFiniteValue {
+            what: "matrix entry for sigma_max",
+            value: if v.re.is_finite() { v.im } else { v.re },
+        });
+    }
     Ok(singular_values(g)?.first().copied().unwrap_or(0.0))
+}
+
+fn log_spaced(lo: f64, hi: f64, n: usize, names: (&str, &str)) -> Result<Vec<f64>, LtiError> {
+    if n < 2 || !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
+        let (a, b) = names;
+        return Err(LtiError::Grid {
+            why: format!("log grid needs 0 < {a} < {b} and n >= 2, got {lo}, {hi}, {n}"),
+        });
+    }
+    let (a, b) = (lo.ln(), hi.ln());
+    Ok((0..n)
+        .map(|k| (a + (b - a) * k as f64 / (n - 1) as f64).exp())
+        .collect())
+}
+
+/// `n` logarithmically spaced frequencies from `lo_hz` to `hi_hz` (Hz), both included:
+/// `f_k = exp(ln lo + (ln hi - ln lo) k / (n - 1))`.
+///
+/// # Errors
+/// [`LtiError::Grid`] when `n < 2` or the bounds are not `0 < lo_hz < hi_hz` (finite).
+pub fn log_grid_hz(lo_hz: f64, hi_hz: f64, n: usize) -> Result<Vec<f64>, LtiError> {
+    log_spaced(lo_hz, hi_hz, n, ("lo_hz", "hi_hz"))
+}
+
+/// `n` logarithmically spaced angular frequencies from `w_min` to `w_max` (rad/s), both
+/// included (the same spacing as [`log_grid_hz`]).
+///
+/// # Errors
+/// [`LtiError::Grid`] when `n < 2` or the bounds are not `0 < w_min < w_max` (finite).
+pub fn log_grid_rad(w_min: f64, w_max: f64, n: usize) -> Result<Vec<f64>, LtiError> {
+    log_spaced(w_min, w_max, n, ("w_min", "w_max"))
 }
 
 /// Singular values of a complex matrix, largest first.

@@ -28,7 +28,10 @@ pub mod norms;
 pub mod sim;
 
 pub use connect::LoopTransfers;
-pub use freqresp::{FreqRespWorkspace, FreqResponse, SigmaResponse};
+pub use freqresp::{
+    FreqRespWorkspace, FreqResponse, SigmaResponse, log_grid_hz, log_grid_rad, sigma_max,
+    singular_values,
+};
 pub use lyap::{dlyap, lyap, solve_sylvester};
 pub use norms::{HINF_DEFAULT_TOL, HinfNorm};
 pub use sim::{DiscreteSimulator, LsimResult};
@@ -123,6 +126,20 @@ pub enum LtiError {
         value: f64,
         /// What it must satisfy.
         why: &'static str,
+    },
+    /// A NaN or infinite value where a finite one is needed.
+    #[error("{what} is not finite ({value})")]
+    NonFiniteValue {
+        /// Which quantity.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A logarithmic frequency grid cannot be built from its bounds and size.
+    #[error("frequency grid: {why}")]
+    Grid {
+        /// The bounds and size given, and what they must satisfy.
+        why: String,
     },
     /// An iteration did not converge.
     #[error("{what} did not converge after {iterations} iterations")]

@@ -28,7 +28,7 @@ use crate::output::{rows, to_json, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::Matrix6;
 use flexhex::control::Compensator;
-use flexhex::control::log_grid;
+use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::control::robust::{
     CMatrix, Weight, WeightSide, decoupling_symmetry, joint_space_frf, sigma_max, weighted_t_peak,
 };
