@@ -159,7 +159,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
         ),
         (
             vec!["decouple".into(), "--method".into(), "magic".into()],
-            "--method: unknown \"magic\"",
+            "invalid value 'magic' for '--method <METHOD>'",
         ),
         (
             vec![
@@ -180,7 +180,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
                 "--problem".into(),
                 "muddy".into(),
             ],
-            "--problem: \"muddy\" is not quiet, dirty or pointing",
+            "invalid value 'muddy' for '--problem <PROBLEM>'",
         ),
         (
             vec![

@@ -218,10 +218,10 @@ fn weights_file_changes_the_mapping_and_is_checked() {
 #[test]
 fn bad_flags_exit_2_naming_the_value() {
     for (args, needle) in [
-        (vec!["--model", "hexa"], "\"hexa\""),
+        (vec!["--model", "hexa"], "'hexa'"),
         (
             vec!["--model", "fsm", "--objective", "fastest"],
-            "\"fastest\"",
+            "'fastest'",
         ),
         (vec!["--model", "fsm", "--failure", "torque:5"], "torque:5"),
         (vec!["--model", "uw", "--failure", "torque:0"], "torque:0"),

@@ -17,13 +17,12 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     hexapod: HexapodArgs,
-    /// jacobian-transpose | jacobian-inverse | similarity | congruence | pointing |
-    /// pointing-jacobian | svd
-    #[arg(long)]
-    method: String,
+    /// The decoupling method.
+    #[arg(long, value_enum)]
+    method: MethodName,
     /// quiet (payload motion p_s) or dirty (base forces f_b); pointing methods use chi_a.
-    #[arg(long, default_value = "dirty")]
-    problem: String,
+    #[arg(long, value_enum, default_value_t = ProblemName::Dirty)]
+    problem: ProblemName,
     /// Band of the coupling metrics (Hz).
     #[arg(long, num_args = 2, value_names = ["LO", "HI"], default_values_t = [30.0, 100.0])]
     band: Vec<f64>,
@@ -36,6 +35,68 @@ pub struct Args {
     /// Write the transforms to FILE.json, FILE.csv or FILE.h (C header).
     #[arg(long)]
     export: Option<PathBuf>,
+}
+
+/// The decoupling method of `--method`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MethodName {
+    /// `J^T` (Chen 2001 Sec. 2.1).
+    JacobianTranspose,
+    /// `J^-1` (Chen 2001 Sec. 2.1).
+    JacobianInverse,
+    /// The similarity transform `V` (modal, Chen 2001 Sec. 2.2).
+    Similarity,
+    /// The congruence transform `C` (Chen 2001 Sec. 2.2).
+    Congruence,
+    /// The two-channel pointing decoupler (Chen 2001 Sec. 2.3).
+    Pointing,
+    /// The Jacobian pointing decoupler.
+    PointingJacobian,
+    /// SVD of the plant at `--svd-freq`.
+    Svd,
+}
+
+impl MethodName {
+    /// The name as typed on the command line (and written to the JSON).
+    fn as_str(self) -> &'static str {
+        match self {
+            MethodName::JacobianTranspose => "jacobian-transpose",
+            MethodName::JacobianInverse => "jacobian-inverse",
+            MethodName::Similarity => "similarity",
+            MethodName::Congruence => "congruence",
+            MethodName::Pointing => "pointing",
+            MethodName::PointingJacobian => "pointing-jacobian",
+            MethodName::Svd => "svd",
+        }
+    }
+}
+
+/// The problem of `--problem`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProblemName {
+    /// Payload motion `p_s` (quiet box).
+    Quiet,
+    /// Base forces `f_b` (dirty box).
+    Dirty,
+    /// Pointing `chi_a`.
+    Pointing,
+}
+
+impl ProblemName {
+    fn problem(self) -> Problem {
+        match self {
+            ProblemName::Quiet => Problem::Quiet,
+            ProblemName::Dirty => Problem::Dirty,
+            ProblemName::Pointing => Problem::Pointing,
+        }
+    }
+    fn as_str(self) -> &'static str {
+        match self {
+            ProblemName::Quiet => "quiet",
+            ProblemName::Dirty => "dirty",
+            ProblemName::Pointing => "pointing",
+        }
+    }
 }
 
 /// A decoupler in exportable form.
@@ -109,18 +170,13 @@ pub fn run(args: Args) -> CliResult<()> {
     let grid = flexhex::lti::log_grid_hz(lo, hi, 200)
         .map_err(|e| CliError::input(format!("--band: {e}")))?;
     let opts = DecoupleOptions::default();
-    let problem = Problem::parse(&args.problem).ok_or_else(|| {
-        CliError::input(format!(
-            "--problem: {:?} is not quiet, dirty or pointing",
-            args.problem
-        ))
-    })?;
+    let problem = args.problem.problem();
     let fail = |e: flexhex::decouple::DecoupleError| {
-        CliError::input(format!("--method {}: {e}", args.method))
+        CliError::input(format!("--method {}: {e}", args.method.as_str()))
     };
-    let (exported, cpl, warnings) = match args.method.as_str() {
-        "pointing" | "pointing-jacobian" => {
-            let p = if args.method == "pointing" {
+    let (exported, cpl, warnings) = match args.method {
+        MethodName::Pointing | MethodName::PointingJacobian => {
+            let p = if args.method == MethodName::Pointing {
                 pointing(&model, opts)
             } else {
                 pointing_jacobian(&model)
@@ -129,7 +185,7 @@ pub fn run(args: Args) -> CliResult<()> {
             let g = p.decoupled_response(&model, &grid).map_err(fail)?;
             (
                 Exported {
-                    method: args.method.clone(),
+                    method: args.method.as_str().into(),
                     problem: "pointing".into(),
                     input_transform: DMatrix::from_iterator(
                         6,
@@ -148,25 +204,25 @@ pub fn run(args: Args) -> CliResult<()> {
         }
         name => {
             let method = match name {
-                "jacobian-transpose" => Method::JacobianTranspose,
-                "jacobian-inverse" => Method::JacobianInverse,
-                "similarity" => Method::Similarity,
-                "congruence" => Method::Congruence,
-                "svd" => Method::Svd {
+                MethodName::JacobianTranspose => Method::JacobianTranspose,
+                MethodName::JacobianInverse => Method::JacobianInverse,
+                MethodName::Similarity => Method::Similarity,
+                MethodName::Congruence => Method::Congruence,
+                MethodName::Svd => Method::Svd {
                     freq_hz: args.svd_freq,
                 },
-                other => {
-                    return Err(CliError::input(format!(
-                        "--method: unknown {other:?}; known: jacobian-transpose, jacobian-inverse, similarity, congruence, pointing, pointing-jacobian, svd"
-                    )));
+                MethodName::Pointing | MethodName::PointingJacobian => {
+                    return Err(CliError::runtime(
+                        "internal: the pointing methods are handled above".to_string(),
+                    ));
                 }
             };
             let d = decouple(&model, method, problem, opts).map_err(fail)?;
             let g = d.decoupled_response(&model, &grid).map_err(fail)?;
             (
                 Exported {
-                    method: name.into(),
-                    problem: args.problem.clone(),
+                    method: name.as_str().into(),
+                    problem: args.problem.as_str().into(),
                     input_transform: DMatrix::from_iterator(
                         6,
                         6,

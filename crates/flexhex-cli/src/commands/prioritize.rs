@@ -28,15 +28,15 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The manipulator: fsm (Chen 2001 Sec. 5.3 mirror) or uw (UW hexapod).
-    #[arg(long)]
-    pub model: String,
+    #[arg(long, value_enum)]
+    pub model: ModelName,
     /// An actuator failure, torque:N or position:N (N = 1..4 for fsm, 1..6 for uw);
     /// repeatable.
     #[arg(long = "failure")]
     pub failures: Vec<String>,
     /// What to minimize: joint, secondary or both.
-    #[arg(long, default_value = "both")]
-    pub objective: String,
+    #[arg(long, value_enum, default_value_t = ObjectiveName::Both)]
+    pub objective: ObjectiveName,
     /// TOML file with weights w1 (n x n) and/or w2 (m2 x m2) as arrays of rows.
     #[arg(long)]
     pub weights: Option<PathBuf>,
@@ -48,6 +48,37 @@ pub struct Args {
     pub json: bool,
 }
 
+/// The manipulator of `--model`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelName {
+    /// The fast steering mirror of Chen 2001 Sec. 5.3.
+    Fsm,
+    /// The UW hexapod.
+    Uw,
+}
+
+/// What `--objective` minimizes.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObjectiveName {
+    /// The joint-space objective.
+    Joint,
+    /// The secondary-task objective.
+    Secondary,
+    /// Both.
+    Both,
+}
+
+impl ObjectiveName {
+    /// The name as typed on the command line (and written to the JSON).
+    fn as_str(self) -> &'static str {
+        match self {
+            ObjectiveName::Joint => "joint",
+            ObjectiveName::Secondary => "secondary",
+            ObjectiveName::Both => "both",
+        }
+    }
+}
+
 /// The model chosen on the command line.
 struct Model {
     name: &'static str,
@@ -56,9 +87,9 @@ struct Model {
     task_dof: &'static [&'static str],
 }
 
-fn load_model(name: &str) -> CliResult<Model> {
+fn load_model(name: ModelName) -> CliResult<Model> {
     match name {
-        "fsm" => Ok(Model {
+        ModelName::Fsm => Ok(Model {
             name: "fsm",
             constrained: FastSteeringMirror::unit_cube()
                 .constrained_model()
@@ -66,7 +97,7 @@ fn load_model(name: &str) -> CliResult<Model> {
             actuators: flexhex::prioritized::fsm::LEGS,
             task_dof: &["theta_x", "theta_y", "z"],
         }),
-        "uw" => {
+        ModelName::Uw => {
             let hex = flexhex::reference::uw();
             let j = flexhex::kinematics::jacobian(&hex, &hex.home_bp)
                 .map_err(|e| CliError::input(format!("--model uw: strut Jacobian: {e}")))?;
@@ -78,20 +109,14 @@ fn load_model(name: &str) -> CliResult<Model> {
                 task_dof: &["theta_x", "theta_y", "theta_z", "T_x", "T_y", "T_z"],
             })
         }
-        other => Err(CliError::input(format!(
-            "--model {other:?}: unknown model; known: fsm, uw"
-        ))),
     }
 }
 
-fn parse_objective(s: &str) -> CliResult<Objective> {
+fn parse_objective(s: ObjectiveName) -> Objective {
     match s {
-        "joint" => Ok(Objective::Joint),
-        "secondary" => Ok(Objective::Secondary),
-        "both" => Ok(Objective::Both),
-        other => Err(CliError::input(format!(
-            "--objective {other:?}: must be joint, secondary or both"
-        ))),
+        ObjectiveName::Joint => Objective::Joint,
+        ObjectiveName::Secondary => Objective::Secondary,
+        ObjectiveName::Both => Objective::Both,
     }
 }
 
@@ -377,8 +402,8 @@ fn print_table(cases: &[CaseJson]) {
 /// [`CliError::Input`] for an unknown model or objective, a malformed failure, a weights
 /// file that cannot be read or has the wrong shapes, or weights a theorem rejects.
 pub fn run(args: Args) -> CliResult<()> {
-    let model = load_model(&args.model)?;
-    let objective = parse_objective(&args.objective)?;
+    let model = load_model(args.model)?;
+    let objective = parse_objective(args.objective);
     let failures = args
         .failures
         .iter()
@@ -398,7 +423,7 @@ pub fn run(args: Args) -> CliResult<()> {
                     &model,
                     &[Failure { joint, kind }],
                     objective,
-                    &args.objective,
+                    args.objective.as_str(),
                     weights.as_ref(),
                 )?);
             }
@@ -414,7 +439,7 @@ pub fn run(args: Args) -> CliResult<()> {
         &model,
         &failures,
         objective,
-        &args.objective,
+        args.objective.as_str(),
         weights.as_ref(),
     )?;
     if args.json {

@@ -10,6 +10,15 @@ use flexhex::sim::{
 };
 use std::path::{Path, PathBuf};
 
+/// The plant of `--plant`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantKind {
+    /// The ZOH-discretized joint-space model.
+    Linear,
+    /// The nonlinear rigid-body plant with exact geometry.
+    Nonlinear,
+}
+
 /// Arguments of `flexhex simulate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -19,8 +28,8 @@ pub struct Args {
     #[arg(long)]
     excitation: PathBuf,
     /// linear (ZOH joint-space model) or nonlinear (rigid body, exact geometry).
-    #[arg(long, default_value = "nonlinear")]
-    plant: String,
+    #[arg(long, value_enum, default_value_t = PlantKind::Nonlinear)]
+    plant: PlantKind,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -132,9 +141,9 @@ pub fn run(args: Args) -> CliResult<()> {
     let exc = read_excitation(&args.excitation)?;
     let dt = 1.0 / exc.rate_hz;
     let sim_err = |e: flexhex::sim::SimError| CliError::input(format!("simulate: {e}"));
-    let mut plant: Box<dyn Plant> = match args.plant.as_str() {
-        "linear" => Box::new(LinearPlant::new(&hex, dt).map_err(sim_err)?),
-        "nonlinear" => Box::new(
+    let mut plant: Box<dyn Plant> = match args.plant {
+        PlantKind::Linear => Box::new(LinearPlant::new(&hex, dt).map_err(sim_err)?),
+        PlantKind::Nonlinear => Box::new(
             NonlinearPlant::new(
                 &hex,
                 NonlinearConfig {
@@ -144,11 +153,6 @@ pub fn run(args: Args) -> CliResult<()> {
             )
             .map_err(sim_err)?,
         ),
-        other => {
-            return Err(CliError::input(format!(
-                "--plant: {other:?} is not linear or nonlinear"
-            )));
-        }
     };
     let chain = ChainConfig {
         sample_rate_hz: exc.rate_hz,
