@@ -297,7 +297,11 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
     flexhex::kinematics::check_home(&hexapod).map_err(geometry_err)?;
     Ok(Loaded {
         hexapod,
-        warnings: validation.warnings.iter().map(ToString::to_string).collect(),
+        warnings: validation
+            .warnings
+            .iter()
+            .map(ToString::to_string)
+            .collect(),
     })
 }
 

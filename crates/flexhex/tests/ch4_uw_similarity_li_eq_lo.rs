@@ -5,9 +5,9 @@
 
 use flexhex::Matrix6;
 use flexhex::control::Compensator;
-use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::control::robust::{CMatrix, decoupling_symmetry, joint_space_frf};
 use flexhex::decouple::{DecoupleOptions, Method, decouple};
+use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::model::{JointSpaceModel, Problem};
 use nalgebra::DVector;
 use num_complex::Complex64;

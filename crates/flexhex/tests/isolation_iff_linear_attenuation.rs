@@ -7,8 +7,8 @@
 //! `1 + L` having no encirclement: Ms finite and the characteristic cubic Hurwitz).
 
 use flexhex::control::Compensator;
-use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::decouple::{DecoupleOptions, Method, decouple};
+use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::model::{JointSpaceModel, Problem};
 use num_complex::Complex64;
 

@@ -3,8 +3,8 @@
 //! criterion (Corollary 3.5), and recovers the 2x2 example of Sec. 3.4 exactly.
 
 mod identify_common;
-use flexhex::reference::chen2001_sec3_4;
 use flexhex::identify::{Gram, spde, symmetric_procrustes};
+use flexhex::reference::chen2001_sec3_4;
 use identify_common::{data, rel, spd};
 use nalgebra::DMatrix;
 

@@ -5,10 +5,10 @@
 
 use flexhex::Matrix6;
 use flexhex::control::Compensator;
-use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::control::robust::{
     CMatrix, Weight, decoupling_symmetry, joint_space_frf, robust_stability,
 };
+use flexhex::lti::log_grid_rad as log_grid;
 use nalgebra::DVector;
 use num_complex::Complex64;
 

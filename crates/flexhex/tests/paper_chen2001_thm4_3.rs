@@ -3,8 +3,8 @@
 //! weight; for a non-scalar diagonal weight it does not (the counterexample documented in
 //! `flexhex::control::robust`).
 
-use flexhex::control::robust::{CMatrix, Weight, WeightSide, weighted_t_peak};
 use flexhex::control::Compensator;
+use flexhex::control::robust::{CMatrix, Weight, WeightSide, weighted_t_peak};
 use flexhex::lti::log_grid_rad as log_grid;
 use nalgebra::DVector;
 use num_complex::Complex64;

@@ -176,7 +176,10 @@ pub fn run(args: Args) -> CliResult<()> {
         "{} samples at {} Hz on the {} plant of {} -> {}; saturation: DAC {}, force ADC {}, accelerometer ADC {}, stroke {} (max |extension| {:.3e} m)",
         rec.t.len(),
         exc.rate_hz,
-        args.plant,
+        match args.plant {
+            PlantKind::Linear => "linear",
+            PlantKind::Nonlinear => "nonlinear",
+        },
         hex.name,
         args.out.display(),
         s.dac.iter().sum::<usize>(),

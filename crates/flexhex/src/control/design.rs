@@ -9,8 +9,8 @@
 use super::ControlError;
 use super::compensator::Compensator;
 use super::margins::{Margins, margins};
-use crate::lti::log_grid_rad as log_grid;
 use super::poly::{poly_add, poly_eval, poly_mul, poly_roots};
+use crate::lti::log_grid_rad as log_grid;
 use num_complex::Complex64;
 
 /// What the channel's sensor measures.

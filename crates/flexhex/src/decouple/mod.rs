@@ -703,7 +703,9 @@ mod tests {
     fn pointing_decoupler_is_diagonal() {
         let m = uw();
         let p = pointing(&m, DecoupleOptions::default()).unwrap();
-        let g = p.decoupled_response(&m, &crate::lti::log_grid_hz(1.0, 20.0, 30).unwrap()).unwrap();
+        let g = p
+            .decoupled_response(&m, &crate::lti::log_grid_hz(1.0, 20.0, 30).unwrap())
+            .unwrap();
         for gi in &g {
             let off = gi[(0, 1)].norm().max(gi[(1, 0)].norm());
             let dia = gi[(0, 0)].norm().min(gi[(1, 1)].norm());

@@ -340,7 +340,6 @@ mod tests {
         );
     }
 
-
     #[test]
     fn jacobian_matches_finite_difference() {
         let hex = reference::uw();

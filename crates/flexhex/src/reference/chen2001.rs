@@ -18,7 +18,6 @@ pub fn chen2001_mp() -> Matrix6 {
     ])
 }
 
-
 /// An `A X ~ B` problem with its exact solution.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxbProblem {

@@ -74,7 +74,11 @@ mod tests {
     fn mvs_home_legs_match_d0_plus_s_within_half_a_millimetre() {
         let hex = super::mvs().unwrap();
         let v = crate::kinematics::validate(&hex).unwrap();
-        assert!(v.warnings.iter().any(|w| w.to_string().contains("triangle inequality")));
+        assert!(
+            v.warnings
+                .iter()
+                .any(|w| w.to_string().contains("triangle inequality"))
+        );
         for l in hex.home_lengths() {
             assert!((l - 0.25268).abs() < 0.5e-3, "{l}");
         }

@@ -124,7 +124,9 @@ pub fn butter(order: usize, band: Band, rate_hz: f64) -> Result<SosCascade, Sign
     let den: Complex64 = p.iter().map(|&q| fs2 - q).product();
     let kz = k * (num / den).re;
     // Step 5.
-    Ok(SosCascade::from_sections_unchecked(zpk2sos_nearest(zz, pz, kz)))
+    Ok(SosCascade::from_sections_unchecked(zpk2sos_nearest(
+        zz, pz, kz,
+    )))
 }
 
 /// Split into (complex with positive imaginary part, real), sorted as scipy's `_cplxreal`.

@@ -34,7 +34,9 @@ impl Sos {
 
     /// The scipy `sos` row `[b0, b1, b2, a0, a1, a2]`.
     pub fn to_row(&self) -> [f64; 6] {
-        [self.b[0], self.b[1], self.b[2], self.a[0], self.a[1], self.a[2]]
+        [
+            self.b[0], self.b[1], self.b[2], self.a[0], self.a[1], self.a[2],
+        ]
     }
 
     /// `H(z)` at complex `z`.

@@ -28,12 +28,12 @@ use crate::output::{rows, to_json, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::Matrix6;
 use flexhex::control::Compensator;
-use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::control::robust::{
-    CMatrix, Weight, WeightSide, decoupling_symmetry, joint_space_frf, sigma_max, weighted_t_peak,
+    CMatrix, Weight, WeightSide, decoupling_symmetry, joint_space_frf, weighted_t_peak,
 };
 use flexhex::decouple::{DecoupleOptions, Method, congruence_transform, decouple};
 use flexhex::lti::{Continuous, StateSpace};
+use flexhex::lti::{log_grid_rad as log_grid, sigma_max};
 use flexhex::model::{JointSpaceModel, Problem};
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
