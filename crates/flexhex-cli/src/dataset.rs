@@ -14,6 +14,9 @@
 //! rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
 //! the column names and rate come from a sidecar `FILE.npy.json`
 //! (`{"columns": ["time", "fb1", ...], "rate_hz": 5000}`) or from the `--columns` flag.
+//! **MAT** (`.mat`, or a file starting with `MATLAB`): level 5 / v7, read whole; the
+//! layouts (named variables, a matrix with `columns`, a `--map` channel map) are in
+//! [`crate::mat::select`].
 //!
 //! **Sample rate**, first found of: the `--rate` flag, the `rate_hz` metadata (CSV comment or
 //! NPY sidecar), the `time` column (`(rows - 1) / (t_last - t_first)`). When a `time` column
@@ -48,6 +51,8 @@ pub struct ReadOptions {
     pub rate_hz: Option<f64>,
     /// Column names of an NPY file (overrides the sidecar).
     pub columns: Option<Vec<String>>,
+    /// Channel map of a MAT-file (`--map FILE.toml`, see [`crate::mat::select`]).
+    pub map: Option<PathBuf>,
 }
 
 /// One sample (row) of a dataset.
@@ -329,6 +334,9 @@ pub fn for_each_sample(
 ) -> CliResult<Summary> {
     if is_npy(path) {
         read_npy(path, opts, f)
+    } else if crate::mat::is_mat(path) {
+        let c = crate::mat::select::columns(path, opts.map.as_deref())?;
+        read_columns(path, c.names, &c.data, opts.rate_hz.or(c.rate_hz), f)
     } else {
         read_csv(path, opts, f)
     }
@@ -372,6 +380,27 @@ pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Dataset> {
     d.time = summary.has_time.then_some(time);
     d.fm = summary.has_fm.then_some(fm);
     Ok(d)
+}
+
+/// Feed in-memory columns (one vector per name, equal lengths) through the same checks as
+/// a file's rows (the MAT-file reader, [`crate::mat::select`]).
+fn read_columns(
+    path: &Path,
+    names: Vec<String>,
+    data: &[Vec<f64>],
+    meta_rate: Option<f64>,
+    mut f: impl FnMut(&Sample) -> CliResult<()>,
+) -> CliResult<Summary> {
+    let layout = Layout::new(path, names)?;
+    let mut tracker = Tracker::new(path, data.len());
+    for row in 0..data.first().map_or(0, Vec::len) {
+        let values = data
+            .iter()
+            .map(|c| Ok(c.get(row).copied().unwrap_or(f64::NAN)));
+        let s = tracker.fill(&layout, values, &|| format!("row {}", row + 1))?;
+        f(&s)?;
+    }
+    tracker.finish(&layout, meta_rate)
 }
 
 /// Records per batch handed from the CSV tokenizer thread to the parser.
@@ -857,6 +886,7 @@ mod tests {
         let opts = ReadOptions {
             rate_hz: None,
             columns: Some(names),
+            map: None,
         };
         let back = read(&p, &opts).unwrap();
         assert_eq!(back, d);

@@ -14,6 +14,8 @@ mod config;
 mod dataset;
 #[allow(dead_code)]
 mod error;
+#[allow(dead_code)] // a reader/writer with a complete API; the verbs use part of it
+mod mat;
 #[allow(dead_code)] // used by the verbs as they land
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land

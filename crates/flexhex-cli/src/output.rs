@@ -73,3 +73,26 @@ pub fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, 
         .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
         .collect()
 }
+
+/// Whether `path` names a MAT-file output (extension `.mat`).
+pub fn is_mat_path(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("mat"))
+}
+
+/// Write a result document to `path`: a MAT-file (v7, compressed; the JSON keys become
+/// variables, see [`crate::mat::from_json`]) when the extension is `.mat`, else pretty
+/// JSON. Atomic either way.
+///
+/// # Errors
+/// As [`write_json`] and [`crate::mat::write_file`].
+pub fn write_doc<T: serde::Serialize>(path: &Path, value: &T) -> CliResult<()> {
+    if is_mat_path(path) {
+        let v = serde_json::to_value(value)
+            .map_err(|e| CliError::runtime(format!("cannot serialize the result: {e}")))?;
+        crate::mat::write_file(path, &crate::mat::from_json(&v))
+    } else {
+        write_json(path, value)
+    }
+}

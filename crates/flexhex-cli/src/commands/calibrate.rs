@@ -26,14 +26,19 @@ pub struct Args {
     /// The design model (default: the `uw` preset).
     #[command(flatten)]
     pub hexapod: HexapodArgs,
-    /// Calibrate from a measured dataset (CSV or NPY with fm1..6, fb1..6, acc1..6) instead of
+    /// Calibrate from a measured dataset (CSV, NPY or MAT with fm1..6, fb1..6, acc1..6) instead of
     /// simulating.
     #[arg(long)]
     pub data: Option<PathBuf>,
     /// Sample rate of `--data` (Hz), if the file does not give it.
     #[arg(long)]
     pub rate: Option<f64>,
-    /// Report directory.
+    /// Channel map of a MAT-file dataset: TOML lines `column = "path in the file"`, e.g.
+    /// `acc1 = "exp.Y(3).Data"` (dSPACE ControlDesk recordings).
+    #[arg(long, value_name = "FILE.toml")]
+    pub map: Option<PathBuf>,
+    /// Report directory: `summary.json`, the same as a MAT-file `summary.mat` (keys as
+    /// variables, `decouplers` a struct array), SVG figures and `report.html`.
     #[arg(long, default_value = "flexhex-report")]
     pub out: PathBuf,
     /// Seed of the true plant's variances, the excitations and the sensor noise.
@@ -254,6 +259,7 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<se
         });
     }
     write_json(&dir.join("summary.json"), &s)?;
+    crate::output::write_doc(&dir.join("summary.mat"), &s)?;
     write_atomic(
         &dir.join("report.html"),
         render("flexhex calibration report", &blocks).as_bytes(),
@@ -311,6 +317,7 @@ pub fn run(args: Args) -> CliResult<()> {
                 path,
                 &crate::dataset::ReadOptions {
                     rate_hz: args.rate,
+                    map: args.map.clone(),
                     ..Default::default()
                 },
             )?;

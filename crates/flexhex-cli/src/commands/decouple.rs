@@ -33,8 +33,9 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     json: bool,
-    /// Write the transforms to FILE.json, FILE.csv or FILE.h (C header).
-    #[arg(long)]
+    /// Write the transforms to FILE.json, FILE.csv, FILE.h (C header) or FILE.mat (MAT v7:
+    /// the JSON keys as variables, `input_transform`/`output_transform` as double matrices).
+    #[arg(long, visible_alias = "out")]
     export: Option<PathBuf>,
 }
 
@@ -197,18 +198,24 @@ pub fn run(args: Args) -> CliResult<()> {
     });
     if let Some(path) = &args.export {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext == "mat" {
+            crate::output::write_doc(path, &doc)?;
+        }
         let body = match ext {
+            "mat" => String::new(),
             "json" => to_json(&doc)? + "\n",
             "csv" => csv_form(&exported),
             "h" => c_header(&exported, &loaded.hexapod.name),
             _ => {
                 return Err(CliError::input(format!(
-                    "--export {}: extension must be .json, .csv or .h",
+                    "--export {}: extension must be .json, .csv, .h or .mat",
                     path.display()
                 )));
             }
         };
-        write_atomic(path, body.as_bytes())?;
+        if ext != "mat" {
+            write_atomic(path, body.as_bytes())?;
+        }
     }
     if args.json {
         println!("{}", to_json(&doc)?);

@@ -3,7 +3,7 @@
 //! (`u = T_u^-1 f_m`, `y = T_y f_b`, the JSON written by `flexhex decouple --export`).
 
 use crate::error::{CliError, CliResult};
-use crate::output::write_json;
+use crate::output::write_doc;
 use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::Matrix6;
 use flexhex::frf::{WelchConfig, h1};
@@ -13,19 +13,24 @@ use std::path::{Path, PathBuf};
 /// Arguments of `flexhex frf`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Dataset (CSV or NPY) with fm1..fm6 and fb1..fb6.
+    /// Dataset (CSV, NPY or MAT; see `flexhex identify --help`) with fm1..fm6 and fb1..fb6.
     #[arg(long)]
     data: PathBuf,
     /// Sample rate (Hz) if the file does not give it.
     #[arg(long)]
     rate: Option<f64>,
+    /// Channel map of a MAT-file dataset: TOML lines `column = "path in the file"`, e.g.
+    /// `acc1 = "exp.Y(3).Data"` (dSPACE ControlDesk recordings).
+    #[arg(long, value_name = "FILE.toml")]
+    map: Option<PathBuf>,
     /// Decoupler JSON (`input_transform`, `output_transform`, 6x6 rows).
     #[arg(long)]
     decoupler: Option<PathBuf>,
     /// Welch segment length.
     #[arg(long, default_value_t = 4096)]
     nperseg: usize,
-    /// Output JSON.
+    /// Output: JSON, or a MAT-file if it ends in `.mat` (`freq_hz` 1 x F, `magnitude_db`,
+    /// `phase_deg` and `coherence` 6 x 6 x F doubles indexed (output, input, frequency)).
     #[arg(long)]
     out: PathBuf,
     /// Also plot the Bode magnitude and coherence from input `--input` to all outputs.
@@ -85,6 +90,7 @@ pub fn run(args: Args) -> CliResult<()> {
         &args.data,
         &crate::dataset::ReadOptions {
             rate_hz: args.rate,
+            map: args.map.clone(),
             ..Default::default()
         },
     )?;
@@ -122,7 +128,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let phase: Vec<Vec<Vec<f64>>> = (0..6)
         .map(|o| (0..6).map(|i| frf.phase_deg(o, i)).collect())
         .collect();
-    write_json(
+    write_doc(
         &args.out,
         &json!({
             "freq_hz": frf.freq_hz,

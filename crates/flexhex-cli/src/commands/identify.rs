@@ -7,7 +7,7 @@
 
 use crate::dataset::{ReadOptions, for_each_sample};
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json, write_json};
+use crate::output::{rows, to_json, write_doc};
 use flexhex::identify::{
     Diagnostics, Gram, IdentifyError, ols, spde, spde_rank_deficient, symmetric_procrustes,
 };
@@ -40,7 +40,9 @@ impl Method {
 /// Arguments of `flexhex identify`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Dataset: CSV (header row) or NPY (with FILE.npy.json sidecar or --columns).
+    /// Dataset: CSV (header row), NPY (with FILE.npy.json sidecar or --columns) or MAT
+    /// (v5/v7: variables time, fb1..6, acc1..6, or a matrix with a `columns` cell array, or
+    /// any layout through --map).
     #[arg(long)]
     pub data: PathBuf,
     /// Estimator.
@@ -49,7 +51,8 @@ pub struct Args {
     /// Print machine JSON instead of a readable table.
     #[arg(long)]
     pub json: bool,
-    /// Also write the JSON result to this file (atomically).
+    /// Also write the result to this file (atomically): JSON, or a MAT-file if it ends in
+    /// `.mat` (the JSON keys as variables).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Sample rate (Hz), overriding the file's metadata (not needed for identification).
@@ -58,6 +61,10 @@ pub struct Args {
     /// Column names of an NPY dataset, comma separated (overrides the sidecar).
     #[arg(long, value_delimiter = ',')]
     pub columns: Option<Vec<String>>,
+    /// Channel map of a MAT-file dataset: TOML lines `column = "path in the file"`, e.g.
+    /// `acc1 = "exp.Y(3).Data"` (dSPACE ControlDesk recordings).
+    #[arg(long, value_name = "FILE.toml")]
+    pub map: Option<PathBuf>,
 }
 
 /// The JSON result of `flexhex identify`.
@@ -87,6 +94,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let opts = ReadOptions {
         rate_hz: args.rate,
         columns: args.columns.clone(),
+        map: args.map.clone(),
     };
     let lib = |e: IdentifyError| CliError::input(format!("identify {}: {e}", path.display()));
     let mut gram = Gram::new(6).map_err(lib)?;
@@ -124,7 +132,7 @@ pub fn run(args: Args) -> CliResult<()> {
         rank,
     };
     if let Some(out) = &args.out {
-        write_json(out, &report)?;
+        write_doc(out, &report)?;
     }
     if args.json {
         println!("{}", to_json(&report)?);

@@ -33,6 +33,10 @@ pub struct NormArgs {
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
+    /// Also write the report to FILE: JSON, or a MAT-file if FILE ends in `.mat` (the
+    /// report's keys as variables plus the system as `A`, `B`, `C`, `D` doubles).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
     /// Compute the L-infinity norm (finite for unstable systems without poles on the
     /// stability boundary) instead of refusing an unstable system.
     #[arg(long)]
@@ -256,6 +260,28 @@ fn norm(args: NormArgs) -> CliResult<()> {
             )?
         }
     };
+    if let Some(out) = &args.out {
+        if crate::output::is_mat_path(out) {
+            let doc = serde_json::to_value(&rep)
+                .map_err(|e| CliError::runtime(format!("cannot serialize the report: {e}")))?;
+            let mut vars = crate::mat::from_json(&doc);
+            let abcd = match parse_system(&text, &args.system)? {
+                Parsed::C(s) => [s.a, s.b, s.c, s.d],
+                Parsed::D(s) => [s.a, s.b, s.c, s.d],
+            };
+            for (name, m) in ["A", "B", "C", "D"].into_iter().zip(abcd) {
+                // nalgebra stores column-major, as MATLAB does
+                let dims = vec![m.nrows(), m.ncols()];
+                vars.push((
+                    name.into(),
+                    crate::mat::Value::double(dims, m.as_slice().to_vec()),
+                ));
+            }
+            crate::mat::write_file(out, &vars)?;
+        } else {
+            crate::output::write_json(out, &rep)?;
+        }
+    }
     if args.json {
         println!("{}", crate::output::to_json(&rep)?);
     } else {

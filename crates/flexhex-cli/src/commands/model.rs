@@ -24,6 +24,11 @@ pub struct Args {
     /// Print JSON instead of tables.
     #[arg(long)]
     json: bool,
+    /// Also write the JSON document (as `--json` prints it) to FILE: JSON, or a MAT-file if
+    /// FILE ends in `.mat` (the JSON keys as variables: `jacobian`, `mass_matrix`, ... as 6x6
+    /// doubles, `preconditions` a struct).
+    #[arg(long, value_name = "FILE")]
+    out: Option<std::path::PathBuf>,
     /// Also write the hexapod as a TOML config (explicit joints) to FILE.
     #[arg(long, value_name = "FILE")]
     save_config: Option<std::path::PathBuf>,
@@ -127,7 +132,7 @@ pub fn run(args: Args) -> CliResult<()> {
     if let Some(path) = &args.save_config {
         crate::output::write_atomic(path, crate::config::to_toml(hex).as_bytes())?;
     }
-    if args.json {
+    if args.json || args.out.is_some() {
         let v = json!({
             "name": hex.name,
             "about_p": [about.x, about.y, about.z],
@@ -149,8 +154,13 @@ pub fn run(args: Args) -> CliResult<()> {
             "preconditions": preconditions,
             "warnings": loaded.warnings,
         });
-        println!("{}", to_json(&v)?);
-        return Ok(());
+        if let Some(out) = &args.out {
+            crate::output::write_doc(out, &v)?;
+        }
+        if args.json {
+            println!("{}", to_json(&v)?);
+            return Ok(());
+        }
     }
     println!(
         "hexapod {}: payload {:.4} kg, struts {:?} m",

@@ -1,0 +1,393 @@
+//! Dataset channels out of a MAT-file: the three layouts the dataset reader accepts, and
+//! the `--map` channel map with its paths into the file.
+//!
+//! 1. **Named variables**: `time`, `fb1..fb6`, `acc1..acc6`, `fm1..fm6` as numeric vectors
+//!    (row or column) of equal length; other variables are ignored.
+//! 2. **A matrix and its names**: a cell array (or char matrix) `columns` of k names and one
+//!    N x k (or k x N) numeric matrix, `data` if several qualify.
+//! 3. **A channel map** (`--map FILE.toml`): `column = "path"` lines, e.g.
+//!    `acc1 = "exp.Y(3).Data"`, `time = "exp.X.Data"`; a path is a variable name followed
+//!    by `.field`, `(k)` / `(i,j)` (1-based struct-array index), `{k}` (cell index) or
+//!    `(Name="text")` (the element of a struct array whose field `Name` is `text`), as
+//!    dSPACE ControlDesk writes its recordings. `rate_hz = 5000` (a number) or
+//!    `rate_hz = "path"` gives the sample rate.
+//!
+//! In layouts 1 and 2 a scalar variable `rate_hz` gives the sample rate.
+
+use super::{Value, read_file};
+use crate::error::{CliError, CliResult};
+use std::path::Path;
+
+/// Channels read from a MAT-file, in the order the dataset reader consumes them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Columns {
+    /// Column names (`time`, `fb1`, ...).
+    pub names: Vec<String>,
+    /// One vector per name, all of the same length.
+    pub data: Vec<Vec<f64>>,
+    /// Sample rate (Hz) found in the file or the map.
+    pub rate_hz: Option<f64>,
+}
+
+/// The dataset channel names a MAT variable may carry (layout 1).
+fn is_channel(name: &str) -> bool {
+    name == crate::dataset::TIME
+        || crate::dataset::FB.contains(&name)
+        || crate::dataset::ACC.contains(&name)
+        || crate::dataset::FM.contains(&name)
+}
+
+/// Read the dataset channels of `path`, through the channel map `map` if given.
+///
+/// # Errors
+/// [`CliError::Input`] naming the file, the variable or map entry and what was found.
+pub fn columns(path: &Path, map: Option<&Path>) -> CliResult<Columns> {
+    let file = path.display();
+    let vars =
+        read_file(path).map_err(|e| CliError::input(format!("dataset {file}: MAT-file: {e}")))?;
+    let cols = match map {
+        Some(m) => by_map(&vars, m)?,
+        None => by_layout(&vars).map_err(|e| CliError::input(format!("dataset {file}: {e}")))?,
+    };
+    let n = cols.data.first().map_or(0, Vec::len);
+    for (name, c) in cols.names.iter().zip(&cols.data) {
+        if c.len() != n {
+            return Err(CliError::input(format!(
+                "dataset {file}: channel {name} has {} samples, {} has {n}",
+                c.len(),
+                cols.names.first().map_or("?", String::as_str)
+            )));
+        }
+    }
+    Ok(cols)
+}
+
+fn rate_of(v: &Value, what: &str) -> Result<f64, String> {
+    match v.as_vector() {
+        Some([r]) => Ok(*r),
+        _ => Err(format!(
+            "{what} must be a numeric scalar, found {}",
+            v.describe()
+        )),
+    }
+}
+
+fn vector(v: &Value, what: &str) -> Result<Vec<f64>, String> {
+    v.as_vector().map(<[f64]>::to_vec).ok_or_else(|| {
+        format!(
+            "{what} must be a real numeric vector (1 x N or N x 1), found {}",
+            v.describe()
+        )
+    })
+}
+
+fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
+    let get = |n: &str| vars.iter().find(|(k, _)| k == n).map(|(_, v)| v);
+    let rate_hz = get("rate_hz")
+        .map(|v| rate_of(v, "variable `rate_hz`"))
+        .transpose()?;
+    if let Some(names_v) = get("columns") {
+        let names = names_v.as_strings().ok_or_else(|| {
+            format!(
+                "variable `columns` must be a cell array of names (or a char matrix), found {}",
+                names_v.describe()
+            )
+        })?;
+        let k = names.len();
+        let candidates: Vec<&(String, Value)> = vars
+            .iter()
+            .filter(|(n, v)| {
+                n != "columns"
+                    && n != "rate_hz"
+                    && matches!(v, Value::Num { im: None, .. })
+                    && v.dims().len() == 2
+                    && v.dims().contains(&k)
+            })
+            .collect();
+        let chosen = match candidates.as_slice() {
+            [one] => *one,
+            _ => candidates
+                .iter()
+                .find(|(n, _)| n == "data")
+                .copied()
+                .ok_or_else(|| {
+                    let found: Vec<String> = vars
+                        .iter()
+                        .map(|(n, v)| format!("{n} ({})", v.describe()))
+                        .collect();
+                    format!(
+                        "`columns` names {k} channels but {} numeric matrices have {k} columns (name the one to use `data`); variables: {}",
+                        candidates.len(),
+                        found.join(", ")
+                    )
+                })?,
+        };
+        let Value::Num { dims, re, .. } = &chosen.1 else {
+            return Err(format!("variable `{}` is not numeric", chosen.0));
+        };
+        let (r, c) = (dims[0], dims[1]);
+        let data: Vec<Vec<f64>> = if c == k {
+            (0..k)
+                .map(|j| re.get(j * r..(j + 1) * r).unwrap_or_default().to_vec())
+                .collect()
+        } else {
+            // k x N: one row per channel
+            (0..k)
+                .map(|i| (0..c).filter_map(|j| re.get(i + j * r).copied()).collect())
+                .collect()
+        };
+        return Ok(Columns {
+            names,
+            data,
+            rate_hz,
+        });
+    }
+    let mut names = Vec::new();
+    let mut data = Vec::new();
+    for (n, v) in vars {
+        if is_channel(n) {
+            data.push(vector(v, &format!("variable `{n}`"))?);
+            names.push(n.clone());
+        }
+    }
+    if names.is_empty() {
+        let found: Vec<String> = vars
+            .iter()
+            .map(|(n, v)| format!("{n} ({})", v.describe()))
+            .collect();
+        return Err(format!(
+            "no dataset channels: expected variables time, fb1..fb6, acc1..acc6, fm1..fm6, or a matrix with a `columns` cell array of names, or a channel map (--map FILE.toml); variables found: {}",
+            if found.is_empty() {
+                "none".to_string()
+            } else {
+                found.join(", ")
+            }
+        ));
+    }
+    Ok(Columns {
+        names,
+        data,
+        rate_hz,
+    })
+}
+
+fn by_map(vars: &[(String, Value)], map: &Path) -> CliResult<Columns> {
+    let m = map.display();
+    let text = std::fs::read_to_string(map)
+        .map_err(|e| CliError::input(format!("--map {m}: cannot read: {e}")))?;
+    let table: toml::Table = toml::from_str(&text)
+        .map_err(|e| CliError::input(format!("--map {m}: malformed TOML: {e}")))?;
+    let mut out = Columns {
+        names: vec![],
+        data: vec![],
+        rate_hz: None,
+    };
+    for (key, val) in &table {
+        let entry = |e: String| CliError::input(format!("--map {m}: {key}: {e}"));
+        match (key.as_str(), val) {
+            ("rate_hz", toml::Value::Float(r)) => out.rate_hz = Some(*r),
+            ("rate_hz", toml::Value::Integer(r)) => out.rate_hz = Some(*r as f64),
+            (_, toml::Value::String(p)) => {
+                let v = resolve(vars, p).map_err(entry)?;
+                if key == "rate_hz" {
+                    out.rate_hz = Some(rate_of(v, &format!("\"{p}\"")).map_err(entry)?);
+                } else {
+                    out.data
+                        .push(vector(v, &format!("\"{p}\"")).map_err(entry)?);
+                    out.names.push(key.clone());
+                }
+            }
+            (_, other) => {
+                return Err(entry(format!(
+                    "expected a path string like \"exp.Y(3).Data\", found {other}"
+                )));
+            }
+        }
+    }
+    if out.names.is_empty() {
+        return Err(CliError::input(format!(
+            "--map {m}: no channels (lines like `acc1 = \"exp.Y(3).Data\"`)"
+        )));
+    }
+    Ok(out)
+}
+
+/// Where a path walk stands: a value, or one element of a struct array.
+#[derive(Clone, Copy)]
+enum At<'a> {
+    Val(&'a Value),
+    Elem(&'a [String], &'a [Value]),
+}
+
+/// Resolve a path such as `exp.Y(3).Data` (grammar in the module doc).
+///
+/// # Errors
+/// A message naming the part of the path that does not exist or does not fit.
+pub fn resolve<'a>(vars: &'a [(String, Value)], path: &str) -> Result<&'a Value, String> {
+    let s = path.trim();
+    let ident_end = |s: &str| {
+        s.find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(s.len())
+    };
+    let n = ident_end(s);
+    let (name, mut rest) = s.split_at(n);
+    if name.is_empty() {
+        return Err(format!("path \"{path}\" must start with a variable name"));
+    }
+    let mut at = At::Val(
+        vars.iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v)
+            .ok_or_else(|| {
+                let names: Vec<&str> = vars.iter().map(|(k, _)| k.as_str()).collect();
+                format!(
+                    "no variable `{name}` in the file (variables: {})",
+                    names.join(", ")
+                )
+            })?,
+    );
+    let mut done = name.to_string();
+    while !rest.is_empty() {
+        let Some(c) = rest.chars().next() else { break };
+        let tail = &rest[c.len_utf8()..];
+        match c {
+            '.' => {
+                let n = ident_end(tail);
+                let (field, t) = tail.split_at(n);
+                if field.is_empty() {
+                    return Err(format!(
+                        "path \"{path}\": a field name must follow `{done}.`"
+                    ));
+                }
+                let (fields, vals) = match at {
+                    At::Elem(f, v) => (f, v),
+                    At::Val(Value::Struct {
+                        fields,
+                        elems,
+                        dims,
+                        ..
+                    }) => match elems.as_slice() {
+                        [one] => (fields.as_slice(), one.as_slice()),
+                        _ => {
+                            return Err(format!(
+                                "`{done}` is a {} struct array: index it first, e.g. `{done}(1).{field}`",
+                                dims.iter()
+                                    .map(usize::to_string)
+                                    .collect::<Vec<_>>()
+                                    .join("x")
+                            ));
+                        }
+                    },
+                    At::Val(v) => {
+                        return Err(format!("`{done}` is a {}, not a struct", v.describe()));
+                    }
+                };
+                let k = fields.iter().position(|f| f == field).ok_or_else(|| {
+                    format!(
+                        "`{done}` has no field `{field}` (fields: {})",
+                        fields.join(", ")
+                    )
+                })?;
+                at = At::Val(
+                    vals.get(k)
+                        .ok_or_else(|| format!("`{done}.{field}` missing"))?,
+                );
+                done = format!("{done}.{field}");
+                rest = t;
+            }
+            '(' | '{' => {
+                let close = if c == '(' { ')' } else { '}' };
+                let end = tail
+                    .find(close)
+                    .ok_or_else(|| format!("path \"{path}\": unclosed `{c}` after `{done}`"))?;
+                let inside = tail[..end].trim();
+                rest = &tail[end + 1..];
+                let here = format!("{done}{c}{inside}{close}");
+                let v = match at {
+                    At::Val(v) => v,
+                    At::Elem(..) => {
+                        return Err(format!(
+                            "`{done}` is one struct element: it cannot be indexed"
+                        ));
+                    }
+                };
+                if let Some((field, want)) = inside.split_once('=') {
+                    let (field, want) = (field.trim(), want.trim().trim_matches(['"', '\'']));
+                    let Value::Struct { fields, elems, .. } = v else {
+                        return Err(format!(
+                            "`{done}` is a {}, not a struct array",
+                            v.describe()
+                        ));
+                    };
+                    let k = fields.iter().position(|f| f == field).ok_or_else(|| {
+                        format!(
+                            "`{done}` has no field `{field}` (fields: {})",
+                            fields.join(", ")
+                        )
+                    })?;
+                    let hit = elems
+                        .iter()
+                        .find(|e| e.get(k).and_then(Value::as_str).as_deref() == Some(want));
+                    let Some(e) = hit else {
+                        let have: Vec<String> = elems
+                            .iter()
+                            .filter_map(|e| e.get(k).and_then(Value::as_str))
+                            .collect();
+                        return Err(format!(
+                            "no element of `{done}` has {field} = \"{want}\" (values: {})",
+                            have.join(", ")
+                        ));
+                    };
+                    at = At::Elem(fields, e);
+                    done = here;
+                    continue;
+                }
+                let idx: Vec<usize> = inside
+                    .split(',')
+                    .map(|t| t.trim().parse::<usize>().ok().filter(|&i| i >= 1))
+                    .collect::<Option<_>>()
+                    .ok_or_else(|| {
+                        format!("path \"{path}\": index `{c}{inside}{close}` must be 1-based whole numbers")
+                    })?;
+                let dims = v.dims();
+                let lin = match idx.as_slice() {
+                    [i] => i - 1,
+                    [i, j] => (i - 1) + (j - 1) * dims.first().copied().unwrap_or(0),
+                    _ => return Err(format!("path \"{path}\": `{here}`: one or two indices")),
+                };
+                let count = super::numel(dims).unwrap_or(0);
+                if lin >= count {
+                    return Err(format!(
+                        "`{here}` is out of range: `{done}` has {count} elements ({})",
+                        v.describe()
+                    ));
+                }
+                at = match (v, c) {
+                    (Value::Struct { fields, elems, .. }, '(') => {
+                        let e = elems.get(lin).ok_or_else(|| format!("`{here}` missing"))?;
+                        At::Elem(fields, e)
+                    }
+                    (Value::Cell { items, .. }, _) => {
+                        At::Val(items.get(lin).ok_or_else(|| format!("`{here}` missing"))?)
+                    }
+                    _ => {
+                        return Err(format!(
+                            "`{done}` is a {}: `{c}..{close}` indexes a struct array with () or a cell with {{}}",
+                            v.describe()
+                        ));
+                    }
+                };
+                done = here;
+            }
+            _ => {
+                return Err(format!(
+                    "path \"{path}\": unexpected `{c}` after `{done}` (use .field, (k) or {{k}})"
+                ));
+            }
+        }
+    }
+    match at {
+        At::Val(v) => Ok(v),
+        At::Elem(..) => Err(format!("`{done}` is a struct, not an array of numbers")),
+    }
+}
