@@ -80,6 +80,7 @@ fn calibrate_from_a_simulated_csv_dataset() {
     );
     for f in [
         "summary.json",
+        "summary.mat",
         "report.html",
         "jacobian_transpose.svg",
         "design_similarity.svg",

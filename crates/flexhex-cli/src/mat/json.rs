@@ -190,14 +190,15 @@ mod tests {
         let vars = from_json(
             &json!({"m": [[1, 2, 3], [4, 5, 6]], "c": [[[1, 2], [3, 4]], [[5, 6], [7, 8]]]}),
         );
-        assert_eq!(vars[0].0, "m");
+        // serde_json keeps keys sorted: c, m
+        assert_eq!(vars[1].0, "m");
         assert_eq!(
-            vars[0].1,
+            vars[1].1,
             Value::double(vec![2, 3], vec![1.0, 4.0, 2.0, 5.0, 3.0, 6.0])
         );
         // c[o][i][k] -> element (o, i, k) at o + 2 i + 4 k
         assert_eq!(
-            vars[1].1,
+            vars[0].1,
             Value::double(vec![2, 2, 2], vec![1.0, 5.0, 3.0, 7.0, 2.0, 6.0, 4.0, 8.0])
         );
     }
@@ -206,6 +207,7 @@ mod tests {
     fn names_become_identifiers() {
         let vars = from_json(&json!({"a-b": 1, "1x": 2, "a_b": 3}));
         let names: Vec<&str> = vars.iter().map(|v| v.0.as_str()).collect();
-        assert_eq!(names, ["a_b", "x1x", "a_b_2"]);
+        // keys in sorted order: "1x", "a-b", "a_b"
+        assert_eq!(names, ["x1x", "a_b", "a_b_2"]);
     }
 }

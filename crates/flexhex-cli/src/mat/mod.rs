@@ -267,3 +267,6 @@ pub fn is_mat(path: &std::path::Path) -> bool {
         .is_ok()
         && &head == b"MATLAB"
 }
+
+#[cfg(test)]
+mod tests;

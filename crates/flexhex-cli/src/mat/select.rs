@@ -81,7 +81,7 @@ fn vector(v: &Value, what: &str) -> Result<Vec<f64>, String> {
     })
 }
 
-fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
+pub(super) fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
     let get = |n: &str| vars.iter().find(|(k, _)| k == n).map(|(_, v)| v);
     let rate_hz = get("rate_hz")
         .map(|v| rate_of(v, "variable `rate_hz`"))
