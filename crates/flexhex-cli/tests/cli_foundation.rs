@@ -190,7 +190,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
                 "--export".into(),
                 d.join("x.txt").display().to_string(),
             ],
-            "extension must be .json, .csv or .h",
+            "extension must be .json, .csv, .h or .mat",
         ),
     ];
     for (args, want) in cases {
