@@ -7,7 +7,7 @@
 //! | PID, lead-lag, notch, IFF, DVF, low-pass as cascades of continuous sections | [`compensator`] | diagonal `K(s)` of eq. 4.15 |
 //! | Tustin (prewarp) into second-order sections, SOS filtering | [`discrete`] | |
 //! | `DecoupledController::step`: `T_y` -> 6 SOS cascades -> `T_u`, saturation, anti-windup | [`realtime`] | eq. 4.15 |
-//! | gain/phase margins, peak sensitivity, bandwidth | [`margins`] | |
+//! | gain/phase margins, peak sensitivity, bandwidth | [`margins`](mod@margins) | |
 //! | crossover / phase-margin placement, IFF gain for maximum damping, channel plants | [`design`] | |
 //! | `L_i, L_o, S_i, S_o, T_i, T_o`; tests for S1-S4; Theorems 4.1-4.3 | [`robust`] | eqs. 4.1-4.6, 4.20-4.34 |
 //!

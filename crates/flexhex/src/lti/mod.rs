@@ -13,7 +13,7 @@
 //! | [`connect`] | series, parallel, feedback, append; the loop, sensitivity and complementary sensitivity matrices of Chen 2001 eqs. (4.1)-(4.6); internal stability |
 //! | [`discretize`] | zero-order hold (matrix exponential), Tustin with optional prewarp |
 //! | [`sim`] | `lsim`: discrete simulation without per-sample allocation; continuous by ZOH |
-//! | [`lyap`] | Sylvester, continuous and discrete Lyapunov equations (Bartels-Stewart), Gramians |
+//! | [`lyap`](mod@lyap) | Sylvester, continuous and discrete Lyapunov equations (Bartels-Stewart), Gramians |
 //! | [`norms`] | H2 and H-infinity (Bruinsma-Steinbuch two-step Hamiltonian method) norms, L-infinity |
 
 use nalgebra::DMatrix;
