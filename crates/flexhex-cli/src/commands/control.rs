@@ -1,5 +1,7 @@
 //! `flexhex control --design FILE.toml [--json] [--export FILE.h]`: per-channel loop margins
-//! of a decoupled controller design, and its discrete coefficients as a C header.
+//! of a decoupled controller design, and its discrete coefficients as a C header, written
+//! with the reference C99 step (`flexhex_controller.h`/`.c`, sources in `crates/flexhex-cli/c/`)
+//! that runs them exactly as `DecoupledController::step` does.
 //!
 //! The design file (see `tests/data/control/design_example.toml`):
 //!
@@ -61,7 +63,8 @@ pub struct Args {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Write the discrete controller (SOS coefficients, transforms, limits) as a C header.
+    /// Write the discrete controller (SOS coefficients, transforms, limits) as a C header,
+    /// with the reference C99 step `flexhex_controller.{h,c}` beside it.
     #[arg(long, value_name = "FILE.h")]
     pub export: Option<PathBuf>,
 }
@@ -497,6 +500,40 @@ fn c_header(
     s
 }
 
+/// The reference C99 step of the exported controller (the twin of
+/// [`DecoupledController::step`]), written next to the generated header by `--export`.
+pub const C_STEP_HEADER: &str = include_str!("../../c/flexhex_controller.h");
+/// The implementation of [`C_STEP_HEADER`].
+pub const C_STEP_SOURCE: &str = include_str!("../../c/flexhex_controller.c");
+/// File names of the reference C step.
+const C_STEP_FILES: [&str; 2] = ["flexhex_controller.h", "flexhex_controller.c"];
+
+/// Write the generated header to `path` and the reference C step beside it, each atomically;
+/// on an error nothing of the export is left behind.
+fn write_export(path: &std::path::Path, header: &str) -> CliResult<()> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    if C_STEP_FILES.contains(&name) {
+        return Err(CliError::input(format!(
+            "--export {}: {name} is the name of the reference C step written beside the header; choose another name",
+            path.display()
+        )));
+    }
+    let files = [
+        (path.with_file_name(C_STEP_FILES[0]), C_STEP_HEADER),
+        (path.with_file_name(C_STEP_FILES[1]), C_STEP_SOURCE),
+        (path.to_path_buf(), header),
+    ];
+    for (k, (p, text)) in files.iter().enumerate() {
+        if let Err(e) = write_atomic(p, text.as_bytes()) {
+            for (q, _) in &files[..k] {
+                let _ = std::fs::remove_file(q);
+            }
+            return Err(e);
+        }
+    }
+    Ok(())
+}
+
 /// Run `flexhex control`.
 ///
 /// # Errors
@@ -599,7 +636,7 @@ pub fn run(args: Args) -> CliResult<()> {
             },
         )
         .map_err(|e| CliError::input(format!("controller (transforms, limits): {e}")))?;
-        write_atomic(path, c_header(&origin, &ctl, &nsec, &lim).as_bytes())?;
+        write_export(path, &c_header(&origin, &ctl, &nsec, &lim))?;
     }
 
     let report = Report {
@@ -661,5 +698,17 @@ fn print_table(r: &Report) {
         if let Some(d) = &c.designed {
             println!("         designed: {d}");
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn c_step_capacity_matches_the_exported_header() {
+        let define = format!("#define FLEXHEX_CTRL_MAX_SECTIONS {MAX_SECTIONS}\n");
+        assert!(C_STEP_HEADER.contains(&define), "C header lacks {define}");
+        assert!(C_STEP_SOURCE.contains("#include \"flexhex_controller.h\""));
     }
 }
