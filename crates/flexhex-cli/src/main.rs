@@ -14,6 +14,7 @@ mod config;
 mod dataset;
 #[allow(dead_code)]
 mod error;
+mod fmu;
 #[allow(dead_code)] // used by the verbs as they land
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land
@@ -60,6 +61,8 @@ enum Command {
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
     Prioritize(commands::prioritize::Args),
+    /// The joint-space linear plant as an FMI 2.0 co-simulation source FMU.
+    Fmu(commands::fmu::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -97,6 +100,7 @@ fn main() {
         Command::Control(a) => commands::control::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
+        Command::Fmu(a) => commands::fmu::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

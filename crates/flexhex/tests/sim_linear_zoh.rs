@@ -153,3 +153,48 @@ fn bad_dt_is_named() {
     let e = LinearPlant::new(&reference::uw(), 0.0).unwrap_err();
     assert_eq!(e.to_string(), "dt must be positive and finite, got 0");
 }
+
+/// `LinearPlant::fm_state_space` (the system the FMU export bakes in) simulated with the lti
+/// module's `lsim` equals the plant's own step (`f_b`, `p_s''`, `l`) on a random force input:
+/// the same model written two ways, so the difference is rounding only.
+#[test]
+fn fm_state_space_lsim_equals_plant_step() {
+    let hex = reference::uw();
+    let mut plant = LinearPlant::new(&hex, DT).unwrap();
+    let ss = plant.fm_state_space().unwrap();
+    assert_eq!(
+        (ss.a.shape(), ss.b.shape(), ss.c.shape(), ss.d.shape()),
+        ((12, 12), (12, 6), (18, 12), (18, 6))
+    );
+    let n = 3000;
+    let u: Vec<f64> = (0..n * 6)
+        .map(|i| 20.0 * ((i as f64 * 0.7311).sin() + 0.5 * (i as f64 * 0.1234).cos()))
+        .collect();
+    let y = ss.lsim(&u, None).unwrap().y;
+    let mut out = PlantOutput::default();
+    let mut worst = [0.0f64; 3];
+    let mut scale = [0.0f64; 3];
+    for k in 0..n {
+        let input = PlantInput {
+            f_m: Vector6::from_column_slice(&u[6 * k..6 * k + 6]),
+            ..PlantInput::default()
+        };
+        plant.step(&input, &mut out).unwrap();
+        for (blk, want) in [out.f_b, out.acc, out.extension].iter().enumerate() {
+            for i in 0..6 {
+                let got = y[18 * k + 6 * blk + i];
+                worst[blk] = worst[blk].max((got - want[i]).abs());
+                scale[blk] = scale[blk].max(want[i].abs());
+            }
+        }
+    }
+    for blk in 0..3 {
+        assert!(scale[blk] > 0.0);
+        assert!(
+            worst[blk] <= 1e-12 * scale[blk],
+            "block {blk}: {:e} of {:e}",
+            worst[blk],
+            scale[blk]
+        );
+    }
+}

@@ -4,6 +4,7 @@ pub mod calibrate;
 pub mod control;
 pub mod decouple;
 pub mod excite;
+pub mod fmu;
 pub mod frf;
 pub mod identify;
 pub mod lti;

@@ -5,6 +5,7 @@
 use crate::config::HexapodArgs;
 use crate::dataset::{Dataset, write_csv, write_npy};
 use crate::error::{CliError, CliResult};
+use crate::output::write_atomic;
 use flexhex::sim::{
     ChainConfig, LinearPlant, NonlinearConfig, NonlinearPlant, Plant, run_experiment,
 };
@@ -27,6 +28,36 @@ pub struct Args {
     /// Output dataset (.csv or .npy with a .npy.json sidecar).
     #[arg(long)]
     out: PathBuf,
+    /// Also write the plant's true signals (no sensor noise, no ADC quantization) as CSV:
+    /// `time, fm1..6` (the DAC's output, i.e. the applied force), `fb1..6`, `acc1..6`,
+    /// `dl1..6` (strut extension, m). For cross-checks such as the FMU test.
+    #[arg(long, value_name = "FILE.csv", hide = true)]
+    truth: Option<PathBuf>,
+}
+
+fn truth_csv(rec: &flexhex::sim::ExperimentRecord) -> CliResult<String> {
+    use std::fmt::Write as _;
+    let tr = rec
+        .truth
+        .as_ref()
+        .ok_or_else(|| CliError::runtime("simulate: the truth columns were not recorded"))?;
+    let mut s = String::from("time");
+    for p in ["fm", "fb", "acc", "dl"] {
+        for i in 1..=6 {
+            let _ = write!(s, ",{p}{i}");
+        }
+    }
+    s.push('\n');
+    for k in 0..rec.len() {
+        let _ = write!(s, "{}", rec.t[k]);
+        for cols in [&rec.fm, &tr.fb, &tr.acc, &tr.extension] {
+            for c in cols.iter() {
+                let _ = write!(s, ",{}", c[k]);
+            }
+        }
+        s.push('\n');
+    }
+    Ok(s)
 }
 
 /// A six-channel excitation read from CSV: the rate and the channels `fm1..fm6`.
@@ -152,9 +183,11 @@ pub fn run(args: Args) -> CliResult<()> {
     };
     let chain = ChainConfig {
         sample_rate_hz: exc.rate_hz,
+        record_truth: args.truth.is_some(),
         ..ChainConfig::default()
     };
     let rec = run_experiment(plant.as_mut(), &exc.fm, &chain, args.seed).map_err(sim_err)?;
+    let truth = args.truth.as_ref().map(|_| truth_csv(&rec)).transpose()?;
     let d = Dataset {
         rate_hz: exc.rate_hz,
         time: Some(rec.t.clone()),
@@ -166,6 +199,9 @@ pub fn run(args: Args) -> CliResult<()> {
         write_npy(&args.out, &d)?
     } else {
         write_csv(&args.out, &d)?
+    }
+    if let (Some(p), Some(text)) = (&args.truth, truth) {
+        write_atomic(p, text.as_bytes())?;
     }
     let s = &rec.saturation;
     println!(

@@ -173,6 +173,52 @@ impl LinearPlant {
         (self.ad, bd)
     }
 
+    /// The motor-force channel of the plant as one discrete state space (the system an FMU or
+    /// a real-time target runs; the base at rest and no payload wrench): input `f_m` (6, N),
+    /// state `x = [l; l']` (12, m and m/s), outputs `[f_b; p_s''; l]` (18: N, m/s^2, m), read
+    /// off [`Plant::step`] (eqs. 1.6 and 1.9):
+    ///
+    /// ```text
+    /// x[k+1] = Ad x[k] + Bd_fm f_m[k]
+    /// f_b    = [-K, -B] x + f_m
+    /// p_s''  = Mp^-1 [-K, -B] x + Mp^-1 f_m
+    /// l      = [I, 0] x
+    /// ```
+    ///
+    /// Shapes: `A` 12 x 12, `B` 12 x 6, `C` 18 x 12, `D` 18 x 6; sample period [`Plant::dt`].
+    ///
+    /// # Errors
+    /// [`SimError::Model`] if the matrices are not finite (not expected for a plant built by
+    /// [`LinearPlant::new`]).
+    pub fn fm_state_space(&self) -> Result<crate::lti::StateSpace<crate::lti::Discrete>, SimError> {
+        let a = DMatrix::from_fn(12, 12, |r, c| self.ad[(r, c)]);
+        let b = DMatrix::from_fn(12, 6, |r, c| self.bd_fm[(r, c)]);
+        // [-K, -B] (6 x 12), diagonal K and B
+        let kb = DMatrix::from_fn(6, 12, |r, c| {
+            if c == r {
+                -self.k[r]
+            } else if c == r + 6 {
+                -self.b[r]
+            } else {
+                0.0
+            }
+        });
+        let mp_inv = DMatrix::from_fn(6, 6, |r, c| self.mp_inv[(r, c)]);
+        let acc = &mp_inv * &kb;
+        let c = DMatrix::from_fn(18, 12, |r, c| match r {
+            0..6 => kb[(r, c)],
+            6..12 => acc[(r - 6, c)],
+            _ => f64::from(u8::from(c == r - 12)),
+        });
+        let d = DMatrix::from_fn(18, 6, |r, c| match r {
+            0..6 => f64::from(u8::from(c == r)),
+            6..12 => mp_inv[(r - 6, c)],
+            _ => 0.0,
+        });
+        crate::lti::StateSpace::<crate::lti::Discrete>::new(a, b, c, d, self.dt)
+            .map_err(|e| SimError::Model(ModelError::Lti(e)))
+    }
+
     /// The state `[l; l']` (m, m/s).
     pub fn state(&self) -> SVector<f64, 12> {
         self.x
