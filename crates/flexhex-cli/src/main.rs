@@ -16,6 +16,7 @@ mod dataset;
 mod error;
 #[allow(dead_code)] // a reader/writer with a complete API; the verbs use part of it
 mod mat;
+mod fmu;
 #[allow(dead_code)] // used by the verbs as they land
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land
@@ -62,6 +63,8 @@ enum Command {
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
     Prioritize(commands::prioritize::Args),
+    /// The joint-space linear plant as an FMI 2.0 co-simulation source FMU.
+    Fmu(commands::fmu::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -99,6 +102,7 @@ fn main() {
         Command::Control(a) => commands::control::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
+        Command::Fmu(a) => commands::fmu::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

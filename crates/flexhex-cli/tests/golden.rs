@@ -134,7 +134,8 @@ fn compare(old: &Value, new: &Value, path: &str, scale: f64, diffs: &mut Vec<Str
                 b.as_f64().unwrap_or(f64::NAN),
             );
             let tol = 1e-9 * a.abs().max(b.abs()) + 1e-12 * scale;
-            if !((a - b).abs() <= tol) {
+            let within = (a - b).abs() <= tol; // false for NaN
+            if !within {
                 diffs.push(format!("{path}: {a:e} -> {b:e}"));
             }
         }
