@@ -12,6 +12,9 @@
 //! Layering: this module sits above every model, simulator and estimator and may use
 //! [`crate::reference`]; nothing below it imports it.
 
+pub mod chen2001_ch4;
+pub mod isolation;
+
 use thiserror::Error;
 
 /// Progress of a long experiment, reported by the library and drawn by a face (a progress

@@ -111,7 +111,7 @@ impl Default for ChainConfig {
 }
 
 impl ChainConfig {
-    fn check(&self) -> Result<(), SimError> {
+    pub(super) fn check(&self) -> Result<(), SimError> {
         let pos = |field: &str, v: f64, nonneg: bool| {
             let ok = v.is_finite() && if nonneg { v >= 0.0 } else { v > 0.0 };
             if ok {

@@ -14,6 +14,13 @@
 //!   exact geometry at every evaluation, gravity, moving base, RK4 with substeps. It keeps the
 //!   Coriolis, centripetal, gyroscopic and geometric terms the linear model drops.
 //!
+//! ## Closed loop
+//!
+//! [`closed_loop`] runs a controller against a plant through the measurement chain (DAC,
+//! sensor noise, ADC) under a [`Disturbance`] ([`WhiteWrench`] on the payload,
+//! [`DriftingBaseAcceleration`] of the base), recording the disturbance and the true
+//! fed-back signal.
+//!
 //! ## Timing convention (both plants)
 //!
 //! `step` at sample `k` (time `t_k = k dt`) first forms the outputs at `t_k` from the state
@@ -29,6 +36,7 @@
 //! on the base. Spatial vectors are `[angular; linear]`.
 
 mod chain;
+mod closed_loop;
 mod linear;
 mod nonlinear;
 mod perturb;
@@ -36,6 +44,10 @@ mod perturb;
 pub use chain::{
     ChainConfig, ClipCounts, CoriolisRatio, ExperimentRecord, ExperimentTruth, Quantizer,
     coriolis_energy_ratio, run_experiment, run_experiment_with,
+};
+pub use closed_loop::{
+    ClosedLoopConfig, ClosedLoopRun, Disturbance, DriftingBaseAcceleration, Feedback, WhiteWrench,
+    closed_loop,
 };
 pub use linear::{LinearPlant, zoh};
 pub use nonlinear::{NonlinearConfig, NonlinearPlant};
