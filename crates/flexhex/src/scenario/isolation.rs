@@ -122,7 +122,7 @@ pub fn notes(o: &Options) -> Vec<String> {
 }
 
 /// Stability margins of one channel's loop `L = P_i K_i` on a log grid of 4000 points over
-/// `wn * 1e-3 .. wn * 1e3` ([`crate::control::margins`]).
+/// `wn * 1e-3 .. wn * 1e3` ([`crate::control::margins()`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopFigures {
     /// Gain margin (ratio).
