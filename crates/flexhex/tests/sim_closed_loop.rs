@@ -5,7 +5,7 @@
 
 use flexhex::Vector6;
 use flexhex::sim::{
-    ChainConfig, ClosedLoopConfig, Feedback, LinearPlant, Plant, PlantInput, PlantOutput, SimError,
+    ClosedLoopConfig, Feedback, LinearPlant, Plant, PlantInput, PlantOutput, SimError,
     UW_SAMPLE_RATE_HZ, WhiteWrench, closed_loop,
 };
 
@@ -23,7 +23,7 @@ const CFG: ClosedLoopConfig = ClosedLoopConfig {
 fn open_loop_records_the_plant_response_to_the_applied_wrench() {
     let mut p = plant();
     let mut d = WhiteWrench::new(0.05, 0.5, 7);
-    let run = closed_loop(&mut p, &ChainConfig::default(), &mut d, None, &CFG).unwrap();
+    let run = closed_loop(&mut p, &flexhex::reference::uw_chain(), &mut d, None, &CFG).unwrap();
     assert!(run.completed);
     assert_eq!(run.inputs.len(), 6);
     assert_eq!(run.outputs[0].len(), 500);
@@ -48,7 +48,7 @@ fn open_loop_records_the_plant_response_to_the_applied_wrench() {
 
 #[test]
 fn a_constant_command_goes_through_the_dac_one_sample_late() {
-    let chain = ChainConfig::default();
+    let chain = flexhex::reference::uw_chain();
     let mut p = plant();
     let mut d = WhiteWrench::new(0.0, 0.0, 1);
     let mut ctl = |_: &Vector6| Vector6::repeat(1.234_567);
@@ -70,6 +70,6 @@ fn a_constant_command_goes_through_the_dac_one_sample_late() {
 fn a_plant_at_another_rate_is_refused() {
     let mut p = LinearPlant::new(&flexhex::reference::uw(), 1e-3).unwrap();
     let mut d = WhiteWrench::new(0.0, 0.0, 1);
-    let e = closed_loop(&mut p, &ChainConfig::default(), &mut d, None, &CFG).unwrap_err();
+    let e = closed_loop(&mut p, &flexhex::reference::uw_chain(), &mut d, None, &CFG).unwrap_err();
     assert!(matches!(e, SimError::SampleRate { .. }), "{e}");
 }

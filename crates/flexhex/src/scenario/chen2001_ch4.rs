@@ -23,14 +23,15 @@
 
 use super::{Progress, ScenarioError};
 use crate::Matrix6;
+use crate::control::Compensator;
 use crate::control::robust::{
     CMatrix, DecouplingSymmetry, Weight, WeightSide, decoupling_symmetry, joint_space_frf,
-    sigma_max, weighted_t_peak,
+    weighted_t_peak,
 };
-use crate::control::{Compensator, log_grid};
 use crate::decouple::{DecoupleOptions, Method, congruence_transform, decouple};
 use crate::geometry::Hexapod;
 use crate::lti::{Continuous, StateSpace};
+use crate::lti::{log_grid_rad as log_grid, sigma_max};
 use crate::model::{JointSpaceModel, Problem};
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;

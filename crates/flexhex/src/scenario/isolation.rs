@@ -29,10 +29,11 @@
 use super::{Progress, ScenarioError};
 use crate::control::discrete::DiscreteCompensator;
 use crate::control::realtime::{ControllerOptions, DecoupledController};
-use crate::control::{Biquad, Compensator, log_grid, margins};
+use crate::control::{Biquad, Compensator, margins};
 use crate::decouple::{DecoupleOptions, Decoupler, Method, decouple};
 use crate::frf::{WelchConfig, h1};
 use crate::geometry::Hexapod;
+use crate::lti::log_grid_rad as log_grid;
 use crate::model::{JointSpaceModel, Problem};
 use crate::sim::{
     ChainConfig, ClosedLoopConfig, ClosedLoopRun, DriftingBaseAcceleration, Feedback,
@@ -55,12 +56,10 @@ pub struct Options {
     pub hexapod: Hexapod,
     /// The nonlinear plant's settings (default [`NonlinearConfig::default`], 5 kHz).
     pub plant: NonlinearConfig,
-    /// The measurement chain (default [`ChainConfig::default`]); its sample rate is the
-    /// controller's and the estimator's.
+    /// The measurement chain (default [`crate::reference::uw_chain`]); its sample rate is
+    /// the controller's and the estimator's, its stroke the limit of the stability and
+    /// stroke figures.
     pub chain: ChainConfig,
-    /// Strut stroke (m), for the stability and stroke figures (default
-    /// [`crate::reference::UW_STROKE`]).
-    pub stroke_m: f64,
     /// Seed of the disturbances and the sensor noise (default 1).
     pub seed: u64,
     /// Simulated duration of each run (s), default 16.
@@ -92,8 +91,7 @@ impl Default for Options {
         Self {
             hexapod: crate::reference::uw(),
             plant: NonlinearConfig::default(),
-            chain: ChainConfig::default(),
-            stroke_m: crate::reference::UW_STROKE,
+            chain: crate::reference::uw_chain(),
             seed: 1,
             duration_s: 16.0,
             nperseg: 4096,
@@ -290,7 +288,6 @@ fn check(o: &Options) -> Result<(), ScenarioError> {
         }
     };
     pos("duration_s", o.duration_s)?;
-    pos("stroke_m", o.stroke_m)?;
     pos("mode_window", o.mode_window)?;
     pos("quiet_zeta", o.quiet_zeta)?;
     if o.nperseg < 8 {
@@ -473,7 +470,7 @@ fn finish_box<C>(
     let open_peak = band_peak(&freq_hz, &open, band);
     let closed_peak = band_peak(&freq_hz, &closed, band);
     let attenuation_db = 20.0 * (open_peak.value / closed_peak.value).log10();
-    let closed_fig = figures(&b.closed, b.faults, o.stroke_m);
+    let closed_fig = figures(&b.closed, b.faults, o.chain.stroke_m);
     Ok(BoxResult {
         channels,
         curves: SigmaCurves {
@@ -485,9 +482,11 @@ fn finish_box<C>(
         closed_peak,
         attenuation_db,
         target_met: attenuation_db >= o.target_db,
-        open: figures(&b.open, 0, o.stroke_m),
+        open: figures(&b.open, 0, o.chain.stroke_m),
         closed: closed_fig,
-        stable: b.closed.completed && b.faults == 0 && b.closed.max_abs_extension_m < o.stroke_m,
+        stable: b.closed.completed
+            && b.faults == 0
+            && b.closed.max_abs_extension_m < o.chain.stroke_m,
     })
 }
 
@@ -496,7 +495,7 @@ fn finish_box<C>(
 /// estimate the transmissibilities.
 ///
 /// # Errors
-/// [`ScenarioError::Option`] for a non-positive duration, stroke, window or damping, or
+/// [`ScenarioError::Option`] for a non-positive duration, window or damping, or
 /// `nperseg < 8`; [`ScenarioError::Step`] when the model, decoupling, a compensator, the
 /// plant, the loop or the estimate fails (e.g. a duration shorter than a Welch segment).
 pub fn run(o: &Options, progress: &dyn Progress) -> Result<Isolation, ScenarioError> {
@@ -635,7 +634,7 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Isolation, ScenarioEr
         stable: quiet.stable && dirty.stable,
         max_stroke_fraction: (dirty_runs.closed.max_abs_extension_m)
             .max(quiet_runs.closed.max_abs_extension_m)
-            / o.stroke_m,
+            / o.chain.stroke_m,
         dirty,
         quiet,
         quiet_attenuation_at_open_peak_db: quiet_at_open_peak,
