@@ -5,7 +5,7 @@
 
 use crate::Matrix6;
 use crate::geometry::{CubicDesign, Hexapod, RigidBody, Strut, cubic_layout};
-use nalgebra::{Matrix3, Point3, Vector3};
+use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
 
 /// One inch in metres.
 pub const INCH: f64 = 0.0254;
@@ -138,6 +138,46 @@ pub fn mvs() -> Option<Hexapod> {
         },
         [strut; 6],
     ))
+}
+
+/// The matrices printed in Chen 2001 Sec. 5.3 for the fast steering mirror (a unit cube,
+/// four legs), each exactly as printed (exact fractions).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chen2001Sec5_3 {
+    /// (5.74): the manipulability Jacobian, no failure (3 x 4).
+    pub jacobian_5_74: DMatrix<f64>,
+    /// (5.75): the optimal mapping of Theorems 5.3, 5.4 and 5.5 alike, no failure (4 x 2).
+    pub mapping_5_75: DMatrix<f64>,
+    /// (5.76): the manipulability Jacobian with a torque failure of actuator 1 (3 x 3).
+    pub jacobian_5_76: DMatrix<f64>,
+    /// (5.77): Theorem 5.4 (minimum joint motion), torque failure of actuator 1 (3 x 2).
+    pub mapping_5_77: DMatrix<f64>,
+    /// (5.78): Theorem 5.5 (minimum z motion), torque failure of actuator 1 (3 x 2).
+    pub mapping_5_78: DMatrix<f64>,
+    /// (5.79): Theorem 5.3 (both, identity weights), torque failure of actuator 1 (3 x 2).
+    pub mapping_5_79: DMatrix<f64>,
+}
+
+/// The printed matrices of Chen 2001 Sec. 5.3, eqs. (5.74)-(5.79).
+pub fn chen2001_sec5_3() -> Chen2001Sec5_3 {
+    Chen2001Sec5_3 {
+        jacobian_5_74: DMatrix::from_row_slice(
+            3,
+            4,
+            &[
+                -0.5, -0.5, 0.5, 0.5, 0.5, -0.5, -0.5, 0.5, 0.25, 0.25, 0.25, 0.25,
+            ],
+        ),
+        mapping_5_75: DMatrix::from_row_slice(4, 2, &[-0.5, 0.5, -0.5, -0.5, 0.5, -0.5, 0.5, 0.5]),
+        jacobian_5_76: DMatrix::from_row_slice(
+            3,
+            3,
+            &[-1.0, 1.0, 0.0, 0.0, -1.0, 1.0, 0.5, 0.0, 0.5],
+        ),
+        mapping_5_77: DMatrix::from_row_slice(3, 2, &[-2.0, -1.0, 1.0, -1.0, 1.0, 2.0]) / 3.0,
+        mapping_5_78: DMatrix::from_row_slice(3, 2, &[-0.5, -0.5, 0.5, -0.5, 0.5, 0.5]),
+        mapping_5_79: DMatrix::from_row_slice(3, 2, &[-5.0, -3.0, 3.0, -3.0, 3.0, 5.0]) / 8.0,
+    }
 }
 
 /// Names of the built-in presets.

@@ -9,10 +9,32 @@
 //! seed each experiment from `(seed, index)` so that any split of the experiments reproduces
 //! the single run exactly.
 //!
+//! Every result struct implements `serde::Serialize` in the layout of the JSON a face writes
+//! (matrices as arrays of rows), so that faces serialize results instead of re-declaring
+//! them.
+//!
 //! Layering: this module sits above every model, simulator and estimator and may use
 //! [`crate::reference`]; nothing below it imports it.
 
+pub mod chen2001_fig3_2;
+pub mod chen2001_fig3_3;
+pub mod chen2001_sec5_3;
+
 use thiserror::Error;
+
+/// Serialize a matrix as an array of rows (`[[m11, m12, ...], [m21, ...], ...]`).
+pub(crate) fn serialize_rows<S: serde::Serializer>(
+    m: &nalgebra::DMatrix<f64>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(m.nrows()))?;
+    for i in 0..m.nrows() {
+        let row: Vec<f64> = m.row(i).iter().copied().collect();
+        seq.serialize_element(&row)?;
+    }
+    seq.end()
+}
 
 /// Progress of a long experiment, reported by the library and drawn by a face (a progress
 /// bar in the CLI, nothing in tests). Implementations must be cheap and thread-safe: Monte

@@ -108,16 +108,18 @@ pub const TARGETS: &[Target] = &[
     },
 ];
 
-/// The progress bar of a Monte Carlo target: `NAME [bar] pos/len experiments (eta)`.
-pub(crate) fn experiments_bar(name: &str, len: usize) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{name} [{{bar:40}}] {{pos}}/{{len}} experiments ({{eta}})"
-        ))
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar
+/// A library experiment's error as the command line's: a bad option is an input error (exit
+/// 2), `reproduce TARGET: --option VALUE: rule`; a failing step is a runtime error.
+pub(crate) fn scenario_error(
+    target: &str,
+) -> impl FnOnce(flexhex::scenario::ScenarioError) -> CliError + '_ {
+    use flexhex::scenario::ScenarioError;
+    move |e| match e {
+        ScenarioError::Option { option, message } => {
+            CliError::input(format!("reproduce {target}: {option} {message}"))
+        }
+        ScenarioError::Step { .. } => CliError::runtime(format!("reproduce {target}: {e}")),
+    }
 }
 
 /// Run `flexhex reproduce`.
