@@ -159,7 +159,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
         ),
         (
             vec!["decouple".into(), "--method".into(), "magic".into()],
-            "--method: unknown \"magic\"",
+            "invalid value 'magic' for '--method <METHOD>'",
         ),
         (
             vec![
@@ -180,7 +180,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
                 "--problem".into(),
                 "muddy".into(),
             ],
-            "--problem: \"muddy\" is not quiet, dirty or pointing",
+            "invalid value 'muddy' for '--problem <PROBLEM>'",
         ),
         (
             vec![
@@ -190,7 +190,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
                 "--export".into(),
                 d.join("x.txt").display().to_string(),
             ],
-            "extension must be .json, .csv or .h",
+            "extension must be .json, .csv, .h or .mat",
         ),
     ];
     for (args, want) in cases {

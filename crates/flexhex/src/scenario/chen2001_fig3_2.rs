@@ -20,7 +20,7 @@
 //! The main run takes the neutral assumption — the same relative measurement error on
 //! forces and accelerations — at [`Options::main_snr_db`] = 40 dB (1 % RMS: sensor
 //! electronics plus the cabling, mounting and unmodelled dynamics a real rig has and a
-//! linear simulation does not), followed by the 16-bit ADCs of [`ChainConfig::default`]
+//! linear simulation does not), followed by the 16-bit ADCs of [`uw_chain`](crate::reference::uw_chain)
 //! (+-200 N, +-50 m/s^2). Two sweeps on the same simulated experiments (re-measured from
 //! their noise-free signals) show where the claim holds and where it does not:
 //! * the same relative noise on both sides from 80 dB to 30 dB SNR (no ADC,
@@ -401,9 +401,9 @@ fn experiment(
         record_truth: true,
         force_noise_rms: 0.0,
         acc_noise_rms: 0.0,
-        ..ChainConfig::default()
+        ..crate::reference::uw_chain()
     };
-    let adc = ChainConfig::default();
+    let adc = crate::reference::uw_chain();
     let rate = chain.sample_rate_hz;
     let exc = band_limited_noise(&NoiseConfig {
         samples: o.samples,
@@ -496,7 +496,7 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
         .map_err(ScenarioError::step("model"))?
         .mp;
     let mp = DMatrix::from_fn(6, 6, |i, j| mp6[(i, j)]);
-    let adc = ChainConfig::default();
+    let adc = crate::reference::uw_chain();
     let rate = adc.sample_rate_hz;
     let specs = specs(o);
 

@@ -11,9 +11,9 @@
 //! `V_b`, row by row: results do not depend on the thread count.
 
 use super::{Progress, ScenarioError};
-use crate::identify::example::chen2001_sec3_4;
 use crate::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run as mc_run};
 use crate::identify::{Gram, spde, symmetric_procrustes};
+use crate::reference::chen2001_sec3_4;
 use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_distr::StandardNormal;
