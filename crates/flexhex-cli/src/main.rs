@@ -16,6 +16,7 @@ mod dataset;
 mod error;
 #[allow(dead_code)] // used by the verbs as they land
 mod output;
+mod present;
 #[allow(dead_code)] // used by the reproduce targets as they land
 mod plot;
 #[allow(dead_code)] // used by the reproduce targets as they move to the library

@@ -6,11 +6,12 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use flexhex::Vector6;
 use flexhex::mvs::forward::{MvsState, rk4_step, simulate};
 use flexhex::mvs::kane::{eq61, mass_and_bias};
-use flexhex::mvs::{Mechanism, MvsParams};
+use flexhex::mvs::Mechanism;
+use flexhex::reference::yang2016;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let m = Mechanism::new(&MvsParams::yang2016()).unwrap();
+    let m = Mechanism::new(&yang2016::params()).unwrap();
     let q = Vector6::new(1e-5, -2e-5, 1.5e-5, 1e-4, -2e-4, 1.5e-4);
     let qd = Vector6::new(1e-4, 2e-4, -3e-4, 2e-3, -1e-3, 3e-3);
     c.bench_function("mvs_eq61_m_c_k", |b| {

@@ -7,10 +7,11 @@ use flexhex::mvs::control::*;
 use flexhex::mvs::kane::mass_matrix;
 use flexhex::mvs::linearized::linearize_robust_pi;
 use flexhex::mvs::spectrum::*;
-use flexhex::mvs::{Mechanism, MvsParams};
+use flexhex::mvs::Mechanism;
+use flexhex::reference::yang2016;
 
 fn plant_model() -> (Mechanism, Mechanism) {
-    let p = MvsParams::yang2016();
+    let p = yang2016::params();
     (
         Mechanism::new(&p).unwrap(),
         Mechanism::new(&p.offset(1.25, 1.25)).unwrap(),
@@ -40,10 +41,10 @@ fn worst_spectrum_difference(run: &ClosedLoopRun, cfg: &ClosedLoopConfig, from: 
     let start = (from * cfg.sample_rate_hz).round() as usize;
     let rec: [Vec<f64>; 6] = std::array::from_fn(|a| run.axis(a, start).1);
     compare_spectra(
-        &CosineTrajectory::table3(),
+        &yang2016::table3_trajectory(),
         &rec,
         1.0 / cfg.sample_rate_hz,
-        &TABLE3_FREQUENCIES_HZ,
+        &yang2016::TABLE3_FREQUENCIES_HZ,
     )
     .unwrap()
     .worst()
@@ -57,10 +58,10 @@ fn worst_spectrum_difference(run: &ClosedLoopRun, cfg: &ClosedLoopConfig, from: 
 #[test]
 fn sec6_3_figs10_11_gain_cases_model_inertia_reading() {
     let (plant, model) = plant_model();
-    let traj = CosineTrajectory::table3();
+    let traj = yang2016::table3_trajectory();
     let cfg = ClosedLoopConfig::new(0.3);
     let gains =
-        |k: f64| RobustPiGains::yang2016(k, balance_layer(&model), GainScaling::ModelInertia);
+        |k: f64| yang2016::robust_pi_gains(k, balance_layer(&model), GainScaling::ModelInertia);
     // k = -10: unstable (Fig. 10; the paper: after 0.08 s).
     let g = gains(-10.0);
     let lin = linearize_robust_pi(&plant, &model, &g, cfg.sample_rate_hz).unwrap();
@@ -94,7 +95,7 @@ fn sec6_3_figs10_11_gain_cases_model_inertia_reading() {
     assert!(run.diverged_at.is_none());
     let w = worst_spectrum_difference(&run, &cfg, 0.2);
     let predicted = lin
-        .predicted_differences(&traj, &TABLE3_FREQUENCIES_HZ, true)
+        .predicted_differences(&traj, &yang2016::TABLE3_FREQUENCIES_HZ, true)
         .unwrap()
         .iter()
         .flat_map(|r| r.iter().copied())
@@ -110,7 +111,7 @@ fn sec6_3_figs10_11_gain_cases_model_inertia_reading() {
 #[test]
 fn eq72_absolute_gains_k100_unstable_with_stiffer_model() {
     let (plant, model) = plant_model();
-    let mut g = RobustPiGains::yang2016(100.0, RobustTerm::Sign, GainScaling::Absolute);
+    let mut g = yang2016::robust_pi_gains(100.0, RobustTerm::Sign, GainScaling::Absolute);
     g.kr = Vector6::zeros();
     let lin = linearize_robust_pi(&plant, &model, &g, 100_000.0).unwrap();
     assert!(!lin.continuous_stable() && !lin.sampled_stable());
@@ -124,15 +125,15 @@ fn eq72_absolute_gains_k100_unstable_with_stiffer_model() {
 #[test]
 fn sec6_3_negative_gains_unstable_final_gains_stable() {
     let (plant, model) = plant_model();
-    let traj = CosineTrajectory::table3();
+    let traj = yang2016::table3_trajectory();
     let mut cfg = ClosedLoopConfig::new(0.3);
     cfg.sample_rate_hz = 50_000.0;
-    let mut g = RobustPiGains::yang2016(-10.0, RobustTerm::Sign, GainScaling::Absolute);
+    let mut g = yang2016::robust_pi_gains(-10.0, RobustTerm::Sign, GainScaling::Absolute);
     g.kr = Vector6::zeros();
     let run = run_closed_loop(&plant, &model, &Controller::RobustPi(g), &traj, &cfg).unwrap();
     println!("K = -10, K_r = 0: diverged at {:?}", run.diverged_at);
     assert!(run.diverged_at.is_some_and(|t| t < 0.3));
-    let mut g = RobustPiGains::yang2016(6672.0, RobustTerm::Sign, GainScaling::Absolute);
+    let mut g = yang2016::robust_pi_gains(6672.0, RobustTerm::Sign, GainScaling::Absolute);
     g.kr = Vector6::zeros();
     let run = run_closed_loop(&plant, &model, &Controller::RobustPi(g), &traj, &cfg).unwrap();
     assert!(run.diverged_at.is_none());
@@ -144,8 +145,8 @@ fn sec6_3_negative_gains_unstable_final_gains_stable() {
 #[test]
 fn table4_absolute_gains_5khz_layer_track_table3_within_1_percent() {
     let (plant, model) = plant_model();
-    let traj = CosineTrajectory::table3();
-    let g = RobustPiGains::yang2016(6672.0, boundary_layer(&model), GainScaling::Absolute);
+    let traj = yang2016::table3_trajectory();
+    let g = yang2016::robust_pi_gains(6672.0, boundary_layer(&model), GainScaling::Absolute);
     let cfg = ClosedLoopConfig::new(0.3);
     let run = run_closed_loop(&plant, &model, &Controller::RobustPi(g), &traj, &cfg).unwrap();
     assert!(run.diverged_at.is_none());
@@ -155,7 +156,7 @@ fn table4_absolute_gains_5khz_layer_track_table3_within_1_percent() {
         &traj,
         &rec,
         1.0 / cfg.sample_rate_hz,
-        &TABLE3_FREQUENCIES_HZ,
+        &yang2016::TABLE3_FREQUENCIES_HZ,
     )
     .unwrap();
     for (f, row) in c.frequencies_hz.iter().zip(&c.difference_percent) {
@@ -175,7 +176,7 @@ fn table4_absolute_gains_5khz_layer_track_table3_within_1_percent() {
 #[test]
 fn eq66_ctc_exact_model_tracks() {
     let (plant, _) = plant_model();
-    let traj = CosineTrajectory::sec5_fig8();
+    let traj = yang2016::sec5_trajectory();
     let mut cfg = ClosedLoopConfig::new(0.2);
     cfg.sample_rate_hz = 20_000.0;
     let ctl = Controller::CtcPd(CtcPdGains::critically_damped(200.0));

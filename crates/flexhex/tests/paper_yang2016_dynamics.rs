@@ -8,11 +8,12 @@ use flexhex::Vector6;
 use flexhex::mvs::energy::{mass_matrix_from_energy, total_energy};
 use flexhex::mvs::forward::{MvsState, simulate};
 use flexhex::mvs::kane::mass_matrix;
-use flexhex::mvs::modes::{FEM_FIG6_HZ, linear_modes};
-use flexhex::mvs::{Mechanism, MvsParams};
+use flexhex::mvs::modes::linear_modes;
+use flexhex::mvs::Mechanism;
+use flexhex::reference::yang2016;
 
 fn mech() -> Mechanism {
-    Mechanism::new(&MvsParams::yang2016()).unwrap()
+    Mechanism::new(&yang2016::params()).unwrap()
 }
 
 /// (a) No input, no damping: T + V conserved within 1e-6 relative over 10 s (RK4, 10 kHz),
@@ -60,7 +61,7 @@ fn eq61_mass_matrix_equals_kinetic_energy_hessian() {
         Vector6::new(2e-3, -1e-3, 1.5e-3, 0.01, -0.02, 0.015),
         Vector6::new(-3e-3, 2e-3, -2e-3, -0.03, 0.01, -0.04),
     ];
-    let mut no_spin = MvsParams::yang2016();
+    let mut no_spin = yang2016::params();
     no_spin.rod_inertia_axial = 0.0;
     let m0 = Mechanism::new(&no_spin).unwrap();
     let m = mech();
@@ -84,11 +85,11 @@ fn fig6_linear_modes_within_7_percent_of_fem() {
     let modes = linear_modes(&mech()).unwrap();
     for k in 0..6 {
         let f = modes.natural_frequencies_hz[k];
-        let dev = (f - FEM_FIG6_HZ[k]) / FEM_FIG6_HZ[k] * 100.0;
+        let dev = (f - yang2016::FEM_FIG6_HZ[k]) / yang2016::FEM_FIG6_HZ[k] * 100.0;
         println!(
             "mode {}: {f:.3} Hz (FEM {:.2}), {dev:+.2} %, dominant {}",
             k + 1,
-            FEM_FIG6_HZ[k],
+            yang2016::FEM_FIG6_HZ[k],
             modes.dominant_label(k)
         );
     }
@@ -97,7 +98,7 @@ fn fig6_linear_modes_within_7_percent_of_fem() {
     for k in 0..6 {
         let f = modes.natural_frequencies_hz[k];
         assert!(
-            ((f - FEM_FIG6_HZ[k]) / FEM_FIG6_HZ[k]).abs() < 0.07,
+            ((f - yang2016::FEM_FIG6_HZ[k]) / yang2016::FEM_FIG6_HZ[k]).abs() < 0.07,
             "mode {k}: {f}"
         );
     }
@@ -110,7 +111,7 @@ fn fig6_linear_modes_within_7_percent_of_fem() {
 fn sec5_fig8_cosimulation_reproduces_accelerations() {
     use flexhex::mvs::forward::cosimulate;
     use flexhex::mvs::spectrum::CosineTrajectory;
-    let c = cosimulate(&mech(), &CosineTrajectory::sec5_fig8(), 1.0, 1e-3, 10).unwrap();
+    let c = cosimulate(&mech(), &yang2016::sec5_trajectory(), 1.0, 1e-3, 10).unwrap();
     let rel = c.relative_error();
     println!("Fig. 8 relative errors (of peak): {:?}", rel.as_slice());
     for a in 0..6 {

@@ -82,22 +82,6 @@ pub struct RobustPiGains {
     pub scaling: GainScaling,
 }
 
-impl RobustPiGains {
-    /// The gains of Sec. 6.3 with `K_i = K_P = diag(k)`, `Lambda = diag(20)`,
-    /// `K_r = diag(15)`; the paper's final choice is `k = 6672` (the other two cases are
-    /// `-10`, unstable, and `100`, too large an error), with the given gain units.
-    pub fn yang2016(k: f64, robust: RobustTerm, scaling: GainScaling) -> Self {
-        RobustPiGains {
-            kp: Vector6::repeat(k),
-            ki: Vector6::repeat(k),
-            lambda: Vector6::repeat(20.0),
-            kr: Vector6::repeat(15.0),
-            robust,
-            scaling,
-        }
-    }
-}
-
 /// The boundary-layer widths `phi_i = K_r,i / (omega_bl M^_ii)`: inside the layer the robust
 /// term is a proportional gain `omega_bl M^_ii` on `r_i`, which closes the `r` loop at about
 /// `omega_bl` (rad/s) on every axis. `mass` is the model's `M^(0)`. With

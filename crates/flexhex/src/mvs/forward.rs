@@ -260,7 +260,7 @@ mod tests {
 
     #[test]
     fn solve_spd6_matches_nalgebra_cholesky() {
-        let m = Mechanism::new(&MvsParams::yang2016()).unwrap();
+        let m = Mechanism::new(&crate::reference::yang2016::params()).unwrap();
         let q = Vector6::new(1e-3, -2e-3, 1.5e-3, 0.01, -0.02, 0.015);
         let mm = crate::mvs::kane::mass_matrix(&m, &q).unwrap();
         let b = Vector6::new(0.3, -1.0, 2.0, 0.01, -0.02, 0.5);
@@ -276,7 +276,7 @@ mod tests {
     #[test]
     fn static_force_gives_static_equilibrium() {
         // Constant forces F = J^-T K q* hold q* at rest.
-        let m = Mechanism::new(&MvsParams::yang2016()).unwrap();
+        let m = Mechanism::new(&crate::reference::yang2016::params()).unwrap();
         let qs = Vector6::new(1e-5, -2e-5, 3e-5, 1e-4, 2e-4, -1e-4);
         let inv = crate::mvs::kane::inverse_dynamics(&m, &qs, &Vector6::zeros(), &Vector6::zeros())
             .unwrap();

@@ -169,7 +169,7 @@ mod tests {
 
     #[test]
     fn zero_at_home_and_gradients_match_differences() {
-        let m = Mechanism::new(&MvsParams::yang2016()).unwrap();
+        let m = Mechanism::new(&crate::reference::yang2016::params()).unwrap();
         assert!(
             angles(&m, &Vector6::zeros())
                 .iter()

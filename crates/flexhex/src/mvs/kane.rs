@@ -660,7 +660,7 @@ mod tests {
     use crate::mvs::params::MvsParams;
 
     fn mech() -> Mechanism {
-        Mechanism::new(&MvsParams::yang2016()).unwrap()
+        Mechanism::new(&crate::reference::yang2016::params()).unwrap()
     }
 
     fn state() -> (Vector6, Vector6, Vector6) {

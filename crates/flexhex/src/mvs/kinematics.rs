@@ -402,7 +402,7 @@ mod tests {
     use super::*;
 
     fn mech() -> Mechanism {
-        Mechanism::new(&MvsParams::yang2016()).unwrap()
+        Mechanism::new(&crate::reference::yang2016::params()).unwrap()
     }
 
     fn pose() -> (Vector6, Vector6, Vector6) {

@@ -10,7 +10,7 @@
 //! length `d_0`) and six rods of length `s` (no spin about their axis, eq. 17), joined by a
 //! lower Hooke-like flexure (two bending axes) and an upper flexure (three axes), every axis
 //! with torsional stiffness `k_theta`. Gravity is ignored, as in the paper (it only shifts the
-//! equilibrium, Sec. 3.4). Parameters: [`params::MvsParams::yang2016`] (Tables 1 and 2); the
+//! equilibrium, Sec. 3.4). Parameters: [`params::MvsParams`] (Yang 2016 Tables 1 and 2 are [`crate::reference::yang2016::params`]); the
 //! joint layout we read from Table 1 and Fig. 3 is documented in [`params`].
 //!
 //! # Coordinates (and the conversion at the boundary)

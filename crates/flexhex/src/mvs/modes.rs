@@ -7,20 +7,6 @@ use super::kinematics::Mechanism;
 use super::{AXIS_LABELS, MvsError};
 use crate::{Matrix6, Vector6};
 
-/// The six body modes of the FEM model, Yang 2016 Fig. 6 (a)-(f) (Hz): tilting along y and
-/// x (9.06), piston along z (10.2), twist about z (12.88), rolling about x and y (13.69).
-pub const FEM_FIG6_HZ: [f64; 6] = [9.06, 9.06, 10.2, 12.88, 13.69, 13.69];
-
-/// The mode descriptions of Fig. 6 (a)-(f), in the order of [`FEM_FIG6_HZ`].
-pub const FEM_FIG6_LABELS: [&str; 6] = [
-    "tilting along y",
-    "tilting along x",
-    "piston along z",
-    "twist about z",
-    "rolling about x",
-    "rolling about y",
-];
-
 /// Natural frequencies and mode shapes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Modes {

@@ -161,30 +161,6 @@ pub struct HomeGeometry {
 }
 
 impl MvsParams {
-    /// The values of Yang 2016, Tables 1 and 2, in SI units, with
-    /// [`LengthPolicy::KeepHeight`].
-    pub fn yang2016() -> Self {
-        MvsParams {
-            platform_radius: 0.220,
-            base_radius: 0.230,
-            height: 0.146,
-            platform_angle: 10.8_f64.to_radians(),
-            base_angle: 120.0_f64.to_radians(),
-            rod_length: 0.100,
-            actuator_length: 0.15268,
-            centroid_height: 0.00172,
-            membrane_stiffness: 2.16e4,
-            flexure_stiffness: 48.67,
-            platform_mass: 19.0,
-            platform_inertia: Vector3::new(0.3314, 0.3125, 0.6571),
-            rod_mass: 0.068,
-            rod_inertia_transverse: 6.1e-5,
-            rod_inertia_axial: 1.1e-5,
-            actuator_mass: 0.206,
-            length_policy: LengthPolicy::KeepHeight,
-        }
-    }
-
     /// The azimuth (rad) of base joint `i` (0-based) in {B}: `theta/2 + theta * floor(i/2)`.
     pub fn base_azimuth(&self, i: usize) -> f64 {
         self.base_angle / 2.0 + self.base_angle * (i / 2) as f64
@@ -359,19 +335,13 @@ impl MvsParams {
     }
 }
 
-impl Default for MvsParams {
-    fn default() -> Self {
-        Self::yang2016()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn layout_angles() {
-        let p = MvsParams::yang2016();
+        let p = crate::reference::yang2016::params();
         let deg = |x: f64| x.to_degrees();
         assert!((deg(p.base_azimuth(0)) - 60.0).abs() < 1e-12);
         assert!((deg(p.base_azimuth(5)) - 300.0).abs() < 1e-12);
@@ -385,7 +355,7 @@ mod tests {
 
     #[test]
     fn leg_length_within_half_mm_of_table1() {
-        let p = MvsParams::yang2016();
+        let p = crate::reference::yang2016::params();
         let l = p.geometric_leg_length();
         assert!((l - 0.25268).abs() < 0.5e-3, "{l}");
         assert!((l - 0.25268).abs() > 0.2e-3, "{l}");
@@ -393,12 +363,12 @@ mod tests {
 
     #[test]
     fn table2_inertia_warns() {
-        let w = MvsParams::yang2016().warnings();
+        let w = crate::reference::yang2016::params().warnings();
         assert!(w.iter().any(|w| matches!(
             w,
             ParamWarning::InertiaTriangle { deficit, .. } if (deficit - 0.0132).abs() < 1e-9
         )));
-        let mut p = MvsParams::yang2016();
+        let mut p = crate::reference::yang2016::params();
         p.platform_inertia.z = 0.6;
         p.actuator_length = p.geometric_leg_length() - p.rod_length;
         assert!(p.warnings().is_empty());
@@ -407,7 +377,7 @@ mod tests {
     #[test]
     fn policies_give_straight_legs() {
         for policy in [LengthPolicy::KeepHeight, LengthPolicy::KeepActuatorLength] {
-            let mut p = MvsParams::yang2016();
+            let mut p = crate::reference::yang2016::params();
             p.length_policy = policy;
             let g = p.joint_points_home().unwrap();
             for i in 0..6 {

@@ -1,13 +1,7 @@
-//! Target acceleration trajectories and spectra: the Sec. 5 test trajectory (Fig. 8), the
-//! Table 3 target spectrum, amplitude spectra and the Table 4 differences.
-//!
-//! # Units of Table 3
-//!
-//! Table 3 heads every column `mm s^-2`, also the angular ones (`A_rx, A_ry, A_rz`), which
-//! cannot be right. We read the translational columns in mm/s^2 and the angular columns in
-//! rad/s^2: the angular values (0.01-0.02) are then the same size as the angular
-//! accelerations of the Sec. 5 trajectory, which the text gives in rad/s^2 (0.01-0.02), and
-//! 0.02 rad/s^2 at 10 Hz is a 1 arcsec rotation, the scale of spacecraft micro-vibrations.
+//! Target acceleration trajectories (sums of cosines from rest) and spectra: amplitude
+//! spectra and the spectrum differences of Table 4. The paper's trajectories (the Sec. 5
+//! test trajectory of Fig. 8, the Table 3 target spectrum and its units) are in
+//! [`crate::reference::yang2016`].
 //!
 //! # Trajectories from rest
 //!
@@ -99,42 +93,6 @@ impl CosineTrajectory {
         Ok(CosineTrajectory { components })
     }
 
-    /// The Sec. 5 co-simulation trajectory (Fig. 8): 2 Hz and 5 Hz on every axis,
-    /// `q_d1'' = 0.004 cos(4 pi t) + 0.004 cos(10 pi t)` ... (m/s^2, rad/s^2).
-    pub fn sec5_fig8() -> Self {
-        const A2: [f64; 6] = [0.004, 0.001, 0.005, 0.02, 0.01, 0.01];
-        const A5: [f64; 6] = [0.004, 0.002, 0.0015, 0.012, 0.014, 0.02];
-        let mut components = Vec::with_capacity(12);
-        for axis in 0..6 {
-            components.push(CosineComponent {
-                axis,
-                amplitude: A2[axis],
-                frequency_hz: 2.0,
-            });
-            components.push(CosineComponent {
-                axis,
-                amplitude: A5[axis],
-                frequency_hz: 5.0,
-            });
-        }
-        CosineTrajectory { components }
-    }
-
-    /// The Table 3 target spectrum, all six axes at once, in SI units (module doc).
-    pub fn table3() -> Self {
-        let mut components = Vec::with_capacity(18);
-        for (fi, f) in TABLE3_FREQUENCIES_HZ.iter().enumerate() {
-            for axis in 0..6 {
-                components.push(CosineComponent {
-                    axis,
-                    amplitude: TABLE3_AMPLITUDES[fi][axis] * TABLE3_UNITS_TO_SI[axis],
-                    frequency_hz: *f,
-                });
-            }
-        }
-        CosineTrajectory { components }
-    }
-
     /// The peak of `|q_d''|` per axis bounded by the sum of amplitudes.
     pub fn peak_acceleration(&self) -> Vector6 {
         let mut p = Vector6::zeros();
@@ -144,28 +102,6 @@ impl CosineTrajectory {
         p
     }
 }
-
-/// Frequencies of Table 3 (Hz).
-pub const TABLE3_FREQUENCIES_HZ: [f64; 3] = [10.0, 50.0, 100.0];
-
-/// Table 3 amplitudes as printed: rows 10, 50, 100 Hz; columns `A_x, A_y, A_z` (mm/s^2) and
-/// `A_rx, A_ry, A_rz` (read as rad/s^2, module doc).
-pub const TABLE3_AMPLITUDES: [[f64; 6]; 3] = [
-    [2.0, 1.0, 1.5, 0.02, 0.01, 0.01],
-    [1.2, 1.3, 1.1, 0.015, 0.014, 0.013],
-    [1.1, 1.2, 1.0, 0.01, 0.012, 0.014],
-];
-
-/// Factors from the printed Table 3 units to SI (mm/s^2 -> m/s^2; rad/s^2 kept).
-pub const TABLE3_UNITS_TO_SI: [f64; 6] = [1e-3, 1e-3, 1e-3, 1.0, 1.0, 1.0];
-
-/// Table 4 of the paper: spectrum differences (%) of the ADAMS co-simulation, rows 10, 50,
-/// 100 Hz, columns `A_x .. A_rz`.
-pub const TABLE4_PAPER_PERCENT: [[f64; 6]; 3] = [
-    [1.27, 2.70, 2.84, 0.001, 0.09, 0.18],
-    [0.85, 0.54, 0.71, 0.001, 0.02, 0.001],
-    [1.37, 0.61, 0.31, 0.001, 0.06, 0.001],
-];
 
 /// The single-sided amplitude of `signal` (sampled every `dt` s) at `frequency_hz`:
 /// `|2/N sum x_k exp(-i w k dt)|`. Exact (no leakage) for a sinusoid when the record holds
@@ -331,7 +267,7 @@ mod tests {
 
     #[test]
     fn trajectory_derivatives_consistent() {
-        let tr = CosineTrajectory::sec5_fig8();
+        let tr = crate::reference::yang2016::sec5_trajectory();
         let h = 1e-5;
         let t = 0.3;
         let (a, b, c) = (tr.at(t - h), tr.at(t), tr.at(t + h));

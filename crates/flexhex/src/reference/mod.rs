@@ -3,6 +3,8 @@
 //!
 //! Shared by tests, examples, benches and the command line's presets.
 
+pub mod yang2016;
+
 use crate::Matrix6;
 use crate::geometry::{CubicDesign, Hexapod, RigidBody, Strut, cubic_layout};
 use nalgebra::{Matrix3, Point3, Vector3};
@@ -119,7 +121,7 @@ pub fn chen2001_mp() -> Matrix6 {
 ///
 /// `None` if the Table 1 geometry cannot be laid out (it can: a test checks it).
 pub fn mvs() -> Option<Hexapod> {
-    let p = crate::mvs::params::MvsParams::yang2016();
+    let p = yang2016::params();
     let g = p.joint_points_home().ok()?;
     let com = Point3::new(0.0, 0.0, g.height + p.centroid_height);
     let strut = Strut {

@@ -12,6 +12,13 @@
 //! Layering: this module sits above every model, simulator and estimator and may use
 //! [`crate::reference`]; nothing below it imports it.
 
+pub mod mvs_runs;
+pub mod mvs_tracking;
+pub mod yang2016_fig8;
+pub mod yang2016_gains;
+pub mod yang2016_modes;
+pub mod yang2016_table4;
+
 use thiserror::Error;
 
 /// Progress of a long experiment, reported by the library and drawn by a face (a progress

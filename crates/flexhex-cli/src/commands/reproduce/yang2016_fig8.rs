@@ -1,29 +1,32 @@
-//! `reproduce yang2016-fig8`: the co-simulation of Yang 2016 Sec. 5 (Figs. 7-8): inverse
-//! dynamics forces every 1 ms along the 2 Hz + 5 Hz test trajectory, fed (linearly
-//! interpolated) to the RK4 forward dynamics at 10 kHz; simulated vs desired accelerations.
+//! `reproduce yang2016-fig8`: the co-simulation of Yang 2016 Sec. 5 (Figs. 7-8), computed by
+//! [`flexhex::scenario::yang2016_fig8`]: inverse dynamics forces every 1 ms along the 2 Hz +
+//! 5 Hz test trajectory, fed (linearly interpolated) to the RK4 forward dynamics at 10 kHz;
+//! simulated vs desired accelerations.
 
 use super::Args;
-use crate::commands::mvs::{fig8, fig8_svg};
-use crate::error::{CliError, CliResult};
+use crate::error::{CliResult, input_err};
 use crate::output::{to_json, write_json};
-use flexhex::mvs::{AXIS_LABELS, Mechanism, MvsParams};
+use crate::present::mvs::{fig8_json, fig8_svg, print_fig8};
+use crate::progress::Bar;
+use flexhex::scenario::yang2016_fig8::{Options, run as fig8};
 
 /// Run the target.
 pub fn run(args: &Args) -> CliResult<()> {
-    let m =
-        Mechanism::new(&MvsParams::yang2016()).map_err(|e| CliError::input(format!("mvs: {e}")))?;
-    let (mut j, c, wall) = fig8(&m)?;
+    let o = Options::default();
+    let t0 = std::time::Instant::now();
+    let r = fig8(&o, &Bar::new(true)).map_err(input_err("yang2016-fig8"))?;
+    let wall = t0.elapsed().as_secs_f64();
+    let mut j = fig8_json(&o, &r, wall);
     j["real_time_factor_rk4_10khz_with_inverse_dynamics"] = serde_json::json!(1.0 / wall);
     write_json(&args.out.join("yang2016_fig8.json"), &j)?;
-    fig8_svg(&args.out.join("yang2016_fig8.svg"), &c)?;
+    fig8_svg(&args.out.join("yang2016_fig8.svg"), &r.cosimulation)?;
     if args.json {
         println!("{}", to_json(&j)?);
     } else {
-        println!("Fig. 8 co-simulation: max |simulated - desired| / peak over 1 s");
-        let rel = c.relative_error();
-        for (k, l) in AXIS_LABELS.iter().enumerate() {
-            println!("  {l:>4}: {:.4} %", 100.0 * rel[k]);
-        }
+        print_fig8(
+            "Fig. 8 co-simulation: max |simulated - desired| / peak over 1 s",
+            &r,
+        );
         println!("wrote {}", args.out.display());
     }
     Ok(())
