@@ -16,9 +16,9 @@ mod dataset;
 mod error;
 #[allow(dead_code)] // used by the verbs as they land
 mod output;
-mod present;
 #[allow(dead_code)] // used by the reproduce targets as they land
 mod plot;
+mod present;
 #[allow(dead_code)] // used by the reproduce targets as they move to the library
 mod progress;
 #[allow(dead_code)] // used by calibrate

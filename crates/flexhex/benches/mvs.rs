@@ -4,9 +4,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flexhex::Vector6;
+use flexhex::mvs::Mechanism;
 use flexhex::mvs::forward::{MvsState, rk4_step, simulate};
 use flexhex::mvs::kane::{eq61, mass_and_bias};
-use flexhex::mvs::Mechanism;
 use flexhex::reference::yang2016;
 use std::hint::black_box;
 

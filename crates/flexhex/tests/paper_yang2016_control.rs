@@ -3,11 +3,11 @@
 //! Short horizons here; the full runs are `flexhex reproduce yang2016-gains|yang2016-table4`.
 
 use flexhex::Vector6;
+use flexhex::mvs::Mechanism;
 use flexhex::mvs::control::*;
 use flexhex::mvs::kane::mass_matrix;
 use flexhex::mvs::linearized::linearize_robust_pi;
 use flexhex::mvs::spectrum::*;
-use flexhex::mvs::Mechanism;
 use flexhex::reference::yang2016;
 
 fn plant_model() -> (Mechanism, Mechanism) {

@@ -5,11 +5,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use flexhex::Vector6;
+use flexhex::mvs::Mechanism;
 use flexhex::mvs::energy::{mass_matrix_from_energy, total_energy};
 use flexhex::mvs::forward::{MvsState, simulate};
 use flexhex::mvs::kane::mass_matrix;
 use flexhex::mvs::modes::linear_modes;
-use flexhex::mvs::Mechanism;
 use flexhex::reference::yang2016;
 
 fn mech() -> Mechanism {
@@ -110,7 +110,6 @@ fn fig6_linear_modes_within_7_percent_of_fem() {
 #[test]
 fn sec5_fig8_cosimulation_reproduces_accelerations() {
     use flexhex::mvs::forward::cosimulate;
-    use flexhex::mvs::spectrum::CosineTrajectory;
     let c = cosimulate(&mech(), &yang2016::sec5_trajectory(), 1.0, 1e-3, 10).unwrap();
     let rel = c.relative_error();
     println!("Fig. 8 relative errors (of peak): {:?}", rel.as_slice());

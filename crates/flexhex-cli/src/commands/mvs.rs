@@ -10,8 +10,8 @@
 use crate::error::{CliError, CliResult};
 use crate::output::{to_json, write_atomic, write_json};
 use crate::present::mvs::{
-    fig8_json, fig8_svg, modes_json, modes_svg, print_fig8, print_modes, print_table4,
-    table4_json, track_svgs,
+    fig8_json, fig8_svg, modes_json, modes_svg, print_fig8, print_modes, print_table4, table4_json,
+    track_svgs,
 };
 use crate::progress::Bar;
 use flexhex::Vector6;

@@ -284,7 +284,11 @@ pub fn track_svgs(dir: &Path, r: &TrackResult, sample_rate: f64) -> CliResult<()
     let unit = |a: usize| if a < 3 { "m/s^2" } else { "rad/s^2" };
     let t: Vec<f64> = r.run.time[s0..].iter().step_by(stride).copied().collect();
     let panel = |fig: &str, a: usize, x_label: &str, y_label: String, x, d, ac| Panel {
-        title: format!("Fig. {fig} ({}) {}", (b'a' + a as u8) as char, AXIS_LABELS[a]),
+        title: format!(
+            "Fig. {fig} ({}) {}",
+            (b'a' + a as u8) as char,
+            AXIS_LABELS[a]
+        ),
         x_label: x_label.into(),
         y_label,
         series: vec![

@@ -256,7 +256,6 @@ pub fn cosimulate<T: Trajectory>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mvs::params::MvsParams;
 
     #[test]
     fn solve_spd6_matches_nalgebra_cholesky() {

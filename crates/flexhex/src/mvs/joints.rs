@@ -151,7 +151,6 @@ mod tests {
     use super::*;
     use crate::Vector6;
     use crate::mvs::kinematics::Kinematics;
-    use crate::mvs::params::MvsParams;
 
     fn angles(m: &Mechanism, q: &Vector6) -> [f64; 30] {
         let k = Kinematics::new(m, q, &Vector6::zeros()).unwrap();

@@ -657,7 +657,6 @@ pub(crate) fn solve_transpose(j: &Matrix6, b: &Vector6) -> Result<Vector6, MvsEr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mvs::params::MvsParams;
 
     fn mech() -> Mechanism {
         Mechanism::new(&crate::reference::yang2016::params()).unwrap()

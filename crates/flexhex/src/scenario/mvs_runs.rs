@@ -127,7 +127,10 @@ pub fn simulate_forces(
     dt: f64,
 ) -> Result<ForcedRun, ScenarioError> {
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(ScenarioError::option("--dt", format!("{dt} must be positive")));
+        return Err(ScenarioError::option(
+            "--dt",
+            format!("{dt} must be positive"),
+        ));
     }
     let (t_start, t_end) = forces.span();
     let steps = ((t_end - t_start) / dt).floor() as usize;

@@ -65,8 +65,14 @@ pub fn run(args: &Args) -> CliResult<()> {
     write_json(&args.out.join("yang2016_gains.json"), &j)?;
     let mut panels = Vec::new();
     for (title, tr) in [
-        ("Fig. 10: k = -10 (default reading): angular acceleration about x", &s.fig10),
-        ("Fig. 11: k = 100 (default reading): angular acceleration about z", &s.fig11),
+        (
+            "Fig. 10: k = -10 (default reading): angular acceleration about x",
+            &s.fig10,
+        ),
+        (
+            "Fig. 11: k = 100 (default reading): angular acceleration about z",
+            &s.fig11,
+        ),
     ] {
         if let Some(tr) = tr {
             panels.push(Panel {
@@ -91,7 +97,11 @@ pub fn run(args: &Args) -> CliResult<()> {
         for c in j["cases"].as_array().cloned().unwrap_or_default() {
             println!(
                 "{:>7} {:<13}  {:>+6.2} {:>6}  {:<19}  {:>11}  {:>14}  {:>6}  {:>12}  {:>14}  {:>17}",
-                if c["default_reading"] == true { "*" } else { "" },
+                if c["default_reading"] == true {
+                    "*"
+                } else {
+                    ""
+                },
                 c["scaling"].as_str().unwrap_or(""),
                 c["offset"].as_f64().unwrap_or(0.0),
                 c["k"].as_f64().unwrap_or(0.0),
