@@ -4,6 +4,8 @@
 //! horizons and a 20 kHz controller for the tracking runs; the full runs are the reproduce
 //! targets.
 
+#![allow(clippy::needless_range_loop)]
+
 use flexhex::mvs::ParamWarning;
 use flexhex::mvs::control::GainScaling;
 use flexhex::reference::yang2016;
