@@ -26,12 +26,13 @@ use crate::output::{to_json, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::Vector6;
 use flexhex::control::realtime::{ControllerOptions, DecoupledController};
-use flexhex::control::{Compensator, log_grid, margins};
+use flexhex::control::{Compensator, margins};
 use flexhex::decouple::{DecoupleOptions, Method, decouple};
 use flexhex::frf::{WelchConfig, h1};
+use flexhex::lti::log_grid_rad as log_grid;
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::reference::UW_STROKE;
-use flexhex::sim::{ChainConfig, NonlinearConfig, NonlinearPlant, Plant, PlantInput, PlantOutput};
+use flexhex::sim::{NonlinearConfig, NonlinearPlant, Plant, PlantInput, PlantOutput};
 use num_complex::Complex64;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -246,7 +247,7 @@ fn simulate_quiet(
     ctl: Option<&mut DecoupledController<2>>,
     seed: u64,
 ) -> CliResult<Run> {
-    let chain = ChainConfig::default();
+    let chain = flexhex::reference::uw_chain();
     let mut plant = NonlinearPlant::new(hex, NonlinearConfig::default()).map_err(err)?;
     let dt = plant.dt();
     let n = (DURATION_S / dt).round() as usize;
@@ -328,7 +329,7 @@ fn simulate(
     ctl: Option<&mut DecoupledController<2>>,
     seed: u64,
 ) -> CliResult<Run> {
-    let chain = ChainConfig::default();
+    let chain = flexhex::reference::uw_chain();
     let mut plant = NonlinearPlant::new(hex, NonlinearConfig::default()).map_err(err)?;
     let dt = plant.dt();
     let n = (DURATION_S / dt).round() as usize;
