@@ -21,6 +21,7 @@ mod fmu;
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land
 mod plot;
+mod present;
 #[allow(dead_code)] // used by the reproduce targets as they move to the library
 mod progress;
 #[allow(dead_code)] // used by calibrate

@@ -151,7 +151,6 @@ mod tests {
     use super::*;
     use crate::Vector6;
     use crate::mvs::kinematics::Kinematics;
-    use crate::mvs::params::MvsParams;
 
     fn angles(m: &Mechanism, q: &Vector6) -> [f64; 30] {
         let k = Kinematics::new(m, q, &Vector6::zeros()).unwrap();
@@ -169,7 +168,7 @@ mod tests {
 
     #[test]
     fn zero_at_home_and_gradients_match_differences() {
-        let m = Mechanism::new(&MvsParams::yang2016()).unwrap();
+        let m = Mechanism::new(&crate::reference::yang2016::params()).unwrap();
         assert!(
             angles(&m, &Vector6::zeros())
                 .iter()

@@ -657,10 +657,9 @@ pub(crate) fn solve_transpose(j: &Matrix6, b: &Vector6) -> Result<Vector6, MvsEr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mvs::params::MvsParams;
 
     fn mech() -> Mechanism {
-        Mechanism::new(&MvsParams::yang2016()).unwrap()
+        Mechanism::new(&crate::reference::yang2016::params()).unwrap()
     }
 
     fn state() -> (Vector6, Vector6, Vector6) {

@@ -6,8 +6,10 @@
 //! | --- | --- | --- |
 //! | [`chen_mcinroy`] | Chen & McInroy (IEEE TCST) | the UW hexapod and its constants, `cubic`, the UW measurement chain |
 //! | [`chen2001`] | Chen 2001 (dissertation) | `Mp` of Sec. 3.4, the 2 x 2 identification example of Sec. 3.4 |
+//! | [`yang2016`] | Yang 2016 (Mech. Mach. Theory) | the 6-MVS parameters (Tables 1-2), Fig. 6 FEM modes, Sec. 5 trajectory, Table 3 spectrum, Table 4, the Sec. 6.3 gains |
 //!
-//! Everything is re-exported here (`reference::uw()`, `reference::UW_STROKE`, ...).
+//! The Chen files are re-exported here (`reference::uw()`, `reference::UW_STROKE`, ...);
+//! Yang 2016's data is used through its module (`reference::yang2016::params()`).
 //! Shared by tests, examples, benches and the command line's presets.
 
 use crate::geometry::{Hexapod, RigidBody, Strut};
@@ -15,6 +17,7 @@ use nalgebra::{Matrix3, Point3};
 
 pub mod chen2001;
 pub mod chen_mcinroy;
+pub mod yang2016;
 
 pub use chen_mcinroy::*;
 pub use chen2001::*;
@@ -34,7 +37,7 @@ pub const INCH: f64 = 0.0254;
 ///
 /// `None` if the Table 1 geometry cannot be laid out (it can: a test checks it).
 pub fn mvs() -> Option<Hexapod> {
-    let p = crate::mvs::params::MvsParams::yang2016();
+    let p = yang2016::params();
     let g = p.joint_points_home().ok()?;
     let com = Point3::new(0.0, 0.0, g.height + p.centroid_height);
     let strut = Strut {

@@ -21,6 +21,12 @@ pub mod isolation;
 pub mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;
 pub mod chen2001_sec5_3;
+pub mod mvs_runs;
+pub mod mvs_tracking;
+pub mod yang2016_fig8;
+pub mod yang2016_gains;
+pub mod yang2016_modes;
+pub mod yang2016_table4;
 
 use thiserror::Error;
 
