@@ -12,6 +12,7 @@ mod commands;
 mod config;
 #[allow(dead_code)] // the in-memory reader and writers serve `simulate`/`excite` as they land
 mod dataset;
+mod design_file;
 #[allow(dead_code)]
 mod error;
 #[allow(dead_code)] // a reader/writer with a complete API; the verbs use part of it
@@ -62,6 +63,12 @@ enum Command {
     Reproduce(commands::reproduce::Args),
     /// Prioritized / fault-tolerant mappings (Chen 2001 Chapter 5).
     Prioritize(commands::prioritize::Args),
+    /// 6x6 transmissibility (base motion -> payload motion), open or closed loop.
+    Transmissibility(commands::cartesian::Args),
+    /// 6x6 compliance (payload wrench -> payload motion), open or closed loop.
+    Compliance(commands::cartesian::Args),
+    /// Noise budgets of a dataset: ASD, cumulative power and amplitude spectra.
+    Psd(commands::psd::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -99,6 +106,9 @@ fn main() {
         Command::Control(a) => commands::control::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
+        Command::Transmissibility(a) => commands::cartesian::run_transmissibility(a),
+        Command::Compliance(a) => commands::cartesian::run_compliance(a),
+        Command::Psd(a) => commands::psd::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

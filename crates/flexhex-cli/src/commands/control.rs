@@ -36,21 +36,24 @@
 //! approximated as `P(jw) ZOH(jw) K_d(e^{jwT})` with `ZOH = (1 - e^{-jwT})/(jwT)`.
 //! Errors name the TOML key and exit with status 2.
 
+use crate::design_file::{ChannelTable, DesignFile, PerStrut, channel_compensator, matrix6};
 use crate::error::{CliError, CliResult};
 use crate::output::{rows, to_json, write_atomic};
-use flexhex::control::design::{closed_loop_poles, iff_max_damping};
+use flexhex::control::design::closed_loop_poles;
 use flexhex::control::{
     AntiWindup, ChannelPlant, Compensator, ControllerOptions, DecoupledController,
     DiscreteCompensator, LoopShape, Margins, PlantOutput, log_grid, margins,
 };
 use flexhex::{Matrix6, Vector6};
 use num_complex::Complex64;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
 /// Most sections per channel in an exported controller.
 pub const MAX_SECTIONS: usize = 8;
+
+const TWO_PI: f64 = 2.0 * PI;
 
 /// Arguments of `flexhex control`.
 #[derive(clap::Args, Debug)]
@@ -64,185 +67,6 @@ pub struct Args {
     /// Write the discrete controller (SOS coefficients, transforms, limits) as a C header.
     #[arg(long, value_name = "FILE.h")]
     pub export: Option<PathBuf>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct DesignFile {
-    sample_rate_hz: f64,
-    prewarp_hz: Option<f64>,
-    grid: Option<GridTable>,
-    transforms: Option<Transforms>,
-    limits: Option<Limits>,
-    channel: Vec<ChannelTable>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct GridTable {
-    f_min_hz: Option<f64>,
-    f_max_hz: Option<f64>,
-    points: Option<usize>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct Transforms {
-    input: Option<Vec<Vec<f64>>>,
-    output: Option<Vec<Vec<f64>>>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(untagged)]
-enum PerStrut {
-    One(f64),
-    Six(Vec<f64>),
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct Limits {
-    u_max: PerStrut,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct ChannelTable {
-    name: Option<String>,
-    plant: PlantTable,
-    #[serde(default)]
-    compensator: Vec<CompSpec>,
-    design: Option<DesignSpec>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct PlantTable {
-    mass: f64,
-    damping: f64,
-    stiffness: f64,
-    output: String,
-}
-
-#[derive(Deserialize, Debug, Clone)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-enum CompSpec {
-    Gain {
-        k: f64,
-    },
-    Pid {
-        kp: f64,
-        ki: f64,
-        kd: f64,
-        tf: f64,
-    },
-    LeadLag {
-        k: f64,
-        fz_hz: f64,
-        fp_hz: f64,
-    },
-    Lead {
-        fc_hz: f64,
-        phase_deg: f64,
-    },
-    Notch {
-        f0_hz: f64,
-        zeta_z: f64,
-        zeta_p: f64,
-    },
-    Iff {
-        g: f64,
-        fi_hz: f64,
-    },
-    Dvf {
-        g: f64,
-    },
-    FilteredDerivative {
-        g: f64,
-        ff_hz: f64,
-    },
-    Lowpass2 {
-        f0_hz: f64,
-        zeta: f64,
-    },
-    Integrator {
-        k: f64,
-    },
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
-enum DesignSpec {
-    LoopShape {
-        crossover_hz: f64,
-        phase_margin_deg: f64,
-        pi_ratio: Option<f64>,
-    },
-    Iff {
-        fi_hz: f64,
-    },
-}
-
-const TWO_PI: f64 = 2.0 * PI;
-
-fn build_comp(key: &str, c: &CompSpec) -> CliResult<Compensator> {
-    let r = match c {
-        CompSpec::Gain { k } => Compensator::gain(*k),
-        CompSpec::Pid { kp, ki, kd, tf } => Compensator::pid(*kp, *ki, *kd, *tf),
-        CompSpec::LeadLag { k, fz_hz, fp_hz } => {
-            Compensator::lead_lag(*k, TWO_PI * fz_hz, TWO_PI * fp_hz)
-        }
-        CompSpec::Lead { fc_hz, phase_deg } => {
-            Compensator::lead_at(TWO_PI * fc_hz, phase_deg.to_radians())
-        }
-        CompSpec::Notch {
-            f0_hz,
-            zeta_z,
-            zeta_p,
-        } => Compensator::notch(TWO_PI * f0_hz, *zeta_z, *zeta_p),
-        CompSpec::Iff { g, fi_hz } => Compensator::iff(*g, TWO_PI * fi_hz),
-        CompSpec::Dvf { g } => Compensator::dvf(*g),
-        CompSpec::FilteredDerivative { g, ff_hz } => {
-            Compensator::filtered_derivative(*g, TWO_PI * ff_hz)
-        }
-        CompSpec::Lowpass2 { f0_hz, zeta } => Compensator::lowpass2(TWO_PI * f0_hz, *zeta),
-        CompSpec::Integrator { k } => Compensator::integrator(*k),
-    };
-    r.map_err(|e| {
-        CliError::input(format!(
-            "{key}: {e} (frequencies in the library error are rad/s)"
-        ))
-    })
-}
-
-fn matrix6(key: &str, v: &Option<Vec<Vec<f64>>>) -> CliResult<Matrix6> {
-    let Some(rows) = v else {
-        return Ok(Matrix6::identity());
-    };
-    if rows.len() != 6 {
-        return Err(CliError::input(format!(
-            "{key} must have 6 rows, got {}",
-            rows.len()
-        )));
-    }
-    let mut m = Matrix6::zeros();
-    for (i, r) in rows.iter().enumerate() {
-        if r.len() != 6 {
-            return Err(CliError::input(format!(
-                "{key}[{i}] must have 6 entries, got {}",
-                r.len()
-            )));
-        }
-        for (j, x) in r.iter().enumerate() {
-            if !x.is_finite() {
-                return Err(CliError::input(format!(
-                    "{key}[{i}][{j}] must be finite, got {x}"
-                )));
-            }
-            m[(i, j)] = *x;
-        }
-    }
-    Ok(m)
 }
 
 /// Margins in output units (Hz, dB).
@@ -293,22 +117,6 @@ struct Report {
     u_max: Option<Vec<f64>>,
 }
 
-fn plant_of(key: &str, p: &PlantTable) -> CliResult<ChannelPlant> {
-    let output = match p.output.as_str() {
-        "position" => PlantOutput::Position,
-        "velocity" => PlantOutput::Velocity,
-        "acceleration" => PlantOutput::Acceleration,
-        "force" => PlantOutput::Force,
-        o => {
-            return Err(CliError::input(format!(
-                "{key}.output: unknown {o:?}; one of position, velocity, acceleration, force"
-            )));
-        }
-    };
-    ChannelPlant::new(p.mass, p.damping, p.stiffness, output)
-        .map_err(|e| CliError::input(format!("{key}: {e}")))
-}
-
 struct Analysed {
     out: ChannelOut,
     discrete: DiscreteCompensator,
@@ -322,49 +130,7 @@ fn analyse_channel(
     grid: &[f64],
 ) -> CliResult<Analysed> {
     let key = format!("channel[{i}]");
-    let plant = plant_of(&format!("{key}.plant"), &ch.plant)?;
-    let parts = ch
-        .compensator
-        .iter()
-        .enumerate()
-        .map(|(j, c)| build_comp(&format!("{key}.compensator[{j}]"), c))
-        .collect::<CliResult<Vec<_>>>()?;
-    let fixed = Compensator::product(parts.iter());
-    let (k, designed) = match &ch.design {
-        None => (fixed, None),
-        Some(DesignSpec::LoopShape {
-            crossover_hz,
-            phase_margin_deg,
-            pi_ratio,
-        }) => {
-            let d = LoopShape::design(
-                |w| plant.freq(w),
-                TWO_PI * crossover_hz,
-                *phase_margin_deg,
-                *pi_ratio,
-                &fixed,
-            )
-            .map_err(|e| CliError::input(format!("{key}.design (loop_shape): {e}")))?;
-            (
-                d.compensator,
-                Some(format!(
-                    "loop_shape: crossover {crossover_hz} Hz, phase margin {phase_margin_deg} deg, lead {:.2} deg",
-                    d.lead_phase_deg
-                )),
-            )
-        }
-        Some(DesignSpec::Iff { fi_hz }) => {
-            let d = iff_max_damping(&plant, TWO_PI * fi_hz)
-                .map_err(|e| CliError::input(format!("{key}.design (iff): {e}")))?;
-            (
-                d.compensator.then(&fixed),
-                Some(format!(
-                    "iff: gain {:.6e}, max damping ratio {:.4}",
-                    d.gain, d.damping
-                )),
-            )
-        }
-    };
+    let (plant, k, designed) = channel_compensator(i, ch)?;
     if k.sections.len() > MAX_SECTIONS {
         return Err(CliError::input(format!(
             "{key}.compensator: {} second-order sections, at most {MAX_SECTIONS}",

@@ -1,6 +1,7 @@
 //! One module per verb of the command line.
 
 pub mod calibrate;
+pub mod cartesian;
 pub mod control;
 pub mod decouple;
 pub mod excite;
@@ -10,5 +11,6 @@ pub mod lti;
 pub mod model;
 pub mod mvs;
 pub mod prioritize;
+pub mod psd;
 pub mod reproduce;
 pub mod simulate;

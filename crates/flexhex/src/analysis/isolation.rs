@@ -290,7 +290,6 @@ enum Kind {
     Compliance,
 }
 
-
 fn cartesian(
     hex: &Hexapod,
     about_p: &Point3<f64>,
@@ -318,7 +317,10 @@ fn cartesian(
         Kind::Transmissibility => (xinv * jinv, j * x, 6, 6),
         Kind::Compliance => (xinv, xinv.transpose(), 18, 12),
     };
-    let (lfc, rfc) = (lf.map(|v| Complex64::new(v, 0.0)), rf.map(|v| Complex64::new(v, 0.0)));
+    let (lfc, rfc) = (
+        lf.map(|v| Complex64::new(v, 0.0)),
+        rf.map(|v| Complex64::new(v, 0.0)),
+    );
     let fr = sys.freqresp(freq_hz)?;
     let mut h = Vec::with_capacity(freq_hz.len());
     let mut sigma_max = Vec::with_capacity(freq_hz.len());

@@ -91,9 +91,17 @@ mod tests {
         let b = noise_budget(&x, 100.0, &cfg).unwrap();
         let w = crate::signal::window::hann(n);
         let mean = x.iter().sum::<f64>() / n as f64;
-        let num: f64 = x.iter().zip(&w).map(|(v, w)| ((v - mean) * w).powi(2)).sum();
+        let num: f64 = x
+            .iter()
+            .zip(&w)
+            .map(|(v, w)| ((v - mean) * w).powi(2))
+            .sum();
         let den: f64 = w.iter().map(|w| w * w).sum();
         let cps = *b.cps.last().unwrap();
-        assert!((cps - num / den).abs() <= 1e-12 * cps, "{cps} vs {}", num / den);
+        assert!(
+            (cps - num / den).abs() <= 1e-12 * cps,
+            "{cps} vs {}",
+            num / den
+        );
     }
 }

@@ -8,6 +8,7 @@
 //! | Tustin (prewarp) into second-order sections, SOS filtering | [`discrete`] | |
 //! | `DecoupledController::step`: `T_y` -> 6 SOS cascades -> `T_u`, saturation, anti-windup | [`realtime`] | eq. 4.15 |
 //! | gain/phase margins, peak sensitivity, bandwidth | [`margins`] | |
+//! | disk margins, single-loop (loop-at-a-time) and multi-loop (mu upper bound) | [`disk`] | Seiler, Packard & Gahinet 2020; python-control `disk_margins` |
 //! | crossover / phase-margin placement, IFF gain for maximum damping, channel plants | [`design`] | |
 //! | `L_i, L_o, S_i, S_o, T_i, T_o`; tests for S1-S4; Theorems 4.1-4.3 | [`robust`] | eqs. 4.1-4.6, 4.20-4.34 |
 //!
@@ -21,6 +22,7 @@
 pub mod compensator;
 pub mod design;
 pub mod discrete;
+pub mod disk;
 pub mod margins;
 pub mod poly;
 pub mod realtime;
@@ -29,6 +31,7 @@ pub mod robust;
 pub use compensator::{Biquad, Compensator};
 pub use design::{ChannelPlant, IffDesign, LoopShape, PlantOutput};
 pub use discrete::{DiscreteCompensator, Sos};
+pub use disk::{DiskMarginCurve, DiskMargins, disk_margins, loop_at_a_time};
 pub use margins::{Margins, log_grid, margins, margins_from_samples};
 pub use realtime::{AntiWindup, ControllerOptions, DecoupledController};
 
