@@ -23,6 +23,15 @@ fn mat(v: &Value) -> DMatrix<f64> {
     DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
 
+/// A number, or the strings "inf" / "-inf" the script writes for infinities.
+fn num(v: &Value) -> f64 {
+    match v.as_str() {
+        Some("inf") => f64::INFINITY,
+        Some("-inf") => f64::NEG_INFINITY,
+        _ => v.as_f64().unwrap(),
+    }
+}
+
 fn close(what: &str, got: f64, want: f64, tol: f64) {
     let err = if want.is_infinite() && got == want {
         0.0
@@ -71,22 +80,22 @@ fn disk_margins_match_python_control_on_random_loops() {
             close(
                 &format!("seed {seed} skew {s} alpha"),
                 w.alpha,
-                want["alpha"].as_f64().unwrap(),
+                num(&want["alpha"]),
                 1e-6,
             );
             close(
                 &format!("seed {seed} skew {s} DGM"),
                 w.gain_margin_db,
-                want["gain_margin_db"].as_f64().unwrap(),
+                num(&want["gain_margin_db"]),
                 1e-6,
             );
             close(
                 &format!("seed {seed} skew {s} DPM"),
                 w.phase_margin_deg,
-                want["phase_margin_deg"].as_f64().unwrap(),
+                num(&want["phase_margin_deg"]),
                 1e-6,
             );
-            let wa = want["alpha"].as_f64().unwrap();
+            let wa = num(&want["alpha"]);
             worst = worst.max((w.alpha - wa).abs() / wa);
         }
         let single = loop_at_a_time(&l, &omega, 0.0).unwrap();
@@ -95,19 +104,19 @@ fn disk_margins_match_python_control_on_random_loops() {
             close(
                 &format!("seed {seed} loop {i} alpha"),
                 w.alpha,
-                want["alpha"].as_f64().unwrap(),
+                num(&want["alpha"]),
                 1e-6,
             );
             close(
                 &format!("seed {seed} loop {i} DGM"),
                 w.gain_margin_db,
-                want["gain_margin_db"].as_f64().unwrap(),
+                num(&want["gain_margin_db"]),
                 1e-6,
             );
             close(
                 &format!("seed {seed} loop {i} DPM"),
                 w.phase_margin_deg,
-                want["phase_margin_deg"].as_f64().unwrap(),
+                num(&want["phase_margin_deg"]),
                 1e-6,
             );
         }

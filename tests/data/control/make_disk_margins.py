@@ -85,8 +85,18 @@ def main():
             "single": [{k: v for k, v in s.items() if k != "alpha_curve"} for s in single],
             "multi": {k: v for k, v in margins(mimo, om).items() if k != "alpha_curve"},
         }
+    def clean(v):
+        # JSON has no infinity: write it as the string "inf"
+        if isinstance(v, float) and np.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [clean(x) for x in v]
+        return v
+
     with open(os.path.join(HERE, "disk_margins_reference.json"), "w") as f:
-        json.dump(out, f, indent=1)
+        json.dump(clean(out), f, indent=1)
 
 
 if __name__ == "__main__":

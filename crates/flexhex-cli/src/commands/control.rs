@@ -67,6 +67,14 @@ pub struct Args {
     /// Write the discrete controller (SOS coefficients, transforms, limits) as a C header.
     #[arg(long, value_name = "FILE.h")]
     pub export: Option<PathBuf>,
+    /// Skew of the disk margins (0: balanced disk, python-control's default; > 0 favours
+    /// gain increase, < 0 gain decrease).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub skew: f64,
+    /// Write the MIMO robustness plot (singular values of L, S, T and the disk margin over
+    /// frequency) as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Margins in output units (Hz, dB).
@@ -105,6 +113,52 @@ struct ChannelOut {
     slowest_closed_loop_pole: Option<[f64; 2]>,
     designed: Option<String>,
     sos: Vec<[f64; 6]>,
+    /// The continuous loop `P_i K_i` as a transfer function (highest power first).
+    loop_tf: LoopTf,
+}
+
+#[derive(Serialize, Debug)]
+struct LoopTf {
+    num: Vec<f64>,
+    den: Vec<f64>,
+}
+
+/// Worst-case disk margins, in output units.
+#[derive(Serialize, Debug)]
+struct DiskOut {
+    alpha: f64,
+    frequency_hz: f64,
+    gain_margin_db: Option<f64>,
+    phase_margin_deg: Option<f64>,
+}
+
+impl From<flexhex::control::DiskMargins> for DiskOut {
+    fn from(m: flexhex::control::DiskMargins) -> Self {
+        let fin = |v: f64| v.is_finite().then_some(v);
+        Self {
+            alpha: m.alpha,
+            frequency_hz: m.omega_alpha / TWO_PI,
+            gain_margin_db: fin(m.gain_margin_db),
+            phase_margin_deg: fin(m.phase_margin_deg),
+        }
+    }
+}
+
+/// Disk margins of the continuous channel loop `L = diag(P_i K_i)` (the decoupled MIMO loop
+/// of the design; the transforms are the decoupler's and leave it diagonal).
+#[derive(Serialize, Debug)]
+struct DiskReport {
+    skew: f64,
+    /// Loop-at-a-time: loop `i` broken, the others closed.
+    single_loop: Vec<DiskOut>,
+    /// All loops perturbed at once (mu upper bound; equals the smallest single-loop
+    /// margin for a diagonal loop).
+    multi_loop: DiskOut,
+    /// The grid (rad/s) of the analysis.
+    omega_rad_s: Vec<f64>,
+    /// Peak over the grid of sigma_max of S and T (L's peak is not bounded).
+    peak_sigma_s: f64,
+    peak_sigma_t: f64,
 }
 
 #[derive(Serialize, Debug)]
@@ -115,11 +169,14 @@ struct Report {
     input_transform: Vec<Vec<f64>>,
     output_transform: Vec<Vec<f64>>,
     u_max: Option<Vec<f64>>,
+    disk_margins: Option<DiskReport>,
 }
 
 struct Analysed {
     out: ChannelOut,
     discrete: DiscreteCompensator,
+    /// `P_i(jw) K_i(jw)` on the grid.
+    loop_samples: Vec<Complex64>,
 }
 
 fn analyse_channel(
@@ -170,8 +227,16 @@ fn analyse_channel(
             slowest_closed_loop_pole: slowest,
             designed,
             sos,
+            loop_tf: {
+                let (kn, kd) = k.to_tf();
+                LoopTf {
+                    num: flexhex::control::poly::poly_mul(&n, &kn),
+                    den: flexhex::control::poly::poly_mul(&d, &kd),
+                }
+            },
         },
         discrete,
+        loop_samples: grid.iter().map(|&w| plant.freq(w) * k.freq(w)).collect(),
     })
 }
 
@@ -368,6 +433,7 @@ pub fn run(args: Args) -> CliResult<()> {
         write_atomic(path, c_header(&origin, &ctl, &nsec, &lim).as_bytes())?;
     }
 
+    let disk = robustness(&analysed, &grid, args.skew, args.plot.as_deref())?;
     let report = Report {
         sample_rate_hz: fs,
         prewarp_hz: cfg.prewarp_hz,
@@ -375,6 +441,7 @@ pub fn run(args: Args) -> CliResult<()> {
         input_transform: rows(&t_u),
         output_transform: rows(&t_y),
         u_max: u_max.map(|u| u.iter().copied().collect()),
+        disk_margins: Some(disk),
     };
     if args.json {
         println!("{}", to_json(&report)?);
@@ -428,4 +495,119 @@ fn print_table(r: &Report) {
             println!("         designed: {d}");
         }
     }
+    if let Some(d) = &r.disk_margins {
+        let row = |name: &str, m: &DiskOut| {
+            println!(
+                "  {name:<10} alpha {:.4} at {:.2} Hz, DGM {} dB, DPM {} deg",
+                m.alpha,
+                m.frequency_hz,
+                opt(m.gain_margin_db, 2),
+                opt(m.phase_margin_deg, 2)
+            )
+        };
+        println!("disk margins (skew {}):", d.skew);
+        row("multi-loop", &d.multi_loop);
+        for (c, m) in r.channels.iter().zip(&d.single_loop) {
+            row(&format!("loop {}", c.name), m);
+        }
+    }
+}
+
+/// Disk margins and the sigma plots of the diagonal channel loop.
+fn robustness(
+    analysed: &[Analysed],
+    grid: &[f64],
+    skew: f64,
+    plot: Option<&std::path::Path>,
+) -> CliResult<DiskReport> {
+    use flexhex::control::{disk_margins, loop_at_a_time};
+    use nalgebra::DMatrix;
+    if !skew.is_finite() {
+        return Err(CliError::input(format!(
+            "--skew must be finite, got {skew}"
+        )));
+    }
+    let n = analysed.len();
+    let l: Vec<DMatrix<Complex64>> = (0..grid.len())
+        .map(|k| {
+            DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+                n,
+                analysed.iter().map(|a| a.loop_samples[k]),
+            ))
+        })
+        .collect();
+    let e = |e: flexhex::control::ControlError| CliError::input(format!("disk margins: {e}"));
+    let multi = disk_margins(&l, grid, skew).map_err(e)?;
+    let single = loop_at_a_time(&l, grid, skew).map_err(e)?;
+    let eye = DMatrix::<Complex64>::identity(n, n);
+    let sv = |m: &DMatrix<Complex64>| -> CliResult<Vec<f64>> {
+        flexhex::lti::freqresp::singular_values(m)
+            .map_err(|e| CliError::input(format!("singular values: {e}")))
+    };
+    let (mut sl, mut ss, mut st) = (Vec::new(), Vec::new(), Vec::new());
+    for lk in &l {
+        let s = (&eye + lk)
+            .try_inverse()
+            .ok_or_else(|| CliError::input("I + L is singular on the grid"))?;
+        let t = &eye - &s;
+        sl.push(sv(lk)?);
+        ss.push(sv(&s)?);
+        st.push(sv(&t)?);
+    }
+    let peak = |v: &[Vec<f64>]| v.iter().map(|s| s[0]).fold(0.0, f64::max);
+    if let Some(p) = plot {
+        use crate::plot::{Panel, Series, write_svg};
+        let f: Vec<f64> = grid.iter().map(|w| w / TWO_PI).collect();
+        let panel = |title: &str, v: &[Vec<f64>]| Panel {
+            title: title.into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "singular value".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![
+                Series::line("sigma_max", f.clone(), v.iter().map(|s| s[0]).collect()),
+                Series {
+                    label: "sigma_min".into(),
+                    x: f.clone(),
+                    y: v.iter().map(|s| s[s.len() - 1]).collect(),
+                    style: crate::plot::Style::Dashed,
+                },
+            ],
+        };
+        let mut alpha = vec![Series::line("multi-loop", f.clone(), multi.alpha.clone())];
+        for (i, c) in single.iter().enumerate() {
+            alpha.push(Series {
+                label: format!("loop {}", i + 1),
+                x: f.clone(),
+                y: c.alpha.clone(),
+                style: crate::plot::Style::Dashed,
+            });
+        }
+        write_svg(
+            p,
+            &[
+                panel("loop transfer L", &sl),
+                panel("sensitivity S = (I + L)^-1", &ss),
+                panel("complementary sensitivity T = L (I + L)^-1", &st),
+                Panel {
+                    title: format!("disk margin alpha (skew {skew})"),
+                    x_label: "frequency (Hz)".into(),
+                    y_label: "alpha".into(),
+                    log_x: true,
+                    log_y: true,
+                    series: alpha,
+                },
+            ],
+            900,
+            320,
+        )?;
+    }
+    Ok(DiskReport {
+        skew,
+        single_loop: single.iter().map(|c| c.worst().into()).collect(),
+        multi_loop: multi.worst().into(),
+        omega_rad_s: grid.to_vec(),
+        peak_sigma_s: peak(&ss),
+        peak_sigma_t: peak(&st),
+    })
 }

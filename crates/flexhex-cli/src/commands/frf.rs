@@ -33,6 +33,11 @@ pub struct Args {
     /// `phase_deg` and `coherence` 6 x 6 x F doubles indexed (output, input, frequency)).
     #[arg(long)]
     out: PathBuf,
+    /// Also write the response as CSV: `freq_hz`, then `mag_db_r{o}_c{i}` (36 columns),
+    /// `phase_deg_r{o}_c{i}` and `coherence_r{o}_c{i}`, row o = output y_o, column i = input
+    /// u_i (1..6), in the order (output, input).
+    #[arg(long, value_name = "FILE.csv")]
+    csv: Option<PathBuf>,
     /// Also plot the Bode magnitude and coherence from input `--input` to all outputs.
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -139,6 +144,29 @@ pub fn run(args: Args) -> CliResult<()> {
             "decoupler": args.decoupler.as_ref().map(|p| p.display().to_string()),
         }),
     )?;
+    if let Some(p) = &args.csv {
+        let mut t = String::from("freq_hz");
+        for kind in ["mag_db", "phase_deg", "coherence"] {
+            for o in 1..=6 {
+                for i in 1..=6 {
+                    t.push_str(&format!(",{kind}_r{o}_c{i}"));
+                }
+            }
+        }
+        t.push('\n');
+        for (k, fk) in frf.freq_hz.iter().enumerate() {
+            t.push_str(&format!("{fk:e}"));
+            for table in [&mag, &phase, &frf.coherence] {
+                for row in table.iter() {
+                    for col in row.iter() {
+                        t.push_str(&format!(",{:e}", col[k]));
+                    }
+                }
+            }
+            t.push('\n');
+        }
+        crate::output::write_atomic(p, t.as_bytes())?;
+    }
     if let Some(p) = &args.plot {
         let j = args.input - 1;
         let keep: Vec<usize> = (1..frf.freq_hz.len())
