@@ -41,8 +41,8 @@ use crate::error::{CliError, CliResult};
 use crate::output::{rows, to_json, write_atomic};
 use flexhex::control::design::closed_loop_poles;
 use flexhex::control::{
-    AntiWindup, ChannelPlant, Compensator, ControllerOptions, DecoupledController,
-    DiscreteCompensator, LoopShape, Margins, PlantOutput, log_grid, margins,
+    AntiWindup, ControllerOptions, DecoupledController, DiscreteCompensator, Margins, log_grid,
+    margins,
 };
 use flexhex::{Matrix6, Vector6};
 use num_complex::Complex64;
