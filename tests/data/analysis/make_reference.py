@@ -13,7 +13,7 @@ The FRFs are computed here from the second-order form alone (no state space):
 on the grid exp(linspace(ln f_min, ln f_max, N)) Hz, with sigma_max and the Frobenius norm.
 
 PSD: `scipy.signal.welch` (hann, nperseg 256, 50 % overlap, detrend constant, density) of
-the two signals in `psd_signal.csv` (made by this script, seed 7, 5 kHz, 8192 samples),
+the two signals in `psd_signal.csv` (made by this script, seed 7, 5 kHz, 8192 samples; fb1 and acc1 are checked, the other channels are small filler noise),
 with the cumulative power sum(P df) and its square root.
 
 Writes `reference.json`. Run: python3 -m venv /tmp/v && /tmp/v/bin/pip install numpy scipy &&
@@ -74,11 +74,13 @@ def main():
     t = np.arange(n) / fs
     x1 = 0.3 * rng.standard_normal(n) + 0.05 * np.sin(2 * np.pi * 120.0 * t)
     x2 = np.convolve(rng.standard_normal(n), np.ones(8) / 8, mode="same") * 2.0 + 1.5
+    # the other ten channels: small independent noise (the dataset reader rejects constant channels)
+    fill = 0.01 * rng.standard_normal((10, n))
     csv = os.path.join(HERE, "psd_signal.csv")
     with open(csv, "w") as fh:
         fh.write("time," + ",".join(f"fb{i}" for i in range(1, 7)) + "," + ",".join(f"acc{i}" for i in range(1, 7)) + "\n")
         for k in range(n):
-            row = [t[k], x1[k]] + [0.0] * 5 + [x2[k]] + [0.0] * 5
+            row = [t[k], x1[k]] + list(fill[:5, k]) + [x2[k]] + list(fill[5:, k])
             fh.write(",".join(repr(float(v)) for v in row) + "\n")
     psd = {}
     for name, x in [("fb1", x1), ("acc1", x2)]:
