@@ -18,7 +18,6 @@ use flexhex::analysis::isolation::{LoopChoice, LoopSpec, StrutLoop};
 use flexhex::analysis::{
     CartesianResponse, compliance, default_band_hz, dvf_default, iff_default, transmissibility,
 };
-use flexhex::control::log_grid;
 use flexhex::model::JointSpaceModel;
 use nalgebra::Point3;
 use serde_json::json;
@@ -216,7 +215,7 @@ fn run_verb(args: Args, verb: Verb) -> CliResult<()> {
     let band = default_band_hz(&model).map_err(|e| CliError::input(format!("modes: {e}")))?;
     let f_min = args.f_min.unwrap_or(band[0]);
     let f_max = args.f_max.unwrap_or(band[1]);
-    let freq = log_grid(f_min, f_max, args.points).map_err(|e| {
+    let freq = flexhex::lti::log_grid_hz(f_min, f_max, args.points).map_err(|e| {
         CliError::input(format!(
             "--f-min {f_min} / --f-max {f_max} / --points {}: {e}",
             args.points
