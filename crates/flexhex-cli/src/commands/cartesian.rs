@@ -106,12 +106,12 @@ fn loop_of(args: &Args, model: &JointSpaceModel) -> CliResult<(LoopSpec, serde_j
         "iff" => {
             let c = iff_default(model, args.gain).map_err(lib)?;
             let d = desc(&c, "iff", "rad/s");
-            Ok((LoopSpec::Closed(c.strut_loop), d))
+            Ok((LoopSpec::Closed(Box::new(c.strut_loop)), d))
         }
         "dvf" => {
             let c = dvf_default(model, args.gain).map_err(lib)?;
             let d = desc(&c, "dvf", "N s/m");
-            Ok((LoopSpec::Closed(c.strut_loop), d))
+            Ok((LoopSpec::Closed(Box::new(c.strut_loop)), d))
         }
         path => {
             if args.gain.is_some() {
@@ -137,12 +137,12 @@ fn loop_of(args: &Args, model: &JointSpaceModel) -> CliResult<(LoopSpec, serde_j
             let tu = matrix6("transforms.input", &t.and_then(|t| t.input.clone()))?;
             let ty = matrix6("transforms.output", &t.and_then(|t| t.output.clone()))?;
             Ok((
-                LoopSpec::Closed(StrutLoop {
+                LoopSpec::Closed(Box::new(StrutLoop {
                     compensators: comps,
                     sensors,
                     input_transform: tu,
                     output_transform: ty,
-                }),
+                })),
                 json!({ "kind": "design", "file": path }),
             ))
         }

@@ -97,26 +97,18 @@ pub fn run(args: Args) -> CliResult<()> {
     )?;
     let mut chans: Vec<Channel> = Vec::new();
     if let Some(fm) = &d.fm {
-        for i in 0..6 {
-            chans.push(Channel {
-                name: FM[i],
-                unit: "N",
-                x: &fm[i],
-            });
+        for (name, x) in FM.iter().zip(fm.iter()) {
+            chans.push(Channel { name, unit: "N", x });
         }
     }
-    for i in 0..6 {
-        chans.push(Channel {
-            name: FB[i],
-            unit: "N",
-            x: &d.fb[i],
-        });
+    for (name, x) in FB.iter().zip(d.fb.iter()) {
+        chans.push(Channel { name, unit: "N", x });
     }
-    for i in 0..6 {
+    for (name, x) in ACC.iter().zip(d.acc.iter()) {
         chans.push(Channel {
-            name: ACC[i],
+            name,
             unit: "m/s^2",
-            x: &d.acc[i],
+            x,
         });
     }
     let cfg = WelchConfig::new(args.nperseg);

@@ -73,7 +73,7 @@ pub enum LoopSpec {
     /// No feedback (`f_m = 0`).
     Open,
     /// Feedback through the strut loop.
-    Closed(StrutLoop),
+    Closed(Box<StrutLoop>),
 }
 
 /// A 6x6 Cartesian frequency response with its per-frequency norms.
