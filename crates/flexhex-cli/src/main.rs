@@ -12,6 +12,7 @@ mod commands;
 mod config;
 #[allow(dead_code)] // the in-memory reader and writers serve `simulate`/`excite` as they land
 mod dataset;
+mod design_file;
 #[allow(dead_code)]
 mod error;
 #[allow(dead_code)] // a reader/writer with a complete API; the verbs use part of it
@@ -66,6 +67,12 @@ enum Command {
     Prioritize(commands::prioritize::Args),
     /// The joint-space linear plant as an FMI 2.0 co-simulation source FMU.
     Fmu(commands::fmu::Args),
+    /// 6x6 transmissibility (base motion -> payload motion), open or closed loop.
+    Transmissibility(commands::cartesian::Args),
+    /// 6x6 compliance (payload wrench -> payload motion), open or closed loop.
+    Compliance(commands::cartesian::Args),
+    /// Noise budgets of a dataset: ASD, cumulative power and amplitude spectra.
+    Psd(commands::psd::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -104,6 +111,9 @@ fn main() {
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Prioritize(a) => commands::prioritize::run(a),
         Command::Fmu(a) => commands::fmu::run(a),
+        Command::Transmissibility(a) => commands::cartesian::run_transmissibility(a),
+        Command::Compliance(a) => commands::cartesian::run_compliance(a),
+        Command::Psd(a) => commands::psd::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

@@ -38,21 +38,23 @@
 //! approximated as `P(jw) ZOH(jw) K_d(e^{jwT})` with `ZOH = (1 - e^{-jwT})/(jwT)`.
 //! Errors name the TOML key and exit with status 2.
 
+use crate::design_file::{ChannelTable, DesignFile, PerStrut, channel_compensator, matrix6};
 use crate::error::{CliError, CliResult};
 use crate::output::{rows, to_json, write_atomic};
-use flexhex::control::design::{closed_loop_poles, iff_max_damping};
+use flexhex::control::design::closed_loop_poles;
 use flexhex::control::{
-    AntiWindup, ChannelPlant, Compensator, ControllerOptions, DecoupledController,
-    DiscreteCompensator, LoopShape, Margins, PlantOutput, margins,
+    AntiWindup, ControllerOptions, DecoupledController, DiscreteCompensator, Margins, margins,
 };
 use flexhex::{Matrix6, Vector6};
 use num_complex::Complex64;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
 /// Most sections per channel in an exported controller.
 pub const MAX_SECTIONS: usize = 8;
+
+const TWO_PI: f64 = 2.0 * PI;
 
 /// Arguments of `flexhex control`.
 #[derive(clap::Args, Debug)]
@@ -67,185 +69,14 @@ pub struct Args {
     /// with the reference C99 step `flexhex_controller.{h,c}` beside it.
     #[arg(long, value_name = "FILE.h")]
     pub export: Option<PathBuf>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct DesignFile {
-    sample_rate_hz: f64,
-    prewarp_hz: Option<f64>,
-    grid: Option<GridTable>,
-    transforms: Option<Transforms>,
-    limits: Option<Limits>,
-    channel: Vec<ChannelTable>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct GridTable {
-    f_min_hz: Option<f64>,
-    f_max_hz: Option<f64>,
-    points: Option<usize>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct Transforms {
-    input: Option<Vec<Vec<f64>>>,
-    output: Option<Vec<Vec<f64>>>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(untagged)]
-enum PerStrut {
-    One(f64),
-    Six(Vec<f64>),
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct Limits {
-    u_max: PerStrut,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct ChannelTable {
-    name: Option<String>,
-    plant: PlantTable,
-    #[serde(default)]
-    compensator: Vec<CompSpec>,
-    design: Option<DesignSpec>,
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-struct PlantTable {
-    mass: f64,
-    damping: f64,
-    stiffness: f64,
-    output: String,
-}
-
-#[derive(Deserialize, Debug, Clone)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-enum CompSpec {
-    Gain {
-        k: f64,
-    },
-    Pid {
-        kp: f64,
-        ki: f64,
-        kd: f64,
-        tf: f64,
-    },
-    LeadLag {
-        k: f64,
-        fz_hz: f64,
-        fp_hz: f64,
-    },
-    Lead {
-        fc_hz: f64,
-        phase_deg: f64,
-    },
-    Notch {
-        f0_hz: f64,
-        zeta_z: f64,
-        zeta_p: f64,
-    },
-    Iff {
-        g: f64,
-        fi_hz: f64,
-    },
-    Dvf {
-        g: f64,
-    },
-    FilteredDerivative {
-        g: f64,
-        ff_hz: f64,
-    },
-    Lowpass2 {
-        f0_hz: f64,
-        zeta: f64,
-    },
-    Integrator {
-        k: f64,
-    },
-}
-
-#[derive(Deserialize, Debug)]
-#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
-enum DesignSpec {
-    LoopShape {
-        crossover_hz: f64,
-        phase_margin_deg: f64,
-        pi_ratio: Option<f64>,
-    },
-    Iff {
-        fi_hz: f64,
-    },
-}
-
-const TWO_PI: f64 = 2.0 * PI;
-
-fn build_comp(key: &str, c: &CompSpec) -> CliResult<Compensator> {
-    let r = match c {
-        CompSpec::Gain { k } => Compensator::gain(*k),
-        CompSpec::Pid { kp, ki, kd, tf } => Compensator::pid(*kp, *ki, *kd, *tf),
-        CompSpec::LeadLag { k, fz_hz, fp_hz } => {
-            Compensator::lead_lag(*k, TWO_PI * fz_hz, TWO_PI * fp_hz)
-        }
-        CompSpec::Lead { fc_hz, phase_deg } => {
-            Compensator::lead_at(TWO_PI * fc_hz, phase_deg.to_radians())
-        }
-        CompSpec::Notch {
-            f0_hz,
-            zeta_z,
-            zeta_p,
-        } => Compensator::notch(TWO_PI * f0_hz, *zeta_z, *zeta_p),
-        CompSpec::Iff { g, fi_hz } => Compensator::iff(*g, TWO_PI * fi_hz),
-        CompSpec::Dvf { g } => Compensator::dvf(*g),
-        CompSpec::FilteredDerivative { g, ff_hz } => {
-            Compensator::filtered_derivative(*g, TWO_PI * ff_hz)
-        }
-        CompSpec::Lowpass2 { f0_hz, zeta } => Compensator::lowpass2(TWO_PI * f0_hz, *zeta),
-        CompSpec::Integrator { k } => Compensator::integrator(*k),
-    };
-    r.map_err(|e| {
-        CliError::input(format!(
-            "{key}: {e} (frequencies in the library error are rad/s)"
-        ))
-    })
-}
-
-fn matrix6(key: &str, v: &Option<Vec<Vec<f64>>>) -> CliResult<Matrix6> {
-    let Some(rows) = v else {
-        return Ok(Matrix6::identity());
-    };
-    if rows.len() != 6 {
-        return Err(CliError::input(format!(
-            "{key} must have 6 rows, got {}",
-            rows.len()
-        )));
-    }
-    let mut m = Matrix6::zeros();
-    for (i, r) in rows.iter().enumerate() {
-        if r.len() != 6 {
-            return Err(CliError::input(format!(
-                "{key}[{i}] must have 6 entries, got {}",
-                r.len()
-            )));
-        }
-        for (j, x) in r.iter().enumerate() {
-            if !x.is_finite() {
-                return Err(CliError::input(format!(
-                    "{key}[{i}][{j}] must be finite, got {x}"
-                )));
-            }
-            m[(i, j)] = *x;
-        }
-    }
-    Ok(m)
+    /// Skew of the disk margins (0: balanced disk, python-control's default; > 0 favours
+    /// gain increase, < 0 gain decrease).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub skew: f64,
+    /// Write the MIMO robustness plot (singular values of L, S, T and the disk margin over
+    /// frequency) as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Margins in output units (Hz, dB).
@@ -284,6 +115,52 @@ struct ChannelOut {
     slowest_closed_loop_pole: Option<[f64; 2]>,
     designed: Option<String>,
     sos: Vec<[f64; 6]>,
+    /// The continuous loop `P_i K_i` as a transfer function (highest power first).
+    loop_tf: LoopTf,
+}
+
+#[derive(Serialize, Debug)]
+struct LoopTf {
+    num: Vec<f64>,
+    den: Vec<f64>,
+}
+
+/// Worst-case disk margins, in output units.
+#[derive(Serialize, Debug)]
+struct DiskOut {
+    alpha: f64,
+    frequency_hz: f64,
+    gain_margin_db: Option<f64>,
+    phase_margin_deg: Option<f64>,
+}
+
+impl From<flexhex::control::DiskMargins> for DiskOut {
+    fn from(m: flexhex::control::DiskMargins) -> Self {
+        let fin = |v: f64| v.is_finite().then_some(v);
+        Self {
+            alpha: m.alpha,
+            frequency_hz: m.omega_alpha / TWO_PI,
+            gain_margin_db: fin(m.gain_margin_db),
+            phase_margin_deg: fin(m.phase_margin_deg),
+        }
+    }
+}
+
+/// Disk margins of the continuous channel loop `L = diag(P_i K_i)` (the decoupled MIMO loop
+/// of the design; the transforms are the decoupler's and leave it diagonal).
+#[derive(Serialize, Debug)]
+struct DiskReport {
+    skew: f64,
+    /// Loop-at-a-time: loop `i` broken, the others closed.
+    single_loop: Vec<DiskOut>,
+    /// All loops perturbed at once (mu upper bound; equals the smallest single-loop
+    /// margin for a diagonal loop).
+    multi_loop: DiskOut,
+    /// The grid (rad/s) of the analysis.
+    omega_rad_s: Vec<f64>,
+    /// Peak over the grid of sigma_max of S and T (L's peak is not bounded).
+    peak_sigma_s: f64,
+    peak_sigma_t: f64,
 }
 
 #[derive(Serialize, Debug)]
@@ -294,27 +171,14 @@ struct Report {
     input_transform: Vec<Vec<f64>>,
     output_transform: Vec<Vec<f64>>,
     u_max: Option<Vec<f64>>,
-}
-
-fn plant_of(key: &str, p: &PlantTable) -> CliResult<ChannelPlant> {
-    let output = match p.output.as_str() {
-        "position" => PlantOutput::Position,
-        "velocity" => PlantOutput::Velocity,
-        "acceleration" => PlantOutput::Acceleration,
-        "force" => PlantOutput::Force,
-        o => {
-            return Err(CliError::input(format!(
-                "{key}.output: unknown {o:?}; one of position, velocity, acceleration, force"
-            )));
-        }
-    };
-    ChannelPlant::new(p.mass, p.damping, p.stiffness, output)
-        .map_err(|e| CliError::input(format!("{key}: {e}")))
+    disk_margins: Option<DiskReport>,
 }
 
 struct Analysed {
     out: ChannelOut,
     discrete: DiscreteCompensator,
+    /// `P_i(jw) K_i(jw)` on the grid.
+    loop_samples: Vec<Complex64>,
 }
 
 fn analyse_channel(
@@ -325,49 +189,7 @@ fn analyse_channel(
     grid: &[f64],
 ) -> CliResult<Analysed> {
     let key = format!("channel[{i}]");
-    let plant = plant_of(&format!("{key}.plant"), &ch.plant)?;
-    let parts = ch
-        .compensator
-        .iter()
-        .enumerate()
-        .map(|(j, c)| build_comp(&format!("{key}.compensator[{j}]"), c))
-        .collect::<CliResult<Vec<_>>>()?;
-    let fixed = Compensator::product(parts.iter());
-    let (k, designed) = match &ch.design {
-        None => (fixed, None),
-        Some(DesignSpec::LoopShape {
-            crossover_hz,
-            phase_margin_deg,
-            pi_ratio,
-        }) => {
-            let d = LoopShape::design(
-                |w| plant.freq(w),
-                TWO_PI * crossover_hz,
-                *phase_margin_deg,
-                *pi_ratio,
-                &fixed,
-            )
-            .map_err(|e| CliError::input(format!("{key}.design (loop_shape): {e}")))?;
-            (
-                d.compensator,
-                Some(format!(
-                    "loop_shape: crossover {crossover_hz} Hz, phase margin {phase_margin_deg} deg, lead {:.2} deg",
-                    d.lead_phase_deg
-                )),
-            )
-        }
-        Some(DesignSpec::Iff { fi_hz }) => {
-            let d = iff_max_damping(&plant, TWO_PI * fi_hz)
-                .map_err(|e| CliError::input(format!("{key}.design (iff): {e}")))?;
-            (
-                d.compensator.then(&fixed),
-                Some(format!(
-                    "iff: gain {:.6e}, max damping ratio {:.4}",
-                    d.gain, d.damping
-                )),
-            )
-        }
-    };
+    let (plant, k, designed) = channel_compensator(i, ch)?;
     if k.sections.len() > MAX_SECTIONS {
         return Err(CliError::input(format!(
             "{key}.compensator: {} second-order sections, at most {MAX_SECTIONS}",
@@ -407,8 +229,16 @@ fn analyse_channel(
             slowest_closed_loop_pole: slowest,
             designed,
             sos,
+            loop_tf: {
+                let (kn, kd) = k.to_tf();
+                LoopTf {
+                    num: flexhex::control::poly::poly_mul(&n, &kn),
+                    den: flexhex::control::poly::poly_mul(&d, &kd),
+                }
+            },
         },
         discrete,
+        loop_samples: grid.iter().map(|&w| plant.freq(w) * k.freq(w)).collect(),
     })
 }
 
@@ -639,6 +469,7 @@ pub fn run(args: Args) -> CliResult<()> {
         write_export(path, &c_header(&origin, &ctl, &nsec, &lim))?;
     }
 
+    let disk = robustness(&analysed, &grid, args.skew, args.plot.as_deref())?;
     let report = Report {
         sample_rate_hz: fs,
         prewarp_hz: cfg.prewarp_hz,
@@ -646,6 +477,7 @@ pub fn run(args: Args) -> CliResult<()> {
         input_transform: rows(&t_u),
         output_transform: rows(&t_y),
         u_max: u_max.map(|u| u.iter().copied().collect()),
+        disk_margins: Some(disk),
     };
     if args.json {
         println!("{}", to_json(&report)?);
@@ -699,6 +531,121 @@ fn print_table(r: &Report) {
             println!("         designed: {d}");
         }
     }
+    if let Some(d) = &r.disk_margins {
+        let row = |name: &str, m: &DiskOut| {
+            println!(
+                "  {name:<10} alpha {:.4} at {:.2} Hz, DGM {} dB, DPM {} deg",
+                m.alpha,
+                m.frequency_hz,
+                opt(m.gain_margin_db, 2),
+                opt(m.phase_margin_deg, 2)
+            )
+        };
+        println!("disk margins (skew {}):", d.skew);
+        row("multi-loop", &d.multi_loop);
+        for (c, m) in r.channels.iter().zip(&d.single_loop) {
+            row(&format!("loop {}", c.name), m);
+        }
+    }
+}
+
+/// Disk margins and the sigma plots of the diagonal channel loop.
+fn robustness(
+    analysed: &[Analysed],
+    grid: &[f64],
+    skew: f64,
+    plot: Option<&std::path::Path>,
+) -> CliResult<DiskReport> {
+    use flexhex::control::{disk_margins, loop_at_a_time};
+    use nalgebra::DMatrix;
+    if !skew.is_finite() {
+        return Err(CliError::input(format!(
+            "--skew must be finite, got {skew}"
+        )));
+    }
+    let n = analysed.len();
+    let l: Vec<DMatrix<Complex64>> = (0..grid.len())
+        .map(|k| {
+            DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+                n,
+                analysed.iter().map(|a| a.loop_samples[k]),
+            ))
+        })
+        .collect();
+    let e = |e: flexhex::control::ControlError| CliError::input(format!("disk margins: {e}"));
+    let multi = disk_margins(&l, grid, skew).map_err(e)?;
+    let single = loop_at_a_time(&l, grid, skew).map_err(e)?;
+    let eye = DMatrix::<Complex64>::identity(n, n);
+    let sv = |m: &DMatrix<Complex64>| -> CliResult<Vec<f64>> {
+        flexhex::lti::freqresp::singular_values(m)
+            .map_err(|e| CliError::input(format!("singular values: {e}")))
+    };
+    let (mut sl, mut ss, mut st) = (Vec::new(), Vec::new(), Vec::new());
+    for lk in &l {
+        let s = (&eye + lk)
+            .try_inverse()
+            .ok_or_else(|| CliError::input("I + L is singular on the grid"))?;
+        let t = &eye - &s;
+        sl.push(sv(lk)?);
+        ss.push(sv(&s)?);
+        st.push(sv(&t)?);
+    }
+    let peak = |v: &[Vec<f64>]| v.iter().map(|s| s[0]).fold(0.0, f64::max);
+    if let Some(p) = plot {
+        use crate::plot::{Panel, Series, write_svg};
+        let f: Vec<f64> = grid.iter().map(|w| w / TWO_PI).collect();
+        let panel = |title: &str, v: &[Vec<f64>]| Panel {
+            title: title.into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "singular value".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![
+                Series::line("sigma_max", f.clone(), v.iter().map(|s| s[0]).collect()),
+                Series {
+                    label: "sigma_min".into(),
+                    x: f.clone(),
+                    y: v.iter().map(|s| s[s.len() - 1]).collect(),
+                    style: crate::plot::Style::Dashed,
+                },
+            ],
+        };
+        let mut alpha = vec![Series::line("multi-loop", f.clone(), multi.alpha.clone())];
+        for (i, c) in single.iter().enumerate() {
+            alpha.push(Series {
+                label: format!("loop {}", i + 1),
+                x: f.clone(),
+                y: c.alpha.clone(),
+                style: crate::plot::Style::Dashed,
+            });
+        }
+        write_svg(
+            p,
+            &[
+                panel("loop transfer L", &sl),
+                panel("sensitivity S = (I + L)^-1", &ss),
+                panel("complementary sensitivity T = L (I + L)^-1", &st),
+                Panel {
+                    title: format!("disk margin alpha (skew {skew})"),
+                    x_label: "frequency (Hz)".into(),
+                    y_label: "alpha".into(),
+                    log_x: true,
+                    log_y: true,
+                    series: alpha,
+                },
+            ],
+            900,
+            320,
+        )?;
+    }
+    Ok(DiskReport {
+        skew,
+        single_loop: single.iter().map(|c| c.worst().into()).collect(),
+        multi_loop: multi.worst().into(),
+        omega_rad_s: grid.to_vec(),
+        peak_sigma_s: peak(&ss),
+        peak_sigma_t: peak(&st),
+    })
 }
 
 #[cfg(test)]
