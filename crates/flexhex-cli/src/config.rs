@@ -28,6 +28,25 @@ pub struct HexapodArgs {
     pub config: Option<PathBuf>,
 }
 
+/// `--plant`: the plant standing in for the hardware.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantArg {
+    /// The nonlinear rigid-body plant (exact geometry, gravity, RK4).
+    Nonlinear,
+    /// The joint-space LTI model, ZOH-discretized.
+    Linear,
+}
+
+impl PlantArg {
+    /// The library's plant kind.
+    pub fn kind(self) -> flexhex::sim::PlantKind {
+        match self {
+            PlantArg::Nonlinear => flexhex::sim::PlantKind::Nonlinear,
+            PlantArg::Linear => flexhex::sim::PlantKind::Linear,
+        }
+    }
+}
+
 /// A loaded hexapod with its validation warnings.
 pub struct Loaded {
     /// The hexapod.

@@ -1,4 +1,5 @@
-//! Datasets: a sample rate plus named channels, read and written as CSV or NPY.
+//! Datasets: CSV and NPY files of measurement records ([`flexhex::data::Record`], the
+//! library's one record type; a row is a [`flexhex::data::Sample`]).
 //!
 //! | channel | meaning | unit | required |
 //! | --- | --- | --- | --- |
@@ -28,6 +29,7 @@
 
 use crate::error::{CliError, CliResult};
 use crate::output::{write_atomic, write_json};
+use flexhex::data::{Record, Sample};
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
@@ -50,19 +52,6 @@ pub struct ReadOptions {
     pub columns: Option<Vec<String>>,
 }
 
-/// One sample (row) of a dataset.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Sample {
-    /// Time (s), if the dataset has a `time` column.
-    pub time: Option<f64>,
-    /// Base forces `fb1..fb6` (N).
-    pub fb: [f64; 6],
-    /// Strut-axis accelerations `acc1..acc6` (m/s^2).
-    pub acc: [f64; 6],
-    /// Motor forces `fm1..fm6` (N), if present.
-    pub fm: Option<[f64; 6]>,
-}
-
 /// What a pass over a dataset found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
@@ -74,21 +63,6 @@ pub struct Summary {
     pub has_fm: bool,
     /// Whether a time column is present.
     pub has_time: bool,
-}
-
-/// A whole dataset in memory (for writing, and for small data).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Dataset {
-    /// Sample rate (Hz).
-    pub rate_hz: f64,
-    /// Time (s), optional.
-    pub time: Option<Vec<f64>>,
-    /// Base forces `fb1..fb6` (N), one vector per channel.
-    pub fb: [Vec<f64>; 6],
-    /// Accelerations `acc1..acc6` (m/s^2).
-    pub acc: [Vec<f64>; 6],
-    /// Motor forces `fm1..fm6` (N), optional.
-    pub fm: Option<[Vec<f64>; 6]>,
 }
 
 /// Where a file column goes.
@@ -235,7 +209,7 @@ impl Tracker {
                         self.t_first = v;
                     }
                     self.t_last = v;
-                    s.time = Some(v);
+                    s.t = Some(v);
                 }
                 Slot::Fb(i) => s.fb[i] = v,
                 Slot::Acc(i) => s.acc[i] = v,
@@ -334,23 +308,18 @@ pub fn for_each_sample(
     }
 }
 
-/// Read a whole dataset into memory. The rate must be known (flag, metadata or time).
+/// Read a whole dataset into a [`Record`]. The rate must be known (flag, metadata or time).
+/// Without a `time` column the times are `k / rate_hz`; without `fm1..fm6` the record's
+/// `fm` is `None`; the clip counts of a file are unknown (`clips: None`).
 ///
 /// # Errors
 /// As [`for_each_sample`]; [`CliError::Input`] if no sample rate is given.
-pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Dataset> {
-    let mut d = Dataset {
-        rate_hz: 0.0,
-        time: None,
-        fb: Default::default(),
-        acc: Default::default(),
-        fm: None,
-    };
-    let mut time = Vec::new();
+pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Record> {
+    let mut d = Record::default();
     let mut fm: [Vec<f64>; 6] = Default::default();
     let summary = for_each_sample(path, opts, |s| {
-        if let Some(t) = s.time {
-            time.push(t);
+        if let Some(t) = s.t {
+            d.t.push(t);
         }
         for i in 0..6 {
             d.fb[i].push(s.fb[i]);
@@ -369,7 +338,10 @@ pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Dataset> {
             path.display()
         ))
     })?;
-    d.time = summary.has_time.then_some(time);
+    if !summary.has_time {
+        let rate = d.rate_hz;
+        d.t = (0..d.len()).map(|k| k as f64 / rate).collect();
+    }
     d.fm = summary.has_fm.then_some(fm);
     Ok(d)
 }
@@ -696,43 +668,32 @@ fn read_npy(
     tracker.finish(&layout, meta)
 }
 
-impl Dataset {
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.fb[0].len()
+/// Column names and data in file order: time, fb1..fb6, acc1..acc6, fm1..fm6 (time when
+/// the record has times, fm when it has motor forces).
+fn columns(d: &Record) -> CliResult<Vec<(&'static str, &[f64])>> {
+    let mut cols: Vec<(&'static str, &[f64])> = Vec::new();
+    if !d.t.is_empty() {
+        cols.push((TIME, &d.t));
     }
-
-    /// Whether the dataset has no samples.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
+    for (name, c) in FB.iter().zip(&d.fb) {
+        cols.push((name, c));
     }
-
-    /// Column names and data in file order: time, fb1..fb6, acc1..acc6, fm1..fm6.
-    fn columns(&self) -> CliResult<Vec<(&'static str, &[f64])>> {
-        let mut cols: Vec<(&'static str, &[f64])> = Vec::new();
-        if let Some(t) = &self.time {
-            cols.push((TIME, t));
-        }
-        for (name, c) in FB.iter().zip(&self.fb) {
+    for (name, c) in ACC.iter().zip(&d.acc) {
+        cols.push((name, c));
+    }
+    if let Some(fm) = &d.fm {
+        for (name, c) in FM.iter().zip(fm) {
             cols.push((name, c));
         }
-        for (name, c) in ACC.iter().zip(&self.acc) {
-            cols.push((name, c));
-        }
-        if let Some(fm) = &self.fm {
-            for (name, c) in FM.iter().zip(fm) {
-                cols.push((name, c));
-            }
-        }
-        let n = self.len();
-        if let Some((name, c)) = cols.iter().find(|(_, c)| c.len() != n) {
-            return Err(CliError::input(format!(
-                "dataset: channel {name} has {} samples, fb1 has {n}",
-                c.len()
-            )));
-        }
-        Ok(cols)
     }
+    let n = d.len();
+    if let Some((name, c)) = cols.iter().find(|(_, c)| c.len() != n) {
+        return Err(CliError::input(format!(
+            "dataset: channel {name} has {} samples, fb1 has {n}",
+            c.len()
+        )));
+    }
+    Ok(cols)
 }
 
 /// Write a dataset as CSV (`# rate_hz=...` comment, header row, one row per sample; values
@@ -740,9 +701,9 @@ impl Dataset {
 ///
 /// # Errors
 /// [`CliError::Input`] if channel lengths differ; [`CliError::Runtime`] on IO failure.
-pub fn write_csv(path: &Path, d: &Dataset) -> CliResult<()> {
+pub fn write_csv(path: &Path, d: &Record) -> CliResult<()> {
     use std::fmt::Write as _;
-    let cols = d.columns()?;
+    let cols = columns(d)?;
     let mut s = String::with_capacity(d.len() * cols.len() * 20 + 200);
     let _ = writeln!(s, "# rate_hz={}", d.rate_hz);
     let names: Vec<&str> = cols.iter().map(|(n, _)| *n).collect();
@@ -765,8 +726,8 @@ pub fn write_csv(path: &Path, d: &Dataset) -> CliResult<()> {
 ///
 /// # Errors
 /// As [`write_csv`].
-pub fn write_npy(path: &Path, d: &Dataset) -> CliResult<()> {
-    let cols = d.columns()?;
+pub fn write_npy(path: &Path, d: &Record) -> CliResult<()> {
+    let cols = columns(d)?;
     let n = d.len();
     let mut header = format!(
         "{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {}), }}",
@@ -800,18 +761,19 @@ pub fn write_npy(path: &Path, d: &Dataset) -> CliResult<()> {
 mod tests {
     use super::*;
 
-    fn sample_dataset(n: usize, with_fm: bool) -> Dataset {
+    fn sample_dataset(n: usize, with_fm: bool) -> Record {
         let ch = |k: usize| {
             (0..n)
                 .map(|i| ((i * 7 + k * 3) % 11) as f64 * 0.25 - 1.0 + k as f64)
                 .collect::<Vec<_>>()
         };
-        Dataset {
+        Record {
             rate_hz: 5000.0,
-            time: Some((0..n).map(|i| i as f64 / 5000.0).collect()),
+            t: (0..n).map(|i| i as f64 / 5000.0).collect(),
             fb: std::array::from_fn(ch),
             acc: std::array::from_fn(|k| ch(k + 6)),
             fm: with_fm.then(|| std::array::from_fn(|k| ch(k + 12))),
+            clips: None,
         }
     }
 
@@ -833,7 +795,7 @@ mod tests {
     fn npy_fortran_order_and_columns_flag() {
         let dir = tempfile::tempdir().unwrap();
         let d = sample_dataset(50, false);
-        let cols = d.columns().unwrap();
+        let cols = columns(&d).unwrap();
         let names: Vec<String> = cols.iter().map(|(n, _)| n.to_string()).collect();
         let mut header = format!(
             "{{'descr': '<f8', 'fortran_order': True, 'shape': ({}, {}), }}",

@@ -20,6 +20,7 @@ mod output;
 mod plot;
 #[allow(dead_code)] // used by the reproduce targets as they move to the library
 mod progress;
+mod present;
 #[allow(dead_code)] // used by calibrate
 mod report;
 

@@ -4,14 +4,15 @@
 //!
 //! `cargo run --release --example 03_calibrate_uw`
 
-use flexhex::calibrate::{Scenario, simulate_and_calibrate};
+use flexhex::scenario::NoProgress;
+use flexhex::scenario::calibrate::{self, Options};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t0 = std::time::Instant::now();
-    let mut sc = Scenario::chen2002(1);
+    let mut sc = Options::chen2002(1);
     if let Ok(v) = std::env::var("CW") {
         let p: Vec<f64> = v.split(',').map(|x| x.parse().unwrap_or(0.0)).collect();
-        sc.counterweight_removed = Some(flexhex::calibrate::Counterweight {
+        sc.counterweight_removed = Some(calibrate::Counterweight {
             mass: p[0],
             position_p: nalgebra::Point3::new(p[1], p[2], p[3]),
         });
@@ -23,9 +24,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sc.validation_samples = v.parse().unwrap_or(131072);
     }
     if std::env::var("LINEAR").is_ok() {
-        sc.plant = flexhex::calibrate::PlantKind::Linear;
+        sc.plant = flexhex::sim::PlantKind::Linear;
     }
-    let cal = simulate_and_calibrate(&sc, &mut |_, _| {})?;
+    let cal = calibrate::run(&sc, &NoProgress)?;
     println!(
         "elapsed {:.1} s, samples {}",
         t0.elapsed().as_secs_f64(),
@@ -50,7 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             v.separation_db,
             v.separation_all_db,
             v.rga_number,
-            v.saturation.stroke_total()
+            v.saturation.map_or(0, |s| s.stroke_total())
         );
     }
     let id = &cal.validations[2];

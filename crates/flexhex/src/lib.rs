@@ -40,8 +40,8 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
-pub mod calibrate;
 pub mod control;
+pub mod data;
 pub mod decouple;
 pub mod frf;
 pub mod geometry;

@@ -5,7 +5,7 @@ use flexhex::model::JointSpaceModel;
 use flexhex::reference::{self, UW_STROKE};
 use flexhex::sim::{
     ChainConfig, LinearPlant, ManufacturingSpread, NonlinearConfig, NonlinearPlant, Quantizer,
-    SimError, perturb, run_experiment, with_point_mass,
+    SimError, perturb, run_experiment, run_experiment_with_truth, with_point_mass,
 };
 use flexhex::spatial::skew;
 use nalgebra::{Matrix3, Point3};
@@ -38,17 +38,16 @@ fn sine(n: usize, amp: f64, f: f64, phase: f64) -> Vec<f64> {
 fn stroke_saturation_is_counted_per_strut() {
     let hex = reference::uw();
     let mut plant = LinearPlant::new(&hex, DT).unwrap();
-    let chain = ChainConfig {
-        record_truth: true,
-        ..ChainConfig::default()
-    };
+    let chain = ChainConfig::default();
     let n = 5000;
     // Strut 5 alone driven at 10 Hz (quasi-static, compliance about 1/k): 90 N is 1.4 strokes.
     let mut cmd = vec![vec![0.0; n]; 6];
     cmd[4] = sine(n, 90.0, 10.0, 0.0);
-    let rec = run_experiment(&mut plant, &cmd, &chain, 3).unwrap();
-    let tr = rec.truth.as_ref().unwrap();
-    let sat = &rec.saturation;
+    let exp = run_experiment_with_truth(&mut plant, &cmd, &chain, 3).unwrap();
+    let tr = &exp.truth;
+    let sat = exp.record.clips.unwrap();
+    // The truth rides beside the record; the record is the one run_experiment returns.
+    assert_eq!(exp.record, run_experiment(&mut plant, &cmd, &chain, 3).unwrap());
     for i in 0..6 {
         let want = tr.extension[i]
             .iter()
@@ -69,8 +68,8 @@ fn stroke_saturation_is_counted_per_strut() {
     // Half the drive stays inside the stroke: nothing counted.
     cmd[4] = sine(n, 30.0, 10.0, 0.0);
     let rec = run_experiment(&mut plant, &cmd, &chain, 3).unwrap();
-    assert_eq!(rec.saturation.stroke, [0; 6]);
-    assert_eq!(rec.saturation.total(), 0);
+    assert_eq!(rec.clips.unwrap().stroke, [0; 6]);
+    assert_eq!(rec.clips.unwrap().total(), 0);
 }
 
 #[test]
@@ -88,13 +87,16 @@ fn dac_and_adc_clipping_are_counted() {
         ..ChainConfig::default()
     };
     let rec = run_experiment(&mut plant, &cmd, &chain, 0).unwrap();
-    assert_eq!(rec.saturation.dac, [0, 100, 0, 0, 0, 0]);
-    let applied_max = rec.fm[1].iter().fold(0.0f64, |a, &b| a.max(b));
+    let sat = rec.clips.unwrap();
+    assert_eq!(sat.dac, [0, 100, 0, 0, 0, 0]);
+    let applied_max = rec.fm.as_ref().unwrap()[1]
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b));
     assert!(applied_max < 100.0 && applied_max > 99.99);
     // The 100 N kicks pass straight to the base forces (feedthrough): the +-20 N ADC clips.
-    assert!(rec.saturation.force_adc[1] >= 100, "{:?}", rec.saturation);
+    assert!(sat.force_adc[1] >= 100, "{sat:?}");
     let clipped = rec.fb[1].iter().filter(|f| f.abs() >= 20.0 - 1e-3).count();
-    assert!(clipped >= rec.saturation.force_adc[1]);
+    assert!(clipped >= sat.force_adc[1]);
 }
 
 #[test]
@@ -173,7 +175,7 @@ fn nonlinear_plant_runs_in_the_chain() {
     let rec = run_experiment(&mut plant, &cmd, &ChainConfig::default(), 5).unwrap();
     assert_eq!(rec.len(), n);
     assert!(rec.acc[0].iter().any(|a| a.abs() > 0.1));
-    assert_eq!(rec.saturation.total(), 0);
+    assert_eq!(rec.clips.unwrap().total(), 0);
 }
 
 #[test]
@@ -274,12 +276,10 @@ fn experiment_starts_from_the_plants_rest_base() {
         ..NonlinearConfig::default()
     };
     let mut plant = NonlinearPlant::new(&hex, cfg).unwrap();
-    let chain = ChainConfig {
-        record_truth: true,
-        ..ChainConfig::default()
-    };
-    let rec = run_experiment(&mut plant, &vec![vec![0.0; 200]; 6], &chain, 0).unwrap();
-    let tr = rec.truth.unwrap();
+    let chain = ChainConfig::default();
+    let tr = run_experiment_with_truth(&mut plant, &vec![vec![0.0; 200]; 6], &chain, 0)
+        .unwrap()
+        .truth;
     let peak = tr
         .extension
         .iter()

@@ -6,7 +6,7 @@ use flexhex::reference::{self, UW_STRUT_LENGTH};
 use flexhex::signal::coriolis::{SIGMA_UNIFORM, energy_ratio_bound, energy_ratio_stationary};
 use flexhex::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
 use flexhex::sim::{
-    ChainConfig, NonlinearConfig, NonlinearPlant, coriolis_energy_ratio, run_experiment,
+    ChainConfig, NonlinearConfig, NonlinearPlant, coriolis_energy_ratio, run_experiment_with_truth,
 };
 use std::f64::consts::PI;
 
@@ -20,20 +20,17 @@ fn measured_coriolis_energy_ratio_is_below_eq_28() {
         ..NoiseConfig::default()
     })
     .unwrap();
-    let chain = ChainConfig {
-        record_truth: true,
-        ..ChainConfig::default()
-    };
+    let chain = ChainConfig::default();
     let mut plant = NonlinearPlant::new(&hex, NonlinearConfig::default()).unwrap();
-    let rec = run_experiment(&mut plant, &exc.channels, &chain, 1).unwrap();
-    let sat = rec.saturation;
+    let exp = run_experiment_with_truth(&mut plant, &exc.channels, &chain, 1).unwrap();
+    let sat = exp.record.clips.unwrap();
     assert_eq!(sat.total(), 0, "{sat:?}");
-    let r = coriolis_energy_ratio(&rec).unwrap();
+    let r = coriolis_energy_ratio(&exp).unwrap();
     let stroke = chain.stroke_m;
     let bound = energy_ratio_bound(UW_STRUT_LENGTH, stroke, 160.0 * PI, SIGMA_UNIFORM).unwrap();
     // The stationary estimate with the measured RMS extension as sigma A.
-    let tr = rec.truth.as_ref().unwrap();
-    let n = rec.len() as f64;
+    let tr = &exp.truth;
+    let n = exp.record.len() as f64;
     let rms_ext = (tr
         .extension
         .iter()

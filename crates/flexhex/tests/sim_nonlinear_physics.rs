@@ -5,7 +5,7 @@
 
 use flexhex::sim::{
     BaseMotion, ChainConfig, LinearPlant, NonlinearConfig, NonlinearPlant, Plant, PlantInput,
-    PlantOutput, coriolis_energy_ratio, run_experiment,
+    PlantOutput, coriolis_energy_ratio, run_experiment_with_truth,
 };
 use flexhex::spatial::{Pose, join, pose_from_chi};
 use flexhex::{Vector6, reference};
@@ -145,7 +145,6 @@ fn multisine(n: usize, amp: f64) -> Vec<Vec<f64>> {
 fn coriolis_terms_grow_with_amplitude_squared_and_vanish_in_linear_plant() {
     let hex = reference::uw();
     let chain = ChainConfig {
-        record_truth: true,
         force_noise_rms: 0.0,
         acc_noise_rms: 0.0,
         acc_adc: flexhex::sim::Quantizer {
@@ -167,13 +166,14 @@ fn coriolis_terms_grow_with_amplitude_squared_and_vanish_in_linear_plant() {
     // 45 N brings the struts to about 90 % of the +-0.025 in stroke.
     for amp in [10.0, 20.0, 45.0] {
         let mut plant = NonlinearPlant::new(&hex, NonlinearConfig::default()).unwrap();
-        let rec = run_experiment(&mut plant, &multisine(n, amp), &chain, 1).unwrap();
-        let r = coriolis_energy_ratio(&rec).unwrap();
+        let exp = run_experiment_with_truth(&mut plant, &multisine(n, amp), &chain, 1).unwrap();
+        let r = coriolis_energy_ratio(&exp).unwrap();
+        let sat = exp.record.clips.unwrap();
         println!(
             "amp {amp} N: peak |l - l0| {:?} m; fixed-axis ratio {:.3e}, Coriolis E2/E1 {:.3e}",
-            rec.saturation.max_abs_extension_m, r.fixed_axis_total, r.coriolis_total
+            sat.max_abs_extension_m, r.fixed_axis_total, r.coriolis_total
         );
-        assert_eq!(rec.saturation.stroke_total(), 0);
+        assert_eq!(sat.stroke_total(), 0);
         ratios.push(r);
     }
     // Energy ratios of second-order terms to first-order signals scale with amplitude^2.
@@ -184,8 +184,8 @@ fn coriolis_terms_grow_with_amplitude_squared_and_vanish_in_linear_plant() {
     assert!(ratios[0].coriolis_total > 1e-12);
     // The linear plant has neither.
     let mut lin = LinearPlant::new(&hex, 1.0 / 5000.0).unwrap();
-    let rec = run_experiment(&mut lin, &multisine(n, 20.0), &chain, 1).unwrap();
-    let r = coriolis_energy_ratio(&rec).unwrap();
+    let exp = run_experiment_with_truth(&mut lin, &multisine(n, 20.0), &chain, 1).unwrap();
+    let r = coriolis_energy_ratio(&exp).unwrap();
     assert_eq!(r.fixed_axis_total, 0.0);
     assert_eq!(r.coriolis_total, 0.0);
 }

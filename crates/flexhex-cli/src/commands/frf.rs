@@ -6,7 +6,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::write_json;
 use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::Matrix6;
-use flexhex::frf::{WelchConfig, h1};
+use flexhex::frf::{WelchConfig, h1_record};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -88,12 +88,12 @@ pub fn run(args: Args) -> CliResult<()> {
             ..Default::default()
         },
     )?;
-    let fm = d.fm.as_ref().ok_or_else(|| {
-        CliError::input(format!(
+    if d.fm.is_none() {
+        return Err(CliError::input(format!(
             "--data {}: needs the motor forces fm1..fm6",
             args.data.display()
-        ))
-    })?;
+        )));
+    }
     let (tu, ty) = match &args.decoupler {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -110,11 +110,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let tu_inv = tu
         .try_inverse()
         .ok_or_else(|| CliError::input("--decoupler: input_transform is singular"))?;
-    let u = flexhex::calibrate::transform(&tu_inv, fm);
-    let y = flexhex::calibrate::transform(&ty, &d.fb);
-    let ins: Vec<&[f64]> = u.iter().map(|c| c.as_slice()).collect();
-    let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
-    let frf = h1(&ins, &outs, d.rate_hz, &WelchConfig::new(args.nperseg))
+    let frf = h1_record(&d, &tu_inv, &ty, &WelchConfig::new(args.nperseg))
         .map_err(|e| CliError::input(format!("--data {}: {e}", args.data.display())))?;
     let mag: Vec<Vec<Vec<f64>>> = (0..6)
         .map(|o| (0..6).map(|i| frf.magnitude_db(o, i)).collect())

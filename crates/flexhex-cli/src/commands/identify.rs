@@ -90,7 +90,7 @@ pub fn run(args: Args) -> CliResult<()> {
     };
     let lib = |e: IdentifyError| CliError::input(format!("identify {}: {e}", path.display()));
     let mut gram = Gram::new(6).map_err(lib)?;
-    let summary = for_each_sample(path, &opts, |s| gram.push(&s.acc, &s.fb).map_err(lib))?;
+    let summary = for_each_sample(path, &opts, |s| gram.push_sample(s).map_err(lib))?;
     let (x, sym, d, rank): (_, _, Diagnostics, _) = match args.method {
         Method::Spde => {
             let e = spde(&gram).map_err(lib)?;

@@ -2,12 +2,10 @@
 //! `acc1..6`, `time`) through the measurement chain, in the format `identify`, `frf` and
 //! `calibrate --data` read.
 
-use crate::config::HexapodArgs;
-use crate::dataset::{Dataset, write_csv, write_npy};
+use crate::config::{HexapodArgs, PlantArg};
+use crate::dataset::{write_csv, write_npy};
 use crate::error::{CliError, CliResult};
-use flexhex::sim::{
-    ChainConfig, LinearPlant, NonlinearConfig, NonlinearPlant, Plant, run_experiment,
-};
+use flexhex::sim::{ChainConfig, run_experiment};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `flexhex simulate`.
@@ -18,9 +16,9 @@ pub struct Args {
     /// Excitation CSV (`time,fm1..fm6`, as written by `flexhex excite`).
     #[arg(long)]
     excitation: PathBuf,
-    /// linear (ZOH joint-space model) or nonlinear (rigid body, exact geometry).
-    #[arg(long, default_value = "nonlinear")]
-    plant: String,
+    /// The plant: nonlinear (rigid body, exact geometry) or linear (ZOH joint-space model).
+    #[arg(long, value_enum, default_value_t = PlantArg::Nonlinear)]
+    plant: PlantArg,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -132,47 +130,24 @@ pub fn run(args: Args) -> CliResult<()> {
     let exc = read_excitation(&args.excitation)?;
     let dt = 1.0 / exc.rate_hz;
     let sim_err = |e: flexhex::sim::SimError| CliError::input(format!("simulate: {e}"));
-    let mut plant: Box<dyn Plant> = match args.plant.as_str() {
-        "linear" => Box::new(LinearPlant::new(&hex, dt).map_err(sim_err)?),
-        "nonlinear" => Box::new(
-            NonlinearPlant::new(
-                &hex,
-                NonlinearConfig {
-                    dt,
-                    ..NonlinearConfig::default()
-                },
-            )
-            .map_err(sim_err)?,
-        ),
-        other => {
-            return Err(CliError::input(format!(
-                "--plant: {other:?} is not linear or nonlinear"
-            )));
-        }
-    };
+    let kind = args.plant.kind();
+    let mut plant = kind.build(&hex, dt).map_err(sim_err)?;
     let chain = ChainConfig {
         sample_rate_hz: exc.rate_hz,
         ..ChainConfig::default()
     };
     let rec = run_experiment(plant.as_mut(), &exc.fm, &chain, args.seed).map_err(sim_err)?;
-    let d = Dataset {
-        rate_hz: exc.rate_hz,
-        time: Some(rec.t.clone()),
-        fb: rec.fb,
-        acc: rec.acc,
-        fm: Some(rec.fm),
-    };
     if ext == "npy" {
-        write_npy(&args.out, &d)?
+        write_npy(&args.out, &rec)?
     } else {
-        write_csv(&args.out, &d)?
+        write_csv(&args.out, &rec)?
     }
-    let s = &rec.saturation;
+    let s = rec.clips.unwrap_or_default();
     println!(
         "{} samples at {} Hz on the {} plant of {} -> {}; saturation: DAC {}, force ADC {}, accelerometer ADC {}, stroke {} (max |extension| {:.3e} m)",
         rec.t.len(),
         exc.rate_hz,
-        args.plant,
+        kind.name(),
         hex.name,
         args.out.display(),
         s.dac.iter().sum::<usize>(),

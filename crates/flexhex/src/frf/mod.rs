@@ -87,6 +87,9 @@ pub enum FrfError {
          dependent (excite them independently)"
     )]
     DependentInputs(usize),
+    /// The measurement record lacks a channel or is malformed.
+    #[error(transparent)]
+    Record(#[from] crate::data::DataError),
 }
 
 /// Segmenting of a Welch estimate.
@@ -486,4 +489,23 @@ fn cholesky_solve(l: &[Complex64], n: usize, b: &mut [Complex64], r: usize) {
             b[i * r + c] = v / l[i * n + i].re;
         }
     }
+}
+
+/// H1 of a measurement record from the decoupled inputs `u = T_u^-1 f_m` (6) to the decoupled
+/// outputs `y = T_y f_b` (6) of a static decoupler (Chen & McInroy eq. 12; identities give the
+/// plant from motor to base forces), at the record's rate. `tu_inv` is `T_u^-1`.
+///
+/// # Errors
+/// [`FrfError::Record`] when the record has no motor forces; those of [`h1`].
+pub fn h1_record(
+    rec: &crate::data::Record,
+    tu_inv: &crate::Matrix6,
+    ty: &crate::Matrix6,
+    cfg: &WelchConfig,
+) -> Result<Frf, FrfError> {
+    let u = crate::data::transform(tu_inv, rec.fm("the FRF is from the motor forces")?);
+    let y = crate::data::transform(ty, &rec.fb);
+    let ins: Vec<&[f64]> = u.iter().map(|c| c.as_slice()).collect();
+    let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
+    h1(&ins, &outs, rec.rate_hz, cfg)
 }

@@ -162,6 +162,35 @@ impl Gram {
         Ok(gram)
     }
 
+    /// Add one measured sample of the joint-space identification (Chen & McInroy eq. 15,
+    /// `f_b = Mp p_u''`): `A` row = the strut-axis accelerations, `B` row = the base forces.
+    /// For a Gram of `n = 6`; does not allocate.
+    ///
+    /// # Errors
+    /// As [`Gram::push`].
+    #[inline]
+    pub fn push_sample(&mut self, s: &crate::data::Sample) -> Result<(), IdentifyError> {
+        self.push(&s.acc, &s.fb)
+    }
+
+    /// The Gram (`n = 6`) of a whole record, sample by sample as [`Gram::push_sample`].
+    ///
+    /// # Errors
+    /// As [`Gram::push`].
+    pub fn from_record(rec: &crate::data::Record) -> Result<Self, IdentifyError> {
+        let mut g = Gram::new(6)?;
+        let mut a = [0.0; 6];
+        let mut b = [0.0; 6];
+        for k in 0..rec.len() {
+            for i in 0..6 {
+                a[i] = rec.acc[i].get(k).copied().unwrap_or(f64::NAN);
+                b[i] = rec.fb[i].get(k).copied().unwrap_or(f64::NAN);
+            }
+            g.push(&a, &b)?;
+        }
+        Ok(g)
+    }
+
     /// Add one sample: row `a` of `A` and row `b` of `B` (length n each). Does not allocate.
     ///
     /// # Errors

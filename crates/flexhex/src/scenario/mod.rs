@@ -12,6 +12,10 @@
 //! Layering: this module sits above every model, simulator and estimator and may use
 //! [`crate::reference`]; nothing below it imports it.
 
+pub mod calibrate;
+pub mod chen2001_pointing;
+pub mod chen2002_decoupling;
+
 use thiserror::Error;
 
 /// Progress of a long experiment, reported by the library and drawn by a face (a progress

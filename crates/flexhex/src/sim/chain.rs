@@ -2,6 +2,7 @@
 //! command through a 16-bit DAC, base force rings and strut-axis accelerometers with white
 //! noise and 16-bit ADCs, 5 kHz, strut stroke +-0.025 in; and the experiment runner.
 
+use crate::data::{ClipCounts, Record};
 use super::{Plant, PlantInput, PlantOutput, SimError, UW_SAMPLE_RATE_HZ};
 use crate::reference::UW_STROKE;
 use rand::RngExt;
@@ -90,9 +91,6 @@ pub struct ChainConfig {
     /// Strut stroke limit (m), `|l - l_0|` beyond it is counted per strut. Default
     /// +-0.025 in ([`UW_STROKE`]).
     pub stroke_m: f64,
-    /// Keep the true (noise-free, unquantized) signals in [`ExperimentRecord::truth`].
-    /// Default `false`.
-    pub record_truth: bool,
 }
 
 impl Default for ChainConfig {
@@ -105,7 +103,6 @@ impl Default for ChainConfig {
             acc_adc: Quantizer::bits16(50.0),
             acc_noise_rms: 2e-3,
             stroke_m: UW_STROKE,
-            record_truth: false,
         }
     }
 }
@@ -138,39 +135,6 @@ impl ChainConfig {
     }
 }
 
-/// Saturation and clipping counts of an experiment, per strut/channel (1..6 in index order
-/// 0..5): never silent.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ClipCounts {
-    /// Samples whose force command was clipped by the DAC range.
-    pub dac: [usize; 6],
-    /// Samples whose base force (with noise) was clipped by the force ADC range.
-    pub force_adc: [usize; 6],
-    /// Samples whose acceleration (with noise) was clipped by the accelerometer ADC range.
-    pub acc_adc: [usize; 6],
-    /// Samples with the strut beyond its stroke, `|l - l_0| > stroke_m` (the plant has no end
-    /// stop: these samples are physically invalid and must be discarded or the excitation
-    /// lowered).
-    pub stroke: [usize; 6],
-    /// Largest `|l - l_0|` seen per strut (m).
-    pub max_abs_extension_m: [f64; 6],
-}
-
-impl ClipCounts {
-    /// All counts added up (DAC, ADCs and stroke).
-    pub fn total(&self) -> usize {
-        self.dac.iter().sum::<usize>()
-            + self.force_adc.iter().sum::<usize>()
-            + self.acc_adc.iter().sum::<usize>()
-            + self.stroke.iter().sum::<usize>()
-    }
-
-    /// Stroke saturations added up over the struts.
-    pub fn stroke_total(&self) -> usize {
-        self.stroke.iter().sum()
-    }
-}
-
 /// The true signals of an experiment (noise-free, unquantized), per strut, one value per
 /// sample; see [`super::PlantOutput`] for the definitions.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -187,36 +151,14 @@ pub struct ExperimentTruth {
     pub extension: [Vec<f64>; 6],
 }
 
-/// The record of one experiment: per-sample columns of equal length `n`.
+/// A simulated experiment: the measurement [`Record`] (what a real recording would hold)
+/// and the simulation-only truth beside it.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct ExperimentRecord {
-    /// Sample rate (Hz).
-    pub sample_rate_hz: f64,
-    /// Sample times (s), `k / sample_rate_hz`.
-    pub t: Vec<f64>,
-    /// Motor forces applied (N): the DAC's output for the command.
-    pub fm: [Vec<f64>; 6],
-    /// Measured base forces (N): true `f_b` + noise, through the force ADC.
-    pub fb: [Vec<f64>; 6],
-    /// Measured strut-axis accelerations (m/s^2): true `u_i . p_i''` + noise, through the
-    /// accelerometer ADC.
-    pub acc: [Vec<f64>; 6],
-    /// Clipping and stroke saturation counts.
-    pub saturation: ClipCounts,
-    /// The true signals, when [`ChainConfig::record_truth`] is set.
-    pub truth: Option<ExperimentTruth>,
-}
-
-impl ExperimentRecord {
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    /// `true` when there are no samples.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
+pub struct Experiment {
+    /// What the sensors measured, with the clip counts (`clips` is always `Some`).
+    pub record: Record,
+    /// The true (noise-free, unquantized) signals.
+    pub truth: ExperimentTruth,
 }
 
 fn check_excitation(fm_cmd: &[Vec<f64>]) -> Result<usize, SimError> {
@@ -258,8 +200,25 @@ pub fn run_experiment<P: Plant + ?Sized>(
     fm_cmd: &[Vec<f64>],
     chain: &ChainConfig,
     seed: u64,
-) -> Result<ExperimentRecord, SimError> {
+) -> Result<Record, SimError> {
     run_experiment_with(plant, fm_cmd, chain, seed, |_, _| {})
+}
+
+/// Run an experiment with the base at rest and no exogenous wrench, keeping the true
+/// (noise-free, unquantized) signals beside the record: see [`run_experiment_with`]. The
+/// record (and the noise drawn) is the one [`run_experiment`] returns for the same arguments.
+///
+/// # Errors
+/// As [`run_experiment_with`].
+pub fn run_experiment_with_truth<P: Plant + ?Sized>(
+    plant: &mut P,
+    fm_cmd: &[Vec<f64>],
+    chain: &ChainConfig,
+    seed: u64,
+) -> Result<Experiment, SimError> {
+    let mut truth = ExperimentTruth::default();
+    let record = run(plant, fm_cmd, chain, seed, |_, _| {}, Some(&mut truth))?;
+    Ok(Experiment { record, truth })
 }
 
 /// Run an experiment: reset the plant, then for each sample `k` quantize the force command
@@ -268,7 +227,7 @@ pub fn run_experiment<P: Plant + ?Sized>(
 /// at the previous sample, and starts with the base at rest at [`Plant::rest_base`] and no
 /// wrench), step the plant, add white noise to the base forces and
 /// accelerations and quantize them through the ADCs, and count DAC/ADC clipping and stroke
-/// saturation per channel. Noise is drawn from `ChaCha8Rng::seed_from_u64(seed)`, per sample
+/// saturation per channel (the record's `clips`, always `Some`). Noise is drawn from `ChaCha8Rng::seed_from_u64(seed)`, per sample
 /// six force noises then six acceleration noises.
 ///
 /// Shapes: `fm_cmd` is 6 channels (struts 1..6) of `n` samples (N).
@@ -278,15 +237,31 @@ pub fn run_experiment<P: Plant + ?Sized>(
 /// non-finite command (naming channel and sample); [`SimError::BadConfig`] for a bad chain;
 /// [`SimError::SampleRate`] when the plant's `dt` is not `1 / sample_rate_hz` (to 1e-9
 /// relative); the plant's errors.
-// Indexing `fm_cmd[i][k]` is safe: `check_excitation` has checked 6 channels of `n` samples.
-#[allow(clippy::needless_range_loop)]
 pub fn run_experiment_with<P, F>(
     plant: &mut P,
     fm_cmd: &[Vec<f64>],
     chain: &ChainConfig,
     seed: u64,
+    inputs: F,
+) -> Result<Record, SimError>
+where
+    P: Plant + ?Sized,
+    F: FnMut(usize, &mut PlantInput),
+{
+    run(plant, fm_cmd, chain, seed, inputs, None)
+}
+
+/// The experiment loop of [`run_experiment_with`], filling `truth` when given.
+// Indexing `fm_cmd[i][k]` is safe: `check_excitation` has checked 6 channels of `n` samples.
+#[allow(clippy::needless_range_loop)]
+fn run<P, F>(
+    plant: &mut P,
+    fm_cmd: &[Vec<f64>],
+    chain: &ChainConfig,
+    seed: u64,
     mut inputs: F,
-) -> Result<ExperimentRecord, SimError>
+    mut truth: Option<&mut ExperimentTruth>,
+) -> Result<Record, SimError>
 where
     P: Plant + ?Sized,
     F: FnMut(usize, &mut PlantInput),
@@ -305,28 +280,26 @@ where
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let col = || Vec::with_capacity(n);
     let cols = || std::array::from_fn::<Vec<f64>, 6, _>(|_| col());
-    let mut rec = ExperimentRecord {
-        sample_rate_hz: chain.sample_rate_hz,
-        t: col(),
-        fm: cols(),
-        fb: cols(),
-        acc: cols(),
-        saturation: ClipCounts::default(),
-        truth: None,
-    };
-    let mut truth = chain.record_truth.then(|| ExperimentTruth {
-        fb: cols(),
-        acc: cols(),
-        acc_fixed: cols(),
-        coriolis: cols(),
-        extension: cols(),
-    });
+    let mut t = col();
+    let mut fm = cols();
+    let mut fb = cols();
+    let mut acc = cols();
+    if let Some(tr) = truth.as_deref_mut() {
+        *tr = ExperimentTruth {
+            fb: cols(),
+            acc: cols(),
+            acc_fixed: cols(),
+            coriolis: cols(),
+            extension: cols(),
+        };
+    }
     let mut input = PlantInput {
         base: plant.rest_base(),
         ..PlantInput::default()
     };
     let mut out = PlantOutput::default();
-    let sat = &mut rec.saturation;
+    let mut clips = ClipCounts::default();
+    let sat = &mut clips;
     for k in 0..n {
         for i in 0..6 {
             let (f, clip) = chain.dac.apply(fm_cmd[i][k]);
@@ -335,15 +308,15 @@ where
         }
         inputs(k, &mut input);
         plant.step(&input, &mut out)?;
-        rec.t.push(k as f64 * chain_dt);
+        t.push(k as f64 * chain_dt);
         for i in 0..6 {
-            rec.fm[i].push(input.f_m[i]);
+            fm[i].push(input.f_m[i]);
             let noise: f64 = rng.sample(StandardNormal);
             let (f, clip) = chain
                 .force_adc
                 .apply(out.f_b[i] + chain.force_noise_rms * noise);
             sat.force_adc[i] += clip as usize;
-            rec.fb[i].push(f);
+            fb[i].push(f);
         }
         for i in 0..6 {
             let noise: f64 = rng.sample(StandardNormal);
@@ -351,14 +324,14 @@ where
                 .acc_adc
                 .apply(out.acc[i] + chain.acc_noise_rms * noise);
             sat.acc_adc[i] += clip as usize;
-            rec.acc[i].push(a);
+            acc[i].push(a);
             let e = out.extension[i].abs();
             sat.stroke[i] += (e > chain.stroke_m) as usize;
             if !(e <= sat.max_abs_extension_m[i]) {
                 sat.max_abs_extension_m[i] = e;
             }
         }
-        if let Some(tr) = truth.as_mut() {
+        if let Some(tr) = truth.as_deref_mut() {
             for i in 0..6 {
                 tr.fb[i].push(out.f_b[i]);
                 tr.acc[i].push(out.acc[i]);
@@ -368,8 +341,14 @@ where
             }
         }
     }
-    rec.truth = truth;
-    Ok(rec)
+    Ok(Record {
+        rate_hz: chain.sample_rate_hz,
+        t,
+        fm: Some(fm),
+        fb,
+        acc,
+        clips: Some(clips),
+    })
 }
 
 /// Measured Coriolis energy ratios of an experiment (for comparison with the bound of
@@ -389,16 +368,13 @@ pub struct CoriolisRatio {
     pub coriolis_total: f64,
 }
 
-/// The measured Coriolis energy ratios of `rec` ([`CoriolisRatio`]); the record needs the truth
-/// columns ([`ChainConfig::record_truth`]).
+/// The measured Coriolis energy ratios of an experiment ([`CoriolisRatio`]), from its measured
+/// accelerations and its truth ([`run_experiment_with_truth`]).
 ///
 /// # Errors
-/// [`SimError::Record`] when the truth columns are missing or the measured acceleration of a
-/// strut has zero energy.
-pub fn coriolis_energy_ratio(rec: &ExperimentRecord) -> Result<CoriolisRatio, SimError> {
-    let tr = rec.truth.as_ref().ok_or_else(|| {
-        SimError::Record("the Coriolis ratio needs the truth columns (record_truth)".into())
-    })?;
+/// [`SimError::Record`] when the measured acceleration of a strut has zero energy.
+pub fn coriolis_energy_ratio(exp: &Experiment) -> Result<CoriolisRatio, SimError> {
+    let (rec, tr) = (&exp.record, &exp.truth);
     let mut fixed = [0.0; 6];
     let mut cor = [0.0; 6];
     let (mut ef, mut ec, mut e1) = (0.0, 0.0, 0.0);

@@ -2,6 +2,11 @@
 //! plant" perturbations, and the measurement chain of the UW experiment (Chen & McInroy
 //! Sec. V; Chen 2001 Sec. 2.4).
 //!
+//! An experiment ([`run_experiment`]) returns the one measurement record of the crate,
+//! [`crate::data::Record`], the same type a real recording is read into; the simulation-only
+//! truth (noise-free signals, strut extensions) comes separately, in [`Experiment`]
+//! ([`run_experiment_with_truth`]).
+//!
 //! ## Plants
 //!
 //! Every plant implements [`Plant`]: one call of [`Plant::step`] per sample period `dt`, with
@@ -34,8 +39,8 @@ mod nonlinear;
 mod perturb;
 
 pub use chain::{
-    ChainConfig, ClipCounts, CoriolisRatio, ExperimentRecord, ExperimentTruth, Quantizer,
-    coriolis_energy_ratio, run_experiment, run_experiment_with,
+    ChainConfig, CoriolisRatio, Experiment, ExperimentTruth, Quantizer, coriolis_energy_ratio,
+    run_experiment, run_experiment_with, run_experiment_with_truth,
 };
 pub use linear::{LinearPlant, zoh};
 pub use nonlinear::{NonlinearConfig, NonlinearPlant};
@@ -232,6 +237,47 @@ pub(crate) fn check_dt(dt: f64) -> Result<(), SimError> {
             field: "dt".into(),
             requirement: "positive and finite",
             value: dt,
+        })
+    }
+}
+
+/// Which plant stands in for the hardware.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantKind {
+    /// The joint-space LTI model, ZOH-discretized ([`LinearPlant`]).
+    Linear,
+    /// The nonlinear rigid-body plant ([`NonlinearPlant`], default [`NonlinearConfig`] but
+    /// for `dt`).
+    Nonlinear,
+}
+
+impl PlantKind {
+    /// `linear` or `nonlinear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Linear => "linear",
+            PlantKind::Nonlinear => "nonlinear",
+        }
+    }
+
+    /// Build this plant of `hex` with sample period `dt` (s).
+    ///
+    /// # Errors
+    /// The plant's construction errors ([`LinearPlant::new`], [`NonlinearPlant::new`]).
+    pub fn build(
+        self,
+        hex: &crate::geometry::Hexapod,
+        dt: f64,
+    ) -> Result<Box<dyn Plant>, SimError> {
+        Ok(match self {
+            PlantKind::Linear => Box::new(LinearPlant::new(hex, dt)?),
+            PlantKind::Nonlinear => Box::new(NonlinearPlant::new(
+                hex,
+                NonlinearConfig {
+                    dt,
+                    ..NonlinearConfig::default()
+                },
+            )?),
         })
     }
 }

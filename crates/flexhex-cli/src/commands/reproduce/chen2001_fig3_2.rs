@@ -46,7 +46,7 @@ use flexhex::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run as 
 use flexhex::identify::{Gram, spde, symmetric_procrustes};
 use flexhex::model::JointSpaceModel;
 use flexhex::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
-use flexhex::sim::{ChainConfig, LinearPlant, run_experiment};
+use flexhex::sim::{ChainConfig, LinearPlant, run_experiment_with_truth};
 use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_distr::StandardNormal;
@@ -295,7 +295,6 @@ pub fn run(args: &Args) -> CliResult<()> {
     let mp = DMatrix::from_fn(6, 6, |i, j| mp6[(i, j)]);
     // The plant runs noise-free; every condition measures the true signals itself.
     let chain = ChainConfig {
-        record_truth: true,
         force_noise_rms: 0.0,
         acc_noise_rms: 0.0,
         ..ChainConfig::default()
@@ -320,13 +319,11 @@ pub fn run(args: &Args) -> CliResult<()> {
             })
             .map_err(|e| e.to_string())?;
             let mut plant = LinearPlant::new(&hex, 1.0 / rate).map_err(|e| e.to_string())?;
-            let rec = run_experiment(&mut plant, &exc.channels, &chain, rng.random::<u64>())
-                .map_err(|e| e.to_string())?;
-            let truth = rec
-                .truth
-                .as_ref()
-                .ok_or_else(|| "record without truth".to_string())?;
-            let n = rec.len();
+            let exp =
+                run_experiment_with_truth(&mut plant, &exc.channels, &chain, rng.random::<u64>())
+                    .map_err(|e| e.to_string())?;
+            let truth = &exp.truth;
+            let n = exp.record.len();
             let rms = |c: &[Vec<f64>; 6]| {
                 (c.iter()
                     .map(|v| v.iter().map(|x| x * x).sum::<f64>())
@@ -375,7 +372,7 @@ pub fn run(args: &Args) -> CliResult<()> {
                 cov_acc,
                 rms_force,
                 rms_acc,
-                saturated: saturated + rec.saturation.total(),
+                saturated: saturated + exp.record.clips.map_or(0, |c| c.total()),
             })
         },
         || bar.inc(1),

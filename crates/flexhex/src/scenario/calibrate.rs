@@ -4,7 +4,7 @@
 //!
 //! Two entry points share every step after the measurement:
 //!
-//! * [`simulate_and_calibrate`]: the [`Scenario`] builds a "true" plant from the design
+//! * [`run`]: the [`Options`] build a "true" plant from the design
 //!   (a counterweight taken off, plus manufacturing variances), runs the identification
 //!   experiment on it (band-limited noise on the six voice coils, the measurement chain of
 //!   [`crate::sim::ChainConfig`]), identifies `Mp` from the base forces and strut-axis
@@ -12,7 +12,7 @@
 //!   design, V from the design `Mp`, V from the identified `Mp`) and validates each in a
 //!   separate experiment driving the decoupled inputs `u` with independent noise, estimating the
 //!   6x6 frequency response from `u` to `y = T_y f_b` (H1, coherence).
-//! * [`calibrate_measured`]: the same from a measured record (a real user's path). Without
+//! * [`run_measured`]: the same from a measured [`Record`] (a real user's path). Without
 //!   separate validation experiments, the decoupled signals are formed from the one record:
 //!   `u = T_u^-1 f_m`, `y = T_y f_b` (the transforms are static, so this is the experiment
 //!   that would have been run with `u` as the excitation; only the excitation's spectrum
@@ -20,20 +20,25 @@
 //!
 //! Channel separation and the RGA number are those of [`crate::decouple::Coupling`], taken
 //! from the estimated FRF over the band (default 30-100 Hz, channel 5, as the paper).
+//!
+//! Progress: [`run`] reports three stages to a [`Progress`] (`identification experiment`,
+//! `SPDE estimate of Mp`, `validation experiments` of 3 units); [`run_measured`] is quick
+//! and reports none.
 
+use super::{Progress, ScenarioError};
+use crate::Matrix6;
+use crate::data::{ClipCounts, Record, transform};
 use crate::decouple::{DecoupleError, DecoupleOptions, Method, coupling, decouple};
-use crate::frf::{Frf, FrfError, WelchConfig, h1};
+use crate::frf::{Frf, FrfError, WelchConfig, h1_record};
 use crate::geometry::Hexapod;
 use crate::identify::{Gram, IdentifyError, SpdeEstimate, spde, symmetric_procrustes};
 use crate::model::{JointSpaceModel, ModelError, Problem};
 use crate::signal::SignalError;
 use crate::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
 use crate::sim::{
-    ChainConfig, ClipCounts, CoriolisRatio, ExperimentRecord, LinearPlant, ManufacturingSpread,
-    NonlinearConfig, NonlinearPlant, Plant, SimError, coriolis_energy_ratio, perturb,
-    run_experiment, with_point_mass,
+    ChainConfig, CoriolisRatio, ManufacturingSpread, PlantKind, SimError, coriolis_energy_ratio,
+    perturb, run_experiment, run_experiment_with_truth, with_point_mass,
 };
-use crate::{Matrix6, Vector6};
 use nalgebra::{Complex, DMatrix, Point3};
 
 /// Errors of the calibration pipeline (each names the step that failed).
@@ -78,18 +83,27 @@ pub struct Counterweight {
     pub position_p: Point3<f64>,
 }
 
-/// Which plant stands in for the hardware.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlantKind {
-    /// The joint-space LTI model, ZOH-discretized ([`LinearPlant`]).
-    Linear,
-    /// The nonlinear rigid-body plant ([`NonlinearPlant`]).
-    Nonlinear,
+impl From<CalibrateError> for ScenarioError {
+    fn from(e: CalibrateError) -> Self {
+        let step = match &e {
+            CalibrateError::Parameter { field, .. } => {
+                return ScenarioError::option(*field, e.to_string());
+            }
+            CalibrateError::Sim(_) => "simulation",
+            CalibrateError::Signal(_) => "excitation",
+            CalibrateError::Identify(_) => "identification",
+            CalibrateError::Decouple(_) => "decoupling",
+            CalibrateError::Model(_) => "model",
+            CalibrateError::Frf(_) => "frequency response",
+        };
+        ScenarioError::step(step)(e)
+    }
 }
 
-/// Everything that defines a simulated calibration.
+/// Everything that defines a simulated calibration (the scenario); [`Default`] is
+/// [`Options::chen2002`] with seed 1.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Scenario {
+pub struct Options {
     /// The design model (what the engineer believes).
     pub design: Hexapod,
     /// A counterweight present in the design and taken off the true plant (`None`: none).
@@ -127,7 +141,13 @@ pub const CHEN2002_COUNTERWEIGHT: Counterweight = Counterweight {
     position_p: Point3::new(0.0, 0.0, -0.20),
 };
 
-impl Scenario {
+impl Default for Options {
+    fn default() -> Self {
+        Self::chen2002(1)
+    }
+}
+
+impl Options {
     /// The UW experiment of Chen & McInroy Figs. 2-4 / Chen 2001 Figs. 2.1-2.3: design `uw`,
     /// true plant `uw` with [`CHEN2002_COUNTERWEIGHT`] removed and
     /// [`ManufacturingSpread::typical`] variances, the nonlinear plant, 262,144 samples of
@@ -168,17 +188,30 @@ impl Scenario {
     }
 }
 
-/// Stages of the pipeline, for progress reports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stage {
-    /// Running the identification experiment.
-    Identification,
-    /// Estimating Mp.
-    Estimation,
-    /// Validation experiment `i` of `n`.
-    Validation(usize, usize),
-    /// Estimating frequency responses.
-    Frf,
+/// What defines a calibration from a measured record ([`run_measured`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredOptions {
+    /// The design model (what the engineer believes): `J`, and the design `Mp` of the
+    /// J^T and design-V decouplers.
+    pub design: Hexapod,
+    /// Welch segmenting of the FRF estimates.
+    pub welch: WelchConfig,
+    /// Band of the coupling metrics (Hz).
+    pub band_hz: (f64, f64),
+    /// The channel whose separation is reported (0-based; 4 is the paper's channel 5).
+    pub channel: usize,
+}
+
+impl MeasuredOptions {
+    /// The paper's setting for `design`: `nperseg` 8192, channel 5 over 30-100 Hz.
+    pub fn new(design: Hexapod) -> Self {
+        Self {
+            design,
+            welch: WelchConfig::new(8192),
+            band_hz: (30.0, 100.0),
+            channel: 4,
+        }
+    }
 }
 
 /// One decoupler and its validation.
@@ -199,8 +232,9 @@ pub struct Validation {
     pub separation_all_db: Vec<f64>,
     /// RGA number, mean over the band.
     pub rga_number: f64,
-    /// Saturation counts of the validation experiment (zero for measured data).
-    pub saturation: ClipCounts,
+    /// Saturation counts of the validation experiment (`None` for measured data: no
+    /// separate experiment was run).
+    pub saturation: Option<ClipCounts>,
 }
 
 /// The result of a calibration.
@@ -220,8 +254,9 @@ pub struct Calibration {
     pub design_relative_error: Option<f64>,
     /// Samples of the identification record.
     pub samples: usize,
-    /// Saturation counts of the identification experiment.
-    pub saturation: ClipCounts,
+    /// Saturation counts of the identification experiment (the record's `clips`: `None`
+    /// when unknown, as for a measured file).
+    pub saturation: Option<ClipCounts>,
     /// Measured Coriolis energy ratios of the identification experiment (simulated only).
     pub coriolis: Option<CoriolisRatio>,
     /// The three validations.
@@ -232,27 +267,26 @@ pub struct Calibration {
     pub channel: usize,
 }
 
+/// `Mp` identified from a record by SPDE, and by symmetric Procrustes for comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identified {
+    /// The SPDE estimate (Chen 2001 eq. 3.11, Chen & McInroy eq. 16).
+    pub spde: SpdeEstimate,
+    /// The symmetric Procrustes estimate (6 x 6, kg).
+    pub sp: DMatrix<f64>,
+}
+
 /// Mp by SPDE (and SP for comparison) from a record: `A` = strut-axis accelerations,
-/// `B` = base forces (eq. 15: `f_b = Mp p_u''`), rows = samples.
+/// `B` = base forces (eq. 15: `f_b = Mp p_u''`), rows = samples
+/// ([`Gram::from_record`]).
 ///
 /// # Errors
 /// [`CalibrateError::Identify`].
-pub fn identify_record(
-    rec: &ExperimentRecord,
-) -> Result<(SpdeEstimate, DMatrix<f64>), CalibrateError> {
-    let mut g = Gram::new(6)?;
-    let mut a = [0.0; 6];
-    let mut b = [0.0; 6];
-    for k in 0..rec.len() {
-        for i in 0..6 {
-            a[i] = rec.acc[i][k];
-            b[i] = rec.fb[i][k];
-        }
-        g.push(&a, &b)?;
-    }
-    let est = spde(&g)?;
+pub fn identify(rec: &Record) -> Result<Identified, CalibrateError> {
+    let g = Gram::from_record(rec)?;
+    let spde = spde(&g)?;
     let sp = symmetric_procrustes(&g)?.x;
-    Ok((est, sp))
+    Ok(Identified { spde, sp })
 }
 
 fn to_matrix6(x: &DMatrix<f64>) -> Matrix6 {
@@ -287,23 +321,6 @@ fn decouplers(
     ])
 }
 
-/// Apply a constant 6x6 transform to six signal columns: `y[k] = T x[k]` for every sample
-/// (e.g. `y = T_y f_b`, `u = T_u^-1 f_m`). Columns must have equal lengths (the first
-/// column's length is used).
-// `k` walks the samples of six equally long columns.
-#[allow(clippy::needless_range_loop)]
-pub fn transform(t: &Matrix6, x: &[Vec<f64>; 6]) -> [Vec<f64>; 6] {
-    let n = x[0].len();
-    let mut out: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(n));
-    for k in 0..n {
-        let y = t * Vector6::from_fn(|i, _| x[i].get(k).copied().unwrap_or(0.0));
-        for (o, yi) in out.iter_mut().zip(y.iter()) {
-            o.push(*yi);
-        }
-    }
-    out
-}
-
 fn metrics(
     frf: &Frf,
     band: (f64, f64),
@@ -334,112 +351,86 @@ fn metrics(
     Ok((sep, all, c.mean_rga_number()))
 }
 
-fn make_plant(
-    hex: &Hexapod,
-    kind: PlantKind,
-    rate_hz: f64,
-) -> Result<Box<dyn Plant>, CalibrateError> {
-    let dt = 1.0 / rate_hz;
-    Ok(match kind {
-        PlantKind::Linear => Box::new(LinearPlant::new(hex, dt)?),
-        PlantKind::Nonlinear => Box::new(NonlinearPlant::new(
-            hex,
-            NonlinearConfig {
-                dt,
-                ..NonlinearConfig::default()
-            },
-        )?),
-    })
-}
-
 fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
 }
 
-/// Run the simulated calibration of `scenario` (module doc). `progress(stage, fraction)` is
-/// called between steps.
+/// Run the simulated calibration of `opts` (module doc), reporting its stages to `progress`.
 ///
 /// # Errors
-/// Any step's error, wrapped in [`CalibrateError`].
-pub fn simulate_and_calibrate(
-    scenario: &Scenario,
-    progress: &mut dyn FnMut(Stage, f64),
-) -> Result<Calibration, CalibrateError> {
-    if scenario.channel >= 6 {
+/// Any step's error, wrapped in [`CalibrateError`]; [`CalibrateError::Parameter`] for a
+/// `channel` beyond 0..=5 or a non-positive `validation_rms_n`.
+pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Calibration, CalibrateError> {
+    if opts.channel >= 6 {
         return Err(CalibrateError::Parameter {
             field: "channel",
             requirement: "0..=5",
-            value: scenario.channel as f64,
+            value: opts.channel as f64,
         });
     }
-    if !(scenario.validation_rms_n.is_finite() && scenario.validation_rms_n > 0.0) {
+    if !(opts.validation_rms_n.is_finite() && opts.validation_rms_n > 0.0) {
         return Err(CalibrateError::Parameter {
             field: "validation_rms_n",
             requirement: "positive and finite",
-            value: scenario.validation_rms_n,
+            value: opts.validation_rms_n,
         });
     }
-    let rate = scenario.excitation.rate_hz;
-    let truth = scenario.true_plant()?;
-    let design_model = JointSpaceModel::new(&scenario.design)?;
+    let rate = opts.excitation.rate_hz;
+    let truth = opts.true_plant()?;
+    let design_model = JointSpaceModel::new(&opts.design)?;
     let true_model = JointSpaceModel::new(&truth)?;
-    let mut plant = make_plant(&truth, scenario.plant, rate)?;
-    let mut chain = scenario.chain;
+    let mut plant = opts.plant.build(&truth, 1.0 / rate)?;
+    let mut chain = opts.chain;
     chain.sample_rate_hz = rate;
 
-    progress(Stage::Identification, 0.0);
-    let exc = band_limited_noise(&scenario.excitation)?;
-    let mut id_chain = chain;
-    id_chain.record_truth = scenario.plant == PlantKind::Nonlinear;
-    let rec = run_experiment(plant.as_mut(), &exc.channels, &id_chain, scenario.seed)?;
-    let coriolis = if id_chain.record_truth {
-        Some(coriolis_energy_ratio(&rec)?)
+    progress.start("identification experiment", 1);
+    let exc = band_limited_noise(&opts.excitation)?;
+    // The nonlinear plant also yields the measured Coriolis ratio, from the truth columns;
+    // the record (and its noise) is the same either way.
+    let (rec, coriolis) = if opts.plant == PlantKind::Nonlinear {
+        let exp = run_experiment_with_truth(plant.as_mut(), &exc.channels, &chain, opts.seed)?;
+        let c = coriolis_energy_ratio(&exp)?;
+        (exp.record, Some(c))
     } else {
-        None
+        let rec = run_experiment(plant.as_mut(), &exc.channels, &chain, opts.seed)?;
+        (rec, None)
     };
-    progress(Stage::Estimation, 0.0);
-    let (est, sp) = identify_record(&rec)?;
+    progress.advance(1);
+    progress.finish();
+    progress.start("SPDE estimate of Mp", 1);
+    let Identified { spde: est, sp } = identify(&rec)?;
     let mp_hat = to_matrix6(&est.x);
     let rel = |m: &Matrix6| (m - true_model.mp).norm() / true_model.mp.norm();
+    progress.advance(1);
+    progress.finish();
 
     let decs = decouplers(&design_model, &mp_hat)?;
     let n_val = decs.len();
+    progress.start("validation experiments", n_val as u64);
     let mut validations = Vec::with_capacity(n_val);
     for (vi, (name, tu, ty)) in decs.into_iter().enumerate() {
-        progress(Stage::Validation(vi + 1, n_val), vi as f64 / n_val as f64);
         let cfg = NoiseConfig {
-            samples: scenario.validation_samples,
-            seed: scenario.seed.wrapping_add(1000 + vi as u64),
+            samples: opts.validation_samples,
+            seed: opts.seed.wrapping_add(1000 + vi as u64),
             amplitude: Amplitude::Rms(1.0),
-            ..scenario.excitation.clone()
+            ..opts.excitation.clone()
         };
         let u = band_limited_noise(&cfg)?.channels;
         let fm = transform(&tu, &u);
         let peak_rms = fm.iter().map(|c| rms(c)).fold(0.0, f64::max);
-        let scale = scenario.validation_rms_n / peak_rms;
+        let scale = opts.validation_rms_n / peak_rms;
         let u: [Vec<f64>; 6] = u.map(|c| c.into_iter().map(|x| x * scale).collect());
         let fm: Vec<Vec<f64>> = transform(&tu, &u).into_iter().collect();
         let vrec = run_experiment(
             plant.as_mut(),
             &fm,
             &chain,
-            scenario.seed.wrapping_add(2000 + vi as u64),
+            opts.seed.wrapping_add(2000 + vi as u64),
         )?;
-        progress(Stage::Frf, (vi as f64 + 0.5) / n_val as f64);
-        let y = transform(&ty, &vrec.fb);
         // The DAC's output is the motor force actually applied; u seen by the plant is
         // T_u^-1 of it (equal to the command up to quantization).
-        let tu_inv = tu
-            .try_inverse()
-            .ok_or(DecoupleError::Model(ModelError::NotSpd {
-                matrix: "T_u",
-                detail: "singular".into(),
-            }))?;
-        let u_applied = transform(&tu_inv, &vrec.fm);
-        let ins: Vec<&[f64]> = u_applied.iter().map(|c| c.as_slice()).collect();
-        let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
-        let frf = h1(&ins, &outs, rate, &scenario.welch)?;
-        let (sep, all, rga) = metrics(&frf, scenario.band_hz, scenario.channel)?;
+        let frf = h1_record(&vrec, &inverse(&tu)?, &ty, &opts.welch)?;
+        let (sep, all, rga) = metrics(&frf, opts.band_hz, opts.channel)?;
         validations.push(Validation {
             name,
             input_transform: tu,
@@ -448,10 +439,11 @@ pub fn simulate_and_calibrate(
             separation_db: sep,
             separation_all_db: all,
             rga_number: rga,
-            saturation: vrec.saturation,
+            saturation: vrec.clips,
         });
+        progress.advance(1);
     }
-    progress(Stage::Frf, 1.0);
+    progress.finish();
     Ok(Calibration {
         mp_design: design_model.mp,
         mp_true: Some(true_model.mp),
@@ -460,50 +452,45 @@ pub fn simulate_and_calibrate(
         spde: est,
         sp,
         samples: rec.len(),
-        saturation: rec.saturation,
+        saturation: rec.clips,
         coriolis,
         validations,
-        band_hz: scenario.band_hz,
-        channel: scenario.channel,
+        band_hz: opts.band_hz,
+        channel: opts.channel,
     })
 }
 
+fn inverse(tu: &Matrix6) -> Result<Matrix6, CalibrateError> {
+    Ok(tu
+        .try_inverse()
+        .ok_or(DecoupleError::Model(ModelError::NotSpd {
+            matrix: "T_u",
+            detail: "singular".into(),
+        }))?)
+}
+
 /// Calibrate from a measured record (module doc): SPDE on `(acc, fb)`, the three decouplers
-/// from `design`, and their validation from the same record.
+/// from `opts.design`, and their validation from the same record (which needs the motor
+/// forces).
 ///
 /// # Errors
-/// Any step's error, wrapped in [`CalibrateError`].
-pub fn calibrate_measured(
-    design: &Hexapod,
-    rec: &ExperimentRecord,
-    welch: &WelchConfig,
-    band_hz: (f64, f64),
-    channel: usize,
-) -> Result<Calibration, CalibrateError> {
-    if channel >= 6 {
+/// Any step's error, wrapped in [`CalibrateError`]; a record without motor forces is
+/// [`CalibrateError::Frf`] ([`FrfError::Record`]).
+pub fn run_measured(opts: &MeasuredOptions, rec: &Record) -> Result<Calibration, CalibrateError> {
+    if opts.channel >= 6 {
         return Err(CalibrateError::Parameter {
             field: "channel",
             requirement: "0..=5",
-            value: channel as f64,
+            value: opts.channel as f64,
         });
     }
-    let design_model = JointSpaceModel::new(design)?;
-    let (est, sp) = identify_record(rec)?;
+    let design_model = JointSpaceModel::new(&opts.design)?;
+    let Identified { spde: est, sp } = identify(rec)?;
     let mp_hat = to_matrix6(&est.x);
     let mut validations = Vec::new();
     for (name, tu, ty) in decouplers(&design_model, &mp_hat)? {
-        let tu_inv = tu
-            .try_inverse()
-            .ok_or(DecoupleError::Model(ModelError::NotSpd {
-                matrix: "T_u",
-                detail: "singular".into(),
-            }))?;
-        let u = transform(&tu_inv, &rec.fm);
-        let y = transform(&ty, &rec.fb);
-        let ins: Vec<&[f64]> = u.iter().map(|c| c.as_slice()).collect();
-        let outs: Vec<&[f64]> = y.iter().map(|c| c.as_slice()).collect();
-        let frf = h1(&ins, &outs, rec.sample_rate_hz, welch)?;
-        let (sep, all, rga) = metrics(&frf, band_hz, channel)?;
+        let frf = h1_record(rec, &inverse(&tu)?, &ty, &opts.welch)?;
+        let (sep, all, rga) = metrics(&frf, opts.band_hz, opts.channel)?;
         validations.push(Validation {
             name,
             input_transform: tu,
@@ -512,7 +499,7 @@ pub fn calibrate_measured(
             separation_db: sep,
             separation_all_db: all,
             rga_number: rga,
-            saturation: ClipCounts::default(),
+            saturation: None,
         });
     }
     Ok(Calibration {
@@ -523,10 +510,10 @@ pub fn calibrate_measured(
         spde: est,
         sp,
         samples: rec.len(),
-        saturation: rec.saturation,
+        saturation: rec.clips,
         coriolis: None,
         validations,
-        band_hz,
-        channel,
+        band_hz: opts.band_hz,
+        channel: opts.channel,
     })
 }
