@@ -18,9 +18,9 @@ mod error;
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land
 mod plot;
+mod present;
 #[allow(dead_code)] // used by the reproduce targets as they move to the library
 mod progress;
-mod present;
 #[allow(dead_code)] // used by calibrate
 mod report;
 

@@ -150,7 +150,7 @@ fn calibrate_errors_exit_2() {
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["--plant".into(), "quantum".into()],
-            "--plant: \"quantum\" is not linear or nonlinear",
+            "invalid value 'quantum' for '--plant <PLANT>'",
         ),
         (
             vec!["--samples".into(), "100".into()],

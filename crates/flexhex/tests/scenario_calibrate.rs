@@ -47,8 +47,14 @@ fn chen_mcinroy_figs_2_to_4_identified_mp_decouples_channel_5_best() {
     let (jt, design, identified) = (sep[0].1, sep[1].1, sep[2].1);
     // Fig. 4 / 2.3: the identified-Mp decoupler separates channel 5 about 20 dB better than
     // the J^T one (Fig. 2 / 2.1); it also beats the design-Mp decoupler (Fig. 3 / 2.2).
-    assert!(identified > jt + 10.0, "identified {identified} vs J^T {jt}");
-    assert!(identified > design + 10.0, "identified {identified} vs design {design}");
+    assert!(
+        identified > jt + 10.0,
+        "identified {identified} vs J^T {jt}"
+    );
+    assert!(
+        identified > design + 10.0,
+        "identified {identified} vs design {design}"
+    );
     assert!(identified >= 30.0, "{identified}");
     let rga: Vec<f64> = cal.validations.iter().map(|v| v.rga_number).collect();
     assert!(rga[2] < rga[1] && rga[2] < rga[0], "{rga:?}");
@@ -57,13 +63,19 @@ fn chen_mcinroy_figs_2_to_4_identified_mp_decouples_channel_5_best() {
         cal.mp_relative_error.unwrap(),
         cal.design_relative_error.unwrap(),
     );
-    assert!(e_id < 0.1 * e_design, "identified {e_id} vs design {e_design}");
+    assert!(
+        e_id < 0.1 * e_design,
+        "identified {e_id} vs design {e_design}"
+    );
     // Nothing clipped or left the stroke in any experiment (the record says so).
     assert_eq!(cal.saturation.unwrap().total(), 0);
     for v in &cal.validations {
         assert_eq!(v.saturation.unwrap().total(), 0, "{}", v.name);
     }
-    assert!(cal.coriolis.is_some(), "nonlinear plant: measured Coriolis ratio");
+    assert!(
+        cal.coriolis.is_some(),
+        "nonlinear plant: measured Coriolis ratio"
+    );
     let stages: Vec<(String, u64, u64)> = log.0.into_inner().unwrap();
     assert_eq!(
         stages,
@@ -101,9 +113,22 @@ fn measured_record_identified_decoupler_beats_the_design_model() {
     };
     let cal = calibrate::run_measured(&opts, &rec).unwrap();
     let (b, c) = (&cal.validations[1], &cal.validations[2]);
-    assert_eq!((b.name, c.name), ("design_similarity", "identified_similarity"));
-    assert!(c.separation_db > b.separation_db, "{} vs {}", c.separation_db, b.separation_db);
-    assert!(c.rga_number < b.rga_number, "{} vs {}", c.rga_number, b.rga_number);
+    assert_eq!(
+        (b.name, c.name),
+        ("design_similarity", "identified_similarity")
+    );
+    assert!(
+        c.separation_db > b.separation_db,
+        "{} vs {}",
+        c.separation_db,
+        b.separation_db
+    );
+    assert!(
+        c.rga_number < b.rga_number,
+        "{} vs {}",
+        c.rga_number,
+        b.rga_number
+    );
     assert!(cal.mp_relative_error.is_none() && cal.mp_true.is_none());
     assert_eq!(cal.samples, 32_768);
     // The simulated record knows its clip counts; the validations ran no experiment.
@@ -147,5 +172,14 @@ fn calibration_errors_name_the_problem() {
         ..calibrate::Options::default()
     };
     let e = calibrate::run(&sim, &NoProgress).unwrap_err();
-    assert!(matches!(e, CalibrateError::Parameter { field: "validation_rms_n", .. }), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            CalibrateError::Parameter {
+                field: "validation_rms_n",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
 }

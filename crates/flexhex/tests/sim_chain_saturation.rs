@@ -47,7 +47,10 @@ fn stroke_saturation_is_counted_per_strut() {
     let tr = &exp.truth;
     let sat = exp.record.clips.unwrap();
     // The truth rides beside the record; the record is the one run_experiment returns.
-    assert_eq!(exp.record, run_experiment(&mut plant, &cmd, &chain, 3).unwrap());
+    assert_eq!(
+        exp.record,
+        run_experiment(&mut plant, &cmd, &chain, 3).unwrap()
+    );
     for i in 0..6 {
         let want = tr.extension[i]
             .iter()

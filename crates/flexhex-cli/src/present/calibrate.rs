@@ -65,12 +65,7 @@ pub fn title(name: &str) -> &'static str {
 }
 
 /// Write the Bode magnitude + coherence figure of column `channel` of a validation.
-fn figure(
-    path: &Path,
-    v: &Validation,
-    channel: usize,
-    band: (f64, f64),
-) -> CliResult<()> {
+fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> CliResult<()> {
     let f = &v.frf.freq_hz;
     let keep: Vec<usize> = (0..f.len())
         .filter(|&k| f[k] >= 1.0 && f[k] <= 400.0)

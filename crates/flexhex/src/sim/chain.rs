@@ -2,8 +2,8 @@
 //! command through a 16-bit DAC, base force rings and strut-axis accelerometers with white
 //! noise and 16-bit ADCs, 5 kHz, strut stroke +-0.025 in; and the experiment runner.
 
-use crate::data::{ClipCounts, Record};
 use super::{Plant, PlantInput, PlantOutput, SimError, UW_SAMPLE_RATE_HZ};
+use crate::data::{ClipCounts, Record};
 use crate::reference::UW_STROKE;
 use rand::RngExt;
 use rand::SeedableRng;
