@@ -98,7 +98,7 @@ fn cubic_record(samples: usize) -> Record {
     })
     .unwrap();
     let mut plant = LinearPlant::new(&hex, 1.0 / 5000.0).unwrap();
-    run_experiment(&mut plant, &exc.channels, &ChainConfig::default(), 1).unwrap()
+    run_experiment(&mut plant, &exc.channels, &flexhex::reference::uw_chain(), 1).unwrap()
 }
 
 #[test]

@@ -20,7 +20,7 @@ fn measured_coriolis_energy_ratio_is_below_eq_28() {
         ..NoiseConfig::default()
     })
     .unwrap();
-    let chain = ChainConfig::default();
+    let chain = flexhex::reference::uw_chain();
     let mut plant = NonlinearPlant::new(&hex, NonlinearConfig::default()).unwrap();
     let exp = run_experiment_with_truth(&mut plant, &exc.channels, &chain, 1).unwrap();
     let sat = exp.record.clips.unwrap();

@@ -5,7 +5,7 @@ use crate::config::HexapodArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{rows, to_json, write_atomic};
 use flexhex::decouple::{
-    DecoupleOptions, Method, coupling, decouple, log_grid, pointing, pointing_jacobian, to_dynamic,
+    DecoupleOptions, Method, coupling, decouple, pointing, pointing_jacobian, to_dynamic,
 };
 use flexhex::model::{JointSpaceModel, Problem};
 use nalgebra::DMatrix;
@@ -17,13 +17,12 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     hexapod: HexapodArgs,
-    /// jacobian-transpose | jacobian-inverse | similarity | congruence | pointing |
-    /// pointing-jacobian | svd
-    #[arg(long)]
-    method: String,
+    /// The decoupling method.
+    #[arg(long, value_enum)]
+    method: MethodName,
     /// quiet (payload motion p_s) or dirty (base forces f_b); pointing methods use chi_a.
-    #[arg(long, default_value = "dirty")]
-    problem: String,
+    #[arg(long, value_enum, default_value_t = ProblemName::Dirty)]
+    problem: ProblemName,
     /// Band of the coupling metrics (Hz).
     #[arg(long, num_args = 2, value_names = ["LO", "HI"], default_values_t = [30.0, 100.0])]
     band: Vec<f64>,
@@ -33,9 +32,72 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     json: bool,
-    /// Write the transforms to FILE.json, FILE.csv or FILE.h (C header).
-    #[arg(long)]
+    /// Write the transforms to FILE.json, FILE.csv, FILE.h (C header) or FILE.mat (MAT v7:
+    /// the JSON keys as variables, `input_transform`/`output_transform` as double matrices).
+    #[arg(long, visible_alias = "out")]
     export: Option<PathBuf>,
+}
+
+/// The decoupling method of `--method`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MethodName {
+    /// `J^T` (Chen 2001 Sec. 2.1).
+    JacobianTranspose,
+    /// `J^-1` (Chen 2001 Sec. 2.1).
+    JacobianInverse,
+    /// The similarity transform `V` (modal, Chen 2001 Sec. 2.2).
+    Similarity,
+    /// The congruence transform `C` (Chen 2001 Sec. 2.2).
+    Congruence,
+    /// The two-channel pointing decoupler (Chen 2001 Sec. 2.3).
+    Pointing,
+    /// The Jacobian pointing decoupler.
+    PointingJacobian,
+    /// SVD of the plant at `--svd-freq`.
+    Svd,
+}
+
+impl MethodName {
+    /// The name as typed on the command line (and written to the JSON).
+    fn as_str(self) -> &'static str {
+        match self {
+            MethodName::JacobianTranspose => "jacobian-transpose",
+            MethodName::JacobianInverse => "jacobian-inverse",
+            MethodName::Similarity => "similarity",
+            MethodName::Congruence => "congruence",
+            MethodName::Pointing => "pointing",
+            MethodName::PointingJacobian => "pointing-jacobian",
+            MethodName::Svd => "svd",
+        }
+    }
+}
+
+/// The problem of `--problem`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProblemName {
+    /// Payload motion `p_s` (quiet box).
+    Quiet,
+    /// Base forces `f_b` (dirty box).
+    Dirty,
+    /// Pointing `chi_a`.
+    Pointing,
+}
+
+impl ProblemName {
+    fn problem(self) -> Problem {
+        match self {
+            ProblemName::Quiet => Problem::Quiet,
+            ProblemName::Dirty => Problem::Dirty,
+            ProblemName::Pointing => Problem::Pointing,
+        }
+    }
+    fn as_str(self) -> &'static str {
+        match self {
+            ProblemName::Quiet => "quiet",
+            ProblemName::Dirty => "dirty",
+            ProblemName::Pointing => "pointing",
+        }
+    }
 }
 
 /// A decoupler in exportable form.
@@ -106,20 +168,16 @@ pub fn run(args: Args) -> CliResult<()> {
             "--band: need 0 < LO < HI, got {lo} {hi}"
         )));
     }
-    let grid = log_grid(lo, hi, 200);
+    let grid = flexhex::lti::log_grid_hz(lo, hi, 200)
+        .map_err(|e| CliError::input(format!("--band: {e}")))?;
     let opts = DecoupleOptions::default();
-    let problem = Problem::parse(&args.problem).ok_or_else(|| {
-        CliError::input(format!(
-            "--problem: {:?} is not quiet, dirty or pointing",
-            args.problem
-        ))
-    })?;
+    let problem = args.problem.problem();
     let fail = |e: flexhex::decouple::DecoupleError| {
-        CliError::input(format!("--method {}: {e}", args.method))
+        CliError::input(format!("--method {}: {e}", args.method.as_str()))
     };
-    let (exported, cpl, warnings) = match args.method.as_str() {
-        "pointing" | "pointing-jacobian" => {
-            let p = if args.method == "pointing" {
+    let (exported, cpl, warnings) = match args.method {
+        MethodName::Pointing | MethodName::PointingJacobian => {
+            let p = if args.method == MethodName::Pointing {
                 pointing(&model, opts)
             } else {
                 pointing_jacobian(&model)
@@ -128,7 +186,7 @@ pub fn run(args: Args) -> CliResult<()> {
             let g = p.decoupled_response(&model, &grid).map_err(fail)?;
             (
                 Exported {
-                    method: args.method.clone(),
+                    method: args.method.as_str().into(),
                     problem: "pointing".into(),
                     input_transform: DMatrix::from_iterator(
                         6,
@@ -147,25 +205,25 @@ pub fn run(args: Args) -> CliResult<()> {
         }
         name => {
             let method = match name {
-                "jacobian-transpose" => Method::JacobianTranspose,
-                "jacobian-inverse" => Method::JacobianInverse,
-                "similarity" => Method::Similarity,
-                "congruence" => Method::Congruence,
-                "svd" => Method::Svd {
+                MethodName::JacobianTranspose => Method::JacobianTranspose,
+                MethodName::JacobianInverse => Method::JacobianInverse,
+                MethodName::Similarity => Method::Similarity,
+                MethodName::Congruence => Method::Congruence,
+                MethodName::Svd => Method::Svd {
                     freq_hz: args.svd_freq,
                 },
-                other => {
-                    return Err(CliError::input(format!(
-                        "--method: unknown {other:?}; known: jacobian-transpose, jacobian-inverse, similarity, congruence, pointing, pointing-jacobian, svd"
-                    )));
+                MethodName::Pointing | MethodName::PointingJacobian => {
+                    return Err(CliError::runtime(
+                        "internal: the pointing methods are handled above".to_string(),
+                    ));
                 }
             };
             let d = decouple(&model, method, problem, opts).map_err(fail)?;
             let g = d.decoupled_response(&model, &grid).map_err(fail)?;
             (
                 Exported {
-                    method: name.into(),
-                    problem: args.problem.clone(),
+                    method: name.as_str().into(),
+                    problem: args.problem.as_str().into(),
                     input_transform: DMatrix::from_iterator(
                         6,
                         6,
@@ -178,7 +236,7 @@ pub fn run(args: Args) -> CliResult<()> {
                     ),
                 },
                 coupling(&to_dynamic(&g)),
-                d.warnings,
+                d.warnings.iter().map(ToString::to_string).collect(),
             )
         }
     };
@@ -197,18 +255,24 @@ pub fn run(args: Args) -> CliResult<()> {
     });
     if let Some(path) = &args.export {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext == "mat" {
+            crate::output::write_doc(path, &doc)?;
+        }
         let body = match ext {
+            "mat" => String::new(),
             "json" => to_json(&doc)? + "\n",
             "csv" => csv_form(&exported),
             "h" => c_header(&exported, &loaded.hexapod.name),
             _ => {
                 return Err(CliError::input(format!(
-                    "--export {}: extension must be .json, .csv or .h",
+                    "--export {}: extension must be .json, .csv, .h or .mat",
                     path.display()
                 )));
             }
         };
-        write_atomic(path, body.as_bytes())?;
+        if ext != "mat" {
+            write_atomic(path, body.as_bytes())?;
+        }
     }
     if args.json {
         println!("{}", to_json(&doc)?);

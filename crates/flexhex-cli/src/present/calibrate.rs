@@ -1,6 +1,6 @@
 //! The calibration report shared by `flexhex calibrate` and `flexhex reproduce
-//! chen2002-decoupling`: `summary.json`, one Bode/coherence SVG per decoupler and
-//! `report.html`, from a [`Calibration`] of the library.
+//! chen2002-decoupling`: `summary.json` (and the same as `summary.mat`), one Bode/coherence
+//! SVG per decoupler and `report.html`, from a [`Calibration`] of the library.
 
 use crate::error::{CliError, CliResult};
 use crate::output::{rows, write_atomic, write_json};
@@ -198,6 +198,7 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<se
         });
     }
     write_json(&dir.join("summary.json"), &s)?;
+    crate::output::write_doc(&dir.join("summary.mat"), &s)?;
     write_atomic(
         &dir.join("report.html"),
         render("flexhex calibration report", &blocks).as_bytes(),
