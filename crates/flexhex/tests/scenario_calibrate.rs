@@ -8,7 +8,7 @@ use flexhex::scenario::calibrate::{self, CalibrateError, MeasuredOptions};
 use flexhex::scenario::chen2002_decoupling::{self, PAPER_CLAIMS};
 use flexhex::scenario::{NoProgress, Progress, ScenarioError};
 use flexhex::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
-use flexhex::sim::{ChainConfig, LinearPlant, run_experiment};
+use flexhex::sim::{LinearPlant, run_experiment};
 use std::sync::Mutex;
 
 /// Records the stages a run reports.
@@ -98,7 +98,13 @@ fn cubic_record(samples: usize) -> Record {
     })
     .unwrap();
     let mut plant = LinearPlant::new(&hex, 1.0 / 5000.0).unwrap();
-    run_experiment(&mut plant, &exc.channels, &flexhex::reference::uw_chain(), 1).unwrap()
+    run_experiment(
+        &mut plant,
+        &exc.channels,
+        &flexhex::reference::uw_chain(),
+        1,
+    )
+    .unwrap()
 }
 
 #[test]

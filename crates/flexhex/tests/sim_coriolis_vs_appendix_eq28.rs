@@ -6,7 +6,7 @@ use flexhex::reference::{self, UW_STRUT_LENGTH};
 use flexhex::signal::coriolis::{SIGMA_UNIFORM, energy_ratio_bound, energy_ratio_stationary};
 use flexhex::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
 use flexhex::sim::{
-    ChainConfig, NonlinearConfig, NonlinearPlant, coriolis_energy_ratio, run_experiment_with_truth,
+    NonlinearConfig, NonlinearPlant, coriolis_energy_ratio, run_experiment_with_truth,
 };
 use std::f64::consts::PI;
 
