@@ -41,8 +41,8 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod analysis;
-pub mod calibrate;
 pub mod control;
+pub mod data;
 pub mod decouple;
 pub mod frf;
 pub mod geometry;

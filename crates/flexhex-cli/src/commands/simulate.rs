@@ -2,23 +2,12 @@
 //! `acc1..6`, `time`) through the measurement chain, in the format `identify`, `frf` and
 //! `calibrate --data` read.
 
-use crate::config::HexapodArgs;
-use crate::dataset::{Dataset, write_csv, write_npy};
+use crate::config::{HexapodArgs, PlantArg};
+use crate::dataset::{write_csv, write_npy};
 use crate::error::{CliError, CliResult};
 use crate::output::write_atomic;
-use flexhex::sim::{
-    ChainConfig, LinearPlant, NonlinearConfig, NonlinearPlant, Plant, run_experiment,
-};
+use flexhex::sim::{ChainConfig, Experiment, run_experiment_with_truth};
 use std::path::{Path, PathBuf};
-
-/// The plant of `--plant`.
-#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlantKind {
-    /// The ZOH-discretized joint-space model.
-    Linear,
-    /// The nonlinear rigid-body plant with exact geometry.
-    Nonlinear,
-}
 
 /// Arguments of `flexhex simulate`.
 #[derive(clap::Args, Debug)]
@@ -28,9 +17,9 @@ pub struct Args {
     /// Excitation CSV (`time,fm1..fm6`, as written by `flexhex excite`).
     #[arg(long)]
     excitation: PathBuf,
-    /// linear (ZOH joint-space model) or nonlinear (rigid body, exact geometry).
-    #[arg(long, value_enum, default_value_t = PlantKind::Nonlinear)]
-    plant: PlantKind,
+    /// The plant: nonlinear (rigid body, exact geometry) or linear (ZOH joint-space model).
+    #[arg(long, value_enum, default_value_t = PlantArg::Nonlinear)]
+    plant: PlantArg,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -44,12 +33,13 @@ pub struct Args {
     truth: Option<PathBuf>,
 }
 
-fn truth_csv(rec: &flexhex::sim::ExperimentRecord) -> CliResult<String> {
+fn truth_csv(exp: &Experiment) -> CliResult<String> {
     use std::fmt::Write as _;
-    let tr = rec
-        .truth
+    let (rec, tr) = (&exp.record, &exp.truth);
+    let fm = rec
+        .fm
         .as_ref()
-        .ok_or_else(|| CliError::runtime("simulate: the truth columns were not recorded"))?;
+        .ok_or_else(|| CliError::runtime("simulate: the applied forces were not recorded"))?;
     let mut s = String::from("time");
     for p in ["fm", "fb", "acc", "dl"] {
         for i in 1..=6 {
@@ -59,7 +49,7 @@ fn truth_csv(rec: &flexhex::sim::ExperimentRecord) -> CliResult<String> {
     s.push('\n');
     for k in 0..rec.len() {
         let _ = write!(s, "{}", rec.t[k]);
-        for cols in [&rec.fm, &tr.fb, &tr.acc, &tr.extension] {
+        for cols in [fm, &tr.fb, &tr.acc, &tr.extension] {
             for c in cols.iter() {
                 let _ = write!(s, ",{}", c[k]);
             }
@@ -172,50 +162,30 @@ pub fn run(args: Args) -> CliResult<()> {
     let exc = read_excitation(&args.excitation)?;
     let dt = 1.0 / exc.rate_hz;
     let sim_err = |e: flexhex::sim::SimError| CliError::input(format!("simulate: {e}"));
-    let mut plant: Box<dyn Plant> = match args.plant {
-        PlantKind::Linear => Box::new(LinearPlant::new(&hex, dt).map_err(sim_err)?),
-        PlantKind::Nonlinear => Box::new(
-            NonlinearPlant::new(
-                &hex,
-                NonlinearConfig {
-                    dt,
-                    ..NonlinearConfig::default()
-                },
-            )
-            .map_err(sim_err)?,
-        ),
-    };
+    let kind = args.plant.kind();
+    let mut plant = kind.build(&hex, dt).map_err(sim_err)?;
     let chain = ChainConfig {
         sample_rate_hz: exc.rate_hz,
-        record_truth: args.truth.is_some(),
         ..flexhex::reference::uw_chain()
     };
-    let rec = run_experiment(plant.as_mut(), &exc.fm, &chain, args.seed).map_err(sim_err)?;
-    let truth = args.truth.as_ref().map(|_| truth_csv(&rec)).transpose()?;
-    let d = Dataset {
-        rate_hz: exc.rate_hz,
-        time: Some(rec.t.clone()),
-        fb: rec.fb,
-        acc: rec.acc,
-        fm: Some(rec.fm),
-    };
+    let exp =
+        run_experiment_with_truth(plant.as_mut(), &exc.fm, &chain, args.seed).map_err(sim_err)?;
+    let truth = args.truth.as_ref().map(|_| truth_csv(&exp)).transpose()?;
+    let rec = exp.record;
     if ext == "npy" {
-        write_npy(&args.out, &d)?
+        write_npy(&args.out, &rec)?
     } else {
-        write_csv(&args.out, &d)?
+        write_csv(&args.out, &rec)?
     }
     if let (Some(p), Some(text)) = (&args.truth, truth) {
         write_atomic(p, text.as_bytes())?;
     }
-    let s = &rec.saturation;
+    let s = rec.clips.unwrap_or_default();
     println!(
         "{} samples at {} Hz on the {} plant of {} -> {}; saturation: DAC {}, force ADC {}, accelerometer ADC {}, stroke {} (max |extension| {:.3e} m)",
         rec.t.len(),
         exc.rate_hz,
-        match args.plant {
-            PlantKind::Linear => "linear",
-            PlantKind::Nonlinear => "nonlinear",
-        },
+        kind.name(),
         hex.name,
         args.out.display(),
         s.dac.iter().sum::<usize>(),

@@ -1,4 +1,6 @@
-//! Presentation shared by several verbs: JSON documents, SVG figures and readable tables
-//! built from the library's result structs. Nothing here computes physics.
+//! Presentation shared by several verbs: JSON documents, SVG figures, reports and readable
+//! tables built from the library's result structs, so that no verb imports another. Nothing
+//! here computes physics.
 
+pub mod calibrate;
 pub mod mvs;

@@ -51,7 +51,7 @@ use crate::identify::{Gram, spde, symmetric_procrustes};
 use crate::lti::solve_sylvester;
 use crate::model::JointSpaceModel;
 use crate::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
-use crate::sim::{ChainConfig, LinearPlant, run_experiment};
+use crate::sim::{ChainConfig, LinearPlant, run_experiment_with_truth};
 use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_distr::StandardNormal;
@@ -398,7 +398,6 @@ fn experiment(
 ) -> Result<Experiment, String> {
     // The plant runs noise-free; every condition measures the true signals itself.
     let chain = ChainConfig {
-        record_truth: true,
         force_noise_rms: 0.0,
         acc_noise_rms: 0.0,
         ..crate::reference::uw_chain()
@@ -414,13 +413,10 @@ fn experiment(
     })
     .map_err(|e| e.to_string())?;
     let mut plant = LinearPlant::new(hex, 1.0 / rate).map_err(|e| e.to_string())?;
-    let rec = run_experiment(&mut plant, &exc.channels, &chain, rng.random::<u64>())
+    let exp = run_experiment_with_truth(&mut plant, &exc.channels, &chain, rng.random::<u64>())
         .map_err(|e| e.to_string())?;
-    let truth = rec
-        .truth
-        .as_ref()
-        .ok_or_else(|| "record without truth".to_string())?;
-    let n = rec.len();
+    let truth = &exp.truth;
+    let n = exp.record.len();
     let rms = |c: &[Vec<f64>; 6]| {
         (c.iter()
             .map(|v| v.iter().map(|x| x * x).sum::<f64>())
@@ -469,7 +465,7 @@ fn experiment(
         cov_acc,
         rms_force,
         rms_acc,
-        saturated: saturated + rec.saturation.total(),
+        saturated: saturated + exp.record.clips.map_or(0, |c| c.total()),
     })
 }
 

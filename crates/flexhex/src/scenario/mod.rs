@@ -27,6 +27,9 @@ pub mod yang2016_fig8;
 pub mod yang2016_gains;
 pub mod yang2016_modes;
 pub mod yang2016_table4;
+pub mod calibrate;
+pub mod chen2001_pointing;
+pub mod chen2002_decoupling;
 
 use thiserror::Error;
 
