@@ -15,9 +15,9 @@ mod dataset;
 mod design_file;
 #[allow(dead_code)]
 mod error;
+mod fmu;
 #[allow(dead_code)] // a reader/writer with a complete API; the verbs use part of it
 mod mat;
-mod fmu;
 #[allow(dead_code)] // used by the verbs as they land
 mod output;
 #[allow(dead_code)] // used by the reproduce targets as they land

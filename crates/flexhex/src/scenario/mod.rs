@@ -16,20 +16,20 @@
 //! Layering: this module sits above every model, simulator and estimator and may use
 //! [`crate::reference`]; nothing below it imports it.
 
+pub mod calibrate;
 pub mod chen2001_ch4;
-pub mod isolation;
 pub mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;
+pub mod chen2001_pointing;
 pub mod chen2001_sec5_3;
+pub mod chen2002_decoupling;
+pub mod isolation;
 pub mod mvs_runs;
 pub mod mvs_tracking;
 pub mod yang2016_fig8;
 pub mod yang2016_gains;
 pub mod yang2016_modes;
 pub mod yang2016_table4;
-pub mod calibrate;
-pub mod chen2001_pointing;
-pub mod chen2002_decoupling;
 
 use thiserror::Error;
 

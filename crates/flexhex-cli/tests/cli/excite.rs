@@ -1,7 +1,7 @@
 //! `flexhex excite`: the CSV it writes, its JSON summary with the Chen & McInroy eq. (28)
 //! bound, and every flag error with its message and exit status 2 (no file written).
 
-mod common;
+use crate::common;
 use common::{flexhex, tmpdir};
 
 #[test]

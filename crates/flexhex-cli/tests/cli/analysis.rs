@@ -4,7 +4,7 @@
 //! `model`'s Cartesian compliance, transmissibility -> identity below the modes, IFF peaks
 //! damped, Parseval for the cumulative power.
 
-mod common;
+use crate::common;
 use common::{flexhex, tmpdir};
 use serde_json::Value;
 

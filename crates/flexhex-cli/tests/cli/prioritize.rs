@@ -1,7 +1,7 @@
 //! `flexhex prioritize`: JSON keys and values (Chen 2001 (5.74)-(5.79) for the fsm model,
 //! the single-failure table of the uw model), and input errors exiting 2 with the value named.
 
-mod common;
+use crate::common;
 use serde_json::Value;
 
 /// `flexhex prioritize args...`.

@@ -1,7 +1,7 @@
 //! The `model` and `decouple` verbs: outputs, JSON keys, and every error path with its
 //! message and exit status 2.
 
-mod common;
+use crate::common;
 use common::{flexhex, tmpdir};
 
 #[test]

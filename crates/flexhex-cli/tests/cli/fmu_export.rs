@@ -3,7 +3,7 @@
 //! `cc -c -std=c99 -Wall -Werror`, the output is reproducible, and bad arguments exit 2 with
 //! nothing written. (The FMPy validation and simulation are in `tests/python/test_fmu.py`.)
 
-mod common;
+use crate::common;
 use common::{flexhex, tmpdir};
 use std::io::Read;
 use std::process::Command;

@@ -1,6 +1,6 @@
 //! The `mvs` verb and the Yang 2016 reproduce targets: JSON keys, CSV outputs, error paths.
 
-mod common;
+use crate::common;
 use common::{flexhex, tmpdir};
 
 #[test]

@@ -1,7 +1,7 @@
 //! `flexhex control`: margins per channel from a TOML design, the C header export, and the
 //! error paths (message names the TOML key, exit status 2, no partial output).
 
-mod common;
+use crate::common;
 use common::{flexhex, tmpdir};
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! nonzero part of Sigma_Q~) gives the rank-r PSD minimizer of Tr(P X + X^+ Q); its minimum
 //! is 2 Tr(Sigma_Q~), so the area criterion with X^+ is 2 Tr(Sigma_Q~ - A^T B).
 
-mod identify_common;
+use crate::identify_common;
 use flexhex::identify::{Gram, IdentifyError, spde, spde_rank_deficient};
 use identify_common::{data, rel};
 use nalgebra::DMatrix;

@@ -3,7 +3,7 @@
 //! definite and solves X P X = Q (Chen 2001 eq. 3.10); symmetric Procrustes satisfies its
 //! Lyapunov equation P X + X P = A^T B + B^T A to 1e-10 (normwise backward error).
 
-mod identify_common;
+use crate::identify_common;
 use flexhex::identify::{Gram, spde, symmetric_procrustes};
 use identify_common::{data, spd};
 use proptest::prelude::*;

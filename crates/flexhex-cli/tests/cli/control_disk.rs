@@ -2,7 +2,7 @@
 //! `disk_margins` (`tests/data/control/make_disk_margins.py`, `example` of
 //! `disk_margins_reference.json`, computed from the channel loops `loop_tf` of the JSON).
 
-mod common;
+use crate::common;
 use common::flexhex;
 use serde_json::Value;
 

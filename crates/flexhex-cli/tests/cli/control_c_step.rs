@@ -4,7 +4,7 @@
 //! together with the generated header, run on a random measurement sequence with linear,
 //! saturating and recovery phases, a non-zero reference and one NaN sample (fault path).
 
-mod common;
+use crate::common;
 use common::{flexhex, tmpdir};
 use flexhex::control::{
     AntiWindup, ControllerOptions, DecoupledController, DiscreteCompensator, Sos,

@@ -1,7 +1,7 @@
 //! Loop margins against python-control's `stability_margins` (polynomial method) and
 //! `bandwidth`, stored in tests/data/control/reference.json by make_reference.py.
 
-mod control_common;
+use crate::control_common;
 use control_common::*;
 use flexhex::control::{margins, margins_from_samples};
 use flexhex::lti::log_grid_rad as log_grid;

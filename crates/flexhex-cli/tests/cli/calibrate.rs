@@ -1,7 +1,7 @@
 //! `flexhex simulate` -> `flexhex calibrate --data` (a user's own CSV) and `flexhex frf`,
 //! plus the calibrate error paths (exit status 2, message naming the problem).
 
-mod common;
+use crate::common;
 use common::flexhex;
 
 #[test]

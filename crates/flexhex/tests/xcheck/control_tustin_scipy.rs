@@ -2,7 +2,7 @@
 //! made by tests/data/control/make_reference.py), and compensator frequency responses
 //! against their closed forms.
 
-mod control_common;
+use crate::control_common;
 use control_common::*;
 use flexhex::control::discrete::sosfilt;
 use flexhex::control::poly::poly_mul;

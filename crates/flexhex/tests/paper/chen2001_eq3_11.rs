@@ -2,7 +2,7 @@
 //! matrix geometric mean P^-1 # Q, attains the minimum 2 Tr(Sigma_Q~ - A^T B) of the area
 //! criterion (Corollary 3.5), and recovers the 2x2 example of Sec. 3.4 exactly.
 
-mod identify_common;
+use crate::identify_common;
 use flexhex::identify::{Gram, spde, symmetric_procrustes};
 use flexhex::reference::chen2001_sec3_4;
 use identify_common::{data, rel, spd};

@@ -1,7 +1,7 @@
 //! The identification errors name the quantity and the value (issue 3: typed errors for too
 //! few samples, non-finite data, rank loss with singular values, shape mismatch).
 
-mod identify_common;
+use crate::identify_common;
 use flexhex::identify::{Gram, IdentifyError, ols, spde, symmetric_procrustes};
 use identify_common::data;
 use nalgebra::DMatrix;

@@ -4,7 +4,7 @@
 //! still be there and every number equal to 1e-9 relative (plus 1e-12 of the largest entry
 //! of the same array, for round-off-level entries of a matrix); strings must be equal.
 //! Keys that hold wall-clock measurements are skipped. New keys are allowed.
-mod common;
+use crate::common;
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! Acceptance 1 of issue 3: on noise-free data `B = A X`, all three estimators (OLS,
 //! symmetric Procrustes, SPDE) recover a random SPD 6x6 X to 1e-10 relative.
 
-mod identify_common;
+use crate::identify_common;
 use flexhex::identify::{Gram, ols, spde, symmetric_procrustes};
 use identify_common::{data, rel, spd};
 

@@ -2,7 +2,7 @@
 //! nothing. The paper's claim is tested through the library
 //! (crates/flexhex/tests/paper_chen2001_fig3_3_bias_claim.rs); the numbers by the golden test.
 
-mod common;
+use crate::common;
 
 #[test]
 fn too_few_experiments_is_an_input_error() {

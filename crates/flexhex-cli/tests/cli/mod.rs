@@ -1,0 +1,20 @@
+//! The `flexhex` binary: flags, exit codes, files written, messages.
+
+mod analysis;
+mod calibrate;
+mod control;
+mod control_c_step;
+mod control_disk;
+mod excite;
+mod fmu_export;
+mod foundation;
+mod golden;
+mod identify_cli;
+mod lti_norm_cli;
+mod mat_io;
+mod mvs;
+mod prioritize;
+mod reproduce_chen2001_ch4_export_lti_norm;
+mod reproduce_chen2001_fig3_2;
+mod reproduce_chen2001_fig3_3;
+mod reproduce_isolation_outputs;

@@ -1,0 +1,5 @@
+//! Property tests of invariants (proptest).
+
+mod foundation;
+mod prioritized;
+mod spde;
