@@ -27,7 +27,7 @@ enum Cmd {
 /// Arguments of `flexhex lti norm`.
 #[derive(clap::Args, Debug)]
 pub struct NormArgs {
-    /// System file: JSON with `a`, `b`, `c`, [`d`] (row-major nested arrays), [`dt`] (s).
+    /// System file: JSON with `a`, `b`, `c`, optional `d` (row-major nested arrays), optional `dt` (s).
     #[arg(long)]
     system: PathBuf,
     /// Print machine-readable JSON.
