@@ -6,7 +6,9 @@
 //! centre of mass relative to the cube centre). The payload's mass, centre of mass (in {B} at
 //! home; omitted with `[cubic]`) and inertia about the centre of mass ({B} axes, kg m^2) are
 //! in `[payload]`; strut properties in `[struts]`, each a number (all six struts) or a list
-//! of six. See `examples/uw.toml`.
+//! of six. See `examples/uw.toml`. Optional flexure-joint keys in `[struts]`:
+//! `joint_bending_stiffness` and `joint_torsion_stiffness` (N m/rad, the same at the base and
+//! payload joint of each strut; default 0, ideal spherical joints).
 //!
 //! Every problem is reported with the key path (`payload.inertia[1][2]`) and the value, exit
 //! status 2.
@@ -137,6 +139,10 @@ struct StrutTable {
     stiffness: PerStrut,
     damping: Option<PerStrut>,
     alpha: Option<f64>,
+    /// Flexure joint bending stiffness at both ends (N m/rad), default 0.
+    joint_bending_stiffness: Option<PerStrut>,
+    /// Flexure joint torsion stiffness at both ends (N m/rad), default 0.
+    joint_torsion_stiffness: Option<PerStrut>,
 }
 
 fn finite(key: &str, v: f64) -> CliResult<f64> {
@@ -254,10 +260,23 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
         }
     };
     nonneg("struts.damping", &b, false)?;
+    let joint = |key: &str, v: &Option<PerStrut>| -> CliResult<[f64; 6]> {
+        match v {
+            None => Ok([0.0; 6]),
+            Some(v) => {
+                let x = per_strut(key, v)?;
+                nonneg(key, &x, false)?;
+                Ok(x)
+            }
+        }
+    };
+    let kb = joint("struts.joint_bending_stiffness", &s.joint_bending_stiffness)?;
+    let kt = joint("struts.joint_torsion_stiffness", &s.joint_torsion_stiffness)?;
     let struts: [Strut; 6] = std::array::from_fn(|i| Strut {
         moving_mass: ms[i],
         stiffness: k[i],
         damping: b[i],
+        joints: flexhex::geometry::FlexureJoints::symmetric(kb[i], kt[i]),
     });
     let payload = RigidBody {
         mass,
@@ -374,6 +393,27 @@ pub fn to_toml(hex: &Hexapod) -> String {
         list(|s| s.moving_mass),
         list(|s| s.stiffness),
         list(|s| s.damping),
+    ) + &joint_lines(hex)
+}
+
+/// The `[struts]` joint-stiffness lines of [`to_toml`]: empty for ideal
+/// joints (so existing files are unchanged), else both keys (base-joint values; a hexapod with
+/// different base and top joints is written with the base values).
+fn joint_lines(hex: &Hexapod) -> String {
+    if hex.struts.iter().all(|s| s.joints.is_zero()) {
+        return String::new();
+    }
+    let list = |f: fn(&Strut) -> f64| {
+        hex.struts
+            .iter()
+            .map(|s| format!("{:?}", f(s)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "joint_bending_stiffness = [{}]\njoint_torsion_stiffness = [{}]\n",
+        list(|s| s.joints.bending_base),
+        list(|s| s.joints.torsion_base)
     )
 }
 

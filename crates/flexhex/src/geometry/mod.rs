@@ -85,6 +85,58 @@ pub struct Strut {
     pub stiffness: f64,
     /// Axial damping (N s/m), an entry of `B`.
     pub damping: f64,
+    /// Rotational stiffness of the strut's two flexure joints (all zero: ideal spherical
+    /// joints, the model of Chen 2001). See [`crate::model::joint_cartesian_stiffness`].
+    pub joints: FlexureJoints,
+}
+
+/// Rotational stiffness of the two flexure joints of one strut (N m/rad), as in Dehaeze's
+/// flexible-joint study of the nano-hexapod: bending resists the rotation of the strut axis
+/// relative to the body the joint is fixed to, torsion the rotation about the strut axis. The
+/// default (all zero) is an ideal spherical joint at each end.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlexureJoints {
+    /// Bending stiffness of the base joint (N m/rad).
+    pub bending_base: f64,
+    /// Bending stiffness of the payload (top) joint (N m/rad).
+    pub bending_top: f64,
+    /// Torsion stiffness of the base joint about the strut axis (N m/rad).
+    pub torsion_base: f64,
+    /// Torsion stiffness of the payload (top) joint about the strut axis (N m/rad).
+    pub torsion_top: f64,
+}
+
+impl FlexureJoints {
+    /// The same bending stiffness `kb` and torsion stiffness `kt` at both ends (N m/rad).
+    pub fn symmetric(kb: f64, kt: f64) -> Self {
+        Self {
+            bending_base: kb,
+            bending_top: kb,
+            torsion_base: kt,
+            torsion_top: kt,
+        }
+    }
+
+    /// True when every joint stiffness is zero (ideal spherical joints).
+    pub fn is_zero(&self) -> bool {
+        self.bending_base == 0.0
+            && self.bending_top == 0.0
+            && self.torsion_base == 0.0
+            && self.torsion_top == 0.0
+    }
+
+    /// The torsion stiffness of the two joints in series (N m/rad), `kt_b kt_t / (kt_b +
+    /// kt_t)`: the massless strut turns freely about its axis, so torsion resists the
+    /// payload's rotation relative to the base about the strut axis only through both joints
+    /// (zero when either is zero).
+    pub fn torsion_series(&self) -> f64 {
+        let s = self.torsion_base + self.torsion_top;
+        if s > 0.0 {
+            self.torsion_base * self.torsion_top / s
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The payload rigid body: mass and inertia tensor about its centre of mass, in {P} axes.
@@ -282,6 +334,22 @@ impl Hexapod {
                     requirement: "non-negative",
                     value: s.damping,
                 });
+            }
+            let j = &s.joints;
+            for (what, v) in [
+                ("joint bending_base", j.bending_base),
+                ("joint bending_top", j.bending_top),
+                ("joint torsion_base", j.torsion_base),
+                ("joint torsion_top", j.torsion_top),
+            ] {
+                finite(|| format!("strut {n} {what}"), v)?;
+                if v < 0.0 {
+                    return Err(GeometryError::OutOfRange {
+                        field: format!("strut {n} {what}"),
+                        requirement: "non-negative",
+                        value: v,
+                    });
+                }
             }
         }
         let t = self.home_bp.translation.vector;

@@ -31,12 +31,23 @@
 //! acceleration, not the displacement `q_s` of eq. (1.9), because the payload acceleration's
 //! response to a base displacement is improper when `B != 0`; the transmissibility
 //! `p_s / q_s = p_s'' / q_s''` is the same ratio.
+//!
+//! **Flexure joint stiffness.** Real flexure joints resist rotation ([`FlexureJoints`]); as in
+//! Dehaeze's flexible-joint study of the nano-hexapod (Dehaeze, PhD thesis, 2023, "flexible
+//! joints" chapter: the joints' bending stiffness acts as a stiffness in parallel with the
+//! struts, which limits the damping integral force feedback can add), this adds a Cartesian
+//! stiffness `K_j` ([`joint_cartesian_stiffness`], derivation there) in parallel with
+//! `J^T K J`. In joint space it is the full symmetric `K_jl = J^-T K_j J^-1`
+//! ([`JointSpaceModel::k_joint`]), so (1.9) becomes `Mp l'' + B l' + (K + K_jl) l = ...`,
+//! while the strut force sensor still reads the axial force `f_b = f_m - K l - B l'` (1.6):
+//! the joint torques do not pass through it. With ideal joints `K_jl = 0` and every result is
+//! the one of Chen 2001.
 
 use crate::Matrix6;
-use crate::geometry::{GeometryError, Hexapod};
+use crate::geometry::{FlexureJoints, GeometryError, Hexapod};
 use crate::kinematics::{self, KinematicsError};
 use crate::lti::{Continuous, LtiError, StateSpace};
-use crate::spatial::{Pose, rigid_body_inertia};
+use crate::spatial::{Pose, rigid_body_inertia, skew};
 use nalgebra::{Complex, DMatrix, Point3};
 
 /// A complex 6x6 matrix (frequency responses).
@@ -87,6 +98,9 @@ pub struct JointSpaceModel {
     pub b: Matrix6,
     /// Strut stiffness `K` (N/m, diagonal).
     pub k: Matrix6,
+    /// Flexure-joint stiffness in joint space, `K_jl = J^-T K_j J^-1` (N/m, full symmetric;
+    /// zero for ideal joints), with `K_j` of [`joint_cartesian_stiffness`].
+    pub k_joint: Matrix6,
 }
 
 /// Natural modes: `K v = w^2 Mp v`, `v^T Mp v = 1`.
@@ -105,7 +119,7 @@ pub enum Problem {
     /// `(Mp s^2 + B s + K)^-1`.
     Quiet,
     /// Dirty box: motor forces to base forces `f_b`, `Mp s^2 (Mp s^2 + B s + K)^-1`
-    /// (Chen 2001 eq. 2.10).
+    /// (Chen 2001 eq. 2.10; `(Mp s^2 + K_jl) (Mp s^2 + B s + K + K_jl)^-1` with stiff joints).
     Dirty,
     /// Pointing: motor forces to payload Cartesian motion `chi`, `J^-1 (Mp s^2 + B s + K)^-1`
     /// (eq. 1.13).
@@ -201,6 +215,11 @@ impl JointSpaceModel {
         let mp = symmetrize(&(jmj + ms));
         let mq = jmj - jinv.transpose() * mx * jc * jbinv;
         check_spd("Mp", &mp)?;
+        let k_joint = if hex.struts.iter().all(|s| s.joints.is_zero()) {
+            Matrix6::zeros()
+        } else {
+            symmetrize(&(jinv.transpose() * joint_cartesian_stiffness(hex, x_bp)? * jinv))
+        };
         Ok(Self {
             jacobian: j,
             mx,
@@ -209,10 +228,26 @@ impl JointSpaceModel {
             ms,
             b: hex.b(),
             k: hex.k(),
+            k_joint,
         })
     }
 
-    /// Natural frequencies and mode shapes: `K v = w^2 Mp v` solved through the Cholesky
+    /// True when the flexure joints add stiffness (`K_jl != 0`).
+    pub fn has_joint_stiffness(&self) -> bool {
+        self.k_joint.iter().any(|&x| x != 0.0)
+    }
+
+    /// The total joint-space stiffness `K + K_jl` (N/m).
+    pub fn total_stiffness(&self) -> Matrix6 {
+        if self.has_joint_stiffness() {
+            self.k + self.k_joint
+        } else {
+            self.k
+        }
+    }
+
+    /// Natural frequencies and mode shapes: `K v = w^2 Mp v` (with `K + K_jl` when the
+    /// joints are stiff) solved through the Cholesky
     /// factor `Mp = L L^T` as the symmetric problem `L^-1 K L^-T w = w^2 w`, `v = L^-T w`.
     ///
     /// # Errors
@@ -224,7 +259,7 @@ impl JointSpaceModel {
         })?;
         let l = chol.l();
         let linv = inv("L", &l)?;
-        let a = linv * self.k * linv.transpose();
+        let a = linv * self.total_stiffness() * linv.transpose();
         let (vals, w) = sorted_eigen("L^-1 K L^-T", &a)?;
         let shapes = linv.transpose() * w;
         Ok(Modes {
@@ -233,10 +268,10 @@ impl JointSpaceModel {
         })
     }
 
-    /// Cartesian stiffness about the centre of mass, `J^T K J` (N/m, N m/rad; `[angular;
-    /// linear]`).
+    /// Cartesian stiffness about the centre of mass, `J^T (K + K_jl) J = J^T K J + K_j` (N/m,
+    /// N m/rad; `[angular; linear]`).
     pub fn cartesian_stiffness(&self) -> Matrix6 {
-        symmetrize(&(self.jacobian.transpose() * self.k * self.jacobian))
+        symmetrize(&(self.jacobian.transpose() * self.total_stiffness() * self.jacobian))
     }
 
     /// The proportional-damping factor `alpha` with `B = alpha K`, if it holds to relative
@@ -272,7 +307,7 @@ impl JointSpaceModel {
         let mut c = DMatrix::zeros(24, 12);
         let mut d = DMatrix::zeros(24, 18);
         let i6 = Matrix6::identity();
-        let mk = -mpi * self.k;
+        let mk = -mpi * self.total_stiffness();
         let mb = -mpi * self.b;
         let mbase = mpi * (self.mq - self.mp);
         let mfe = mpi * jit;
@@ -317,7 +352,9 @@ impl JointSpaceModel {
         };
         let mp = self.mp.map(|x| Complex::new(x, 0.0));
         let b = self.b.map(|x| Complex::new(x, 0.0));
-        let k = self.k.map(|x| Complex::new(x, 0.0));
+        let k = self.total_stiffness().map(|x| Complex::new(x, 0.0));
+        let kj = self.k_joint.map(|x| Complex::new(x, 0.0));
+        let stiff_joints = self.has_joint_stiffness();
         let mut out = Vec::with_capacity(freq_hz.len());
         for &f in freq_hz {
             if !(f.is_finite() && f >= 0.0) {
@@ -331,6 +368,8 @@ impl JointSpaceModel {
             })?;
             out.push(match problem {
                 Problem::Quiet => h,
+                // f_b = f_m - (B s + K) h f_m = (Mp s^2 + K_jl) h f_m
+                Problem::Dirty if stiff_joints => (mp * (s * s) + kj) * h,
                 Problem::Dirty => mp * (s * s) * h,
                 Problem::Pointing => jinv.unwrap_or_else(CMatrix6::identity) * h,
             });
@@ -340,14 +379,79 @@ impl JointSpaceModel {
 }
 
 /// Cartesian stiffness `J_o^T K J_o` about a reference point `o_p` in {P} at the home pose
-/// (Jacobian of [`kinematics::jacobian_about`]). A cubic design is diagonal only about the
-/// cube centre.
+/// (Jacobian of [`kinematics::jacobian_about`]), plus the flexure joints' `X^T K_j X`
+/// (`X = X(c - o)` the motion transform, `chi_c = X chi_o`) when they are stiff. A cubic
+/// design is diagonal only about the cube centre.
 ///
 /// # Errors
 /// A singular Jacobian.
 pub fn cartesian_stiffness_about(hex: &Hexapod, o_p: &Point3<f64>) -> Result<Matrix6, ModelError> {
     let j = kinematics::jacobian_about(hex, &hex.home_bp, o_p)?;
-    Ok(symmetrize(&(j.transpose() * hex.k() * j)))
+    let ks = j.transpose() * hex.k() * j;
+    if hex.struts.iter().all(|s| s.joints.is_zero()) {
+        return Ok(symmetrize(&ks));
+    }
+    let x = crate::spatial::motion_transform(&(hex.home_bp.rotation * (-o_p.coords)));
+    let kj = joint_cartesian_stiffness(hex, &hex.home_bp)?;
+    Ok(symmetrize(&(ks + x.transpose() * kj * x)))
+}
+
+/// The Cartesian stiffness of the flexure joints about the payload centre of mass at pose
+/// `x_bp`, `K_j` (6x6, `[angular; linear]` in {B} axes; N m/rad, N/rad, N/m), for small
+/// motion `chi = [theta; d]` of the payload relative to a fixed base, the joints relaxed at
+/// `x_bp`.
+///
+/// **Derivation.** Strut `i` has length `l_i`, unit axis `u_i` (base to payload joint),
+/// payload joint offset `r_i = R p_i^P` from the centre of mass, `P_i = I - u_i u_i^T`. The
+/// payload joint moves by `dp_i = d + theta x r_i = A_i chi`, `A_i = [-[r_i]x, I]`. The strut
+/// axis then turns by `omega_i = u_i x dp_i / l_i = W_i chi`, `W_i = [u_i]x A_i / l_i` (the
+/// rotation perpendicular to `u_i` that takes `u_i` to `u_i + P_i dp_i / l_i`; its spin about
+/// `u_i` is free). Relative to the base the strut bends by `omega_i` at the base joint;
+/// relative to the payload it bends by `omega_i - P_i theta` at the payload joint; about its
+/// axis the payload turns by `u_i . theta` relative to the base, taken up by the two torsion
+/// springs in series (`k_t,i` of [`FlexureJoints::torsion_series`], the strut's spin being
+/// free). The joint energy `E = sum_i [k_bb |W_i chi|^2 + k_bt |(W_i - P_i S) chi|^2 +
+/// k_t (u_i^T S chi)^2] / 2`, `S = [I, 0]` (selects `theta`), gives
+///
+/// ```text
+/// K_j = sum_i  k_bb,i W_i^T W_i + k_bt,i (W_i - P_i S)^T (W_i - P_i S) + k_t,i S^T u_i u_i^T S
+/// ```
+///
+/// with `W_i^T W_i = A_i^T P_i A_i / l_i^2` (`[u]x^T [u]x = P`): for a translating payload the
+/// bending stiffness `(k_bb + k_bt) / l_i^2` acts on the joint's motion perpendicular to the
+/// strut, a stiffness in parallel with the strut's axial `k_i u_i u_i^T`, which is the
+/// qualitative result of Dehaeze's flexible-joint study (the parallel stiffness bounds the
+/// damping IFF can add). Gravity preload (geometric stiffness) is not included.
+///
+/// # Errors
+/// A zero-length strut.
+pub fn joint_cartesian_stiffness(hex: &Hexapod, x_bp: &Pose) -> Result<Matrix6, ModelError> {
+    let st = kinematics::inverse(hex, x_bp)?;
+    let mut kj = Matrix6::zeros();
+    for i in 0..6 {
+        let fj: &FlexureJoints = &hex.struts[i].joints;
+        if fj.is_zero() {
+            continue;
+        }
+        let u = st.units_b[i].into_inner();
+        let l = st.lengths[i];
+        let r = x_bp.rotation * hex.payload_p[i].coords;
+        let mut a = nalgebra::SMatrix::<f64, 3, 6>::zeros();
+        a.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-skew(&r)));
+        a.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&nalgebra::Matrix3::identity());
+        let w = skew(&u) * a / l;
+        let p = nalgebra::Matrix3::identity() - u * u.transpose();
+        let mut ps = nalgebra::SMatrix::<f64, 3, 6>::zeros();
+        ps.fixed_view_mut::<3, 3>(0, 0).copy_from(&p);
+        let top = w - ps;
+        let mut su = nalgebra::SMatrix::<f64, 1, 6>::zeros();
+        su.fixed_view_mut::<1, 3>(0, 0).copy_from(&u.transpose());
+        kj += w.transpose() * w * fj.bending_base
+            + top.transpose() * top * fj.bending_top
+            + su.transpose() * su * fj.torsion_series();
+    }
+    Ok(symmetrize(&kj))
 }
 
 /// Cartesian compliance (inverse of [`cartesian_stiffness_about`]).

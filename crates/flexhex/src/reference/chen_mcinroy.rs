@@ -49,6 +49,7 @@ pub fn uw_design() -> CubicDesign {
         moving_mass: UW_STRUT_MASS,
         stiffness: UW_STIFFNESS,
         damping: UW_ALPHA * UW_STIFFNESS,
+        joints: crate::geometry::FlexureJoints::default(),
     };
     CubicDesign {
         name: "uw".into(),

@@ -12,7 +12,7 @@
 //! Yang 2016's data is used through its module (`reference::yang2016::params()`).
 //! Shared by tests, examples, benches and the command line's presets.
 
-use crate::geometry::{Hexapod, RigidBody, Strut};
+use crate::geometry::{FlexureJoints, Hexapod, RigidBody, Strut};
 use nalgebra::{Matrix3, Point3};
 
 pub mod chen2001;
@@ -44,6 +44,7 @@ pub fn mvs() -> Option<Hexapod> {
         moving_mass: p.actuator_mass + p.rod_mass,
         stiffness: p.membrane_stiffness,
         damping: 0.0,
+        joints: FlexureJoints::default(),
     };
     Some(Hexapod::assemble(
         "mvs",

@@ -69,10 +69,13 @@ pub fn zoh(
 ///
 /// ```text
 /// f_b   = f_m - K l - B l'                                   (1.6)
-/// p_s'' = Mp^-1 f_b + Mp^-1 Mq q_s'' + Mp^-1 J^-T F_e         (1.9), p_s'' = l'' + q_s''
+/// p_s'' = Mp^-1 (f_b - K_jl l) + Mp^-1 Mq q_s'' + Mp^-1 J^-T F_e   (1.9), p_s'' = l'' + q_s''
 /// chi   = J^-1 l,  chi' = J^-1 l'
 /// x[k+1] = Ad x[k] + Bd [f_m; q_s''; F_e]
 /// ```
+///
+/// `K_jl` is the flexure joints' joint-space stiffness ([`JointSpaceModel::k_joint`], zero for
+/// ideal joints, when the term is skipped); the strut force `f_b` does not include it.
 ///
 /// These are the output rows of [`JointSpaceModel::state_space`] written with the structure of
 /// `C` and `D` (diagonal `K`, `B`), which keeps a step near 300 multiply-adds; the base and
@@ -92,6 +95,7 @@ pub struct LinearPlant {
     j_inv: Matrix6,
     k: Vector6,
     b: Vector6,
+    k_joint: Option<Matrix6>,
     home_lengths: Vector6,
     units_home_b: [Vector3<f64>; 6],
     base_b: [nalgebra::Point3<f64>; 6],
@@ -155,6 +159,7 @@ impl LinearPlant {
             j_inv,
             k: model.k.diagonal(),
             b: model.b.diagonal(),
+            k_joint: model.has_joint_stiffness().then_some(model.k_joint),
             home_lengths: *home_lengths,
             units_home_b,
             base_b,
@@ -181,7 +186,7 @@ impl LinearPlant {
     /// ```text
     /// x[k+1] = Ad x[k] + Bd_fm f_m[k]
     /// f_b    = [-K, -B] x + f_m
-    /// p_s''  = Mp^-1 [-K, -B] x + Mp^-1 f_m
+    /// p_s''  = Mp^-1 [-K - K_jl, -B] x + Mp^-1 f_m
     /// l      = [I, 0] x
     /// ```
     ///
@@ -204,7 +209,16 @@ impl LinearPlant {
             }
         });
         let mp_inv = DMatrix::from_fn(6, 6, |r, c| self.mp_inv[(r, c)]);
-        let acc = &mp_inv * &kb;
+        let mut acc = &mp_inv * &kb;
+        if let Some(kj) = &self.k_joint {
+            // p_s'' = Mp^-1 (f_b - K_jl l)
+            let mkj = self.mp_inv * kj;
+            for r in 0..6 {
+                for c in 0..6 {
+                    acc[(r, c)] -= mkj[(r, c)];
+                }
+            }
+        }
         let c = DMatrix::from_fn(18, 12, |r, c| match r {
             0..6 => kb[(r, c)],
             6..12 => acc[(r - 6, c)],
@@ -255,6 +269,9 @@ impl Plant for LinearPlant {
         let ld = self.x.fixed_rows::<6>(6).into_owned();
         let f_b = input.f_m - self.k.component_mul(&l) - self.b.component_mul(&ld);
         let mut acc = self.mp_inv * f_b;
+        if let Some(kj) = &self.k_joint {
+            acc -= self.mp_inv * (kj * l);
+        }
         let mut next = self.ad * self.x + self.bd_fm * input.f_m;
         if !input.base.is_at_rest() {
             let qs = self.base_strut_accel(input);

@@ -102,6 +102,17 @@ struct Signals {
 /// * A moving base: prescribed pose, twist and acceleration ([`BaseMotion`]) at each sample,
 ///   extrapolated with constant acceleration over the sample period.
 /// * An exogenous payload wrench at the centre of mass.
+/// * Flexure joint stiffness ([`crate::geometry::FlexureJoints`], skipped when all zero): from
+///   the actual strut direction `u_i`, the base joint bends by the angle between `u_i` and its
+///   home direction carried with the base, the payload joint by the angle between `R^T u_i`
+///   and the home direction in {P}, and the two torsion springs in series take the twist about
+///   `u_i` of the payload's rotation relative to the base since home (swing-twist split of
+///   that rotation). Their potential `V = sum_i (k_bb a_b^2 + k_bt a_t^2 + k_t psi^2) / 2`
+///   is relaxed at home; its wrench on the payload, `-dV/d[theta; c]`, is taken by central
+///   differences (step 1e-6 rad and 1e-6 of the mean strut length). To first order this is
+///   the `K_j` of [`crate::model::joint_cartesian_stiffness`]. Over a sample the base
+///   attitude is held at its value at the sample start; the joint reaction on the base is not
+///   in [`PlantOutput::f_b`] (the axial strut force).
 /// * Integration: fixed-step classical RK4, [`NonlinearConfig::substeps`] steps per sample,
 ///   inputs held over the sample; the quaternion is renormalized after every step.
 ///
@@ -128,6 +139,10 @@ pub struct NonlinearPlant {
     l_home: Vector6,
     l_relaxed: Vector6,
     units_home_b: [Vector3<f64>; 6],
+    joints: [crate::geometry::FlexureJoints; 6],
+    stiff_joints: bool,
+    units_home_p: [Vector3<f64>; 6],
+    fd_step_lin: f64,
     c_home_u: Vector3<f64>,
     joints_home_u: [Vector3<f64>; 6],
     x0: State,
@@ -208,6 +223,12 @@ impl NonlinearPlant {
             l_home: st.lengths,
             l_relaxed,
             units_home_b: st.units_b.map(|u| u.into_inner()),
+            joints: hex.struts.map(|s| s.joints),
+            stiff_joints: hex.struts.iter().any(|s| !s.joints.is_zero()),
+            units_home_p: st
+                .units_b
+                .map(|u| hex.home_bp.rotation.inverse() * u.into_inner()),
+            fd_step_lin: 1e-6 * st.lengths.mean(),
             c_home_u,
             joints_home_u,
             x0,
@@ -290,7 +311,8 @@ impl NonlinearPlant {
     /// [`NonlinearConfig::base_rest_u`]: payload kinetic energy `w^T I_U w / 2 + m v^2 / 2`,
     /// strut-mass kinetic energy `sum m_s (u_i . p_i')^2 / 2`, spring potential
     /// `sum k_i ((l_i - l_r,i)^2 - (l_0,i - l_r,i)^2) / 2` and gravity potential
-    /// `-g . (m (c - c_0) + sum m_s (p_i - p_i,0))`. Zero at rest at home, conserved when
+    /// `-g . (m (c - c_0) + sum m_s (p_i - p_i,0))`, plus the flexure-joint potential when the
+    /// joints are stiff. Zero at rest at home, conserved when
     /// damping, motor forces and the exogenous wrench are zero.
     pub fn energy(&self) -> f64 {
         let (r, _) = self.rotation();
@@ -315,7 +337,75 @@ impl NonlinearPlant {
             e += 0.5 * self.ms[i] * wi * wi + 0.5 * self.k[i] * (s * s - s0 * s0)
                 - self.ms[i] * g.dot(&(p - self.joints_home_u[i]));
         }
+        if self.stiff_joints {
+            let rest = self.cfg.base_rest_u;
+            let q = self.base_b.map(|b| (rest * b).coords);
+            e += self.joint_potential(&c, &r, &rest.rotation, &q);
+        }
         e
+    }
+
+    /// Flexure-joint potential (J) at payload centre `c` and attitude `r` (in {U}), base
+    /// attitude `r_ub` and base joints `q` (in {U}); see the type's doc.
+    fn joint_potential(
+        &self,
+        c: &Vector3<f64>,
+        r: &Matrix3<f64>,
+        r_ub: &UnitQuaternion<f64>,
+        q: &[Vector3<f64>; 6],
+    ) -> f64 {
+        let angle = |a: &Vector3<f64>, b: &Vector3<f64>| a.cross(b).norm().atan2(a.dot(b));
+        let r_up = UnitQuaternion::from_matrix(r);
+        // payload rotation relative to the base since home, in {B}
+        let mut rel = (r_ub.inverse() * r_up * self.home_bp.rotation.inverse()).into_inner();
+        if rel.w < 0.0 {
+            rel = -rel;
+        }
+        let mut v = 0.0;
+        for i in 0..6 {
+            let j = &self.joints[i];
+            if j.is_zero() {
+                continue;
+            }
+            let d = c + r * self.payload_p[i] - q[i];
+            let u = d / d.norm();
+            let a_b = angle(&(r_ub * self.units_home_b[i]), &u);
+            let a_t = angle(&(r.transpose() * u), &self.units_home_p[i]);
+            let axis = r_ub.inverse() * u;
+            let psi = 2.0 * rel.imag().dot(&axis).atan2(rel.w);
+            v += 0.5
+                * (j.bending_base * a_b * a_b
+                    + j.bending_top * a_t * a_t
+                    + j.torsion_series() * psi * psi);
+        }
+        v
+    }
+
+    /// The flexure joints' wrench `[torque; force]` on the payload about its centre of mass
+    /// in {U}, `-dV/d[theta; c]` by central differences.
+    fn joint_wrench(
+        &self,
+        c: &Vector3<f64>,
+        r: &Matrix3<f64>,
+        r_ub: &UnitQuaternion<f64>,
+        q: &[Vector3<f64>; 6],
+    ) -> Vector6 {
+        let hr = 1e-6;
+        let hl = self.fd_step_lin;
+        let mut w = Vector6::zeros();
+        for k in 0..3 {
+            let e = Vector3::ith(k, 1.0);
+            let rp = nalgebra::Rotation3::from_scaled_axis(e * hr).into_inner() * r;
+            let rm = nalgebra::Rotation3::from_scaled_axis(e * -hr).into_inner() * r;
+            w[k] = -(self.joint_potential(c, &rp, r_ub, q) - self.joint_potential(c, &rm, r_ub, q))
+                / (2.0 * hr);
+            let cp = c + e * hl;
+            let cm = c - e * hl;
+            w[3 + k] = -(self.joint_potential(&cp, r, r_ub, q)
+                - self.joint_potential(&cm, r, r_ub, q))
+                / (2.0 * hl);
+        }
+        w
     }
 
     fn rotation(&self) -> (Matrix3<f64>, f64) {
@@ -393,6 +483,10 @@ impl NonlinearPlant {
             sig.units[i] = u;
             offsets[i] = rr;
             cent[i] = cc;
+        }
+        if self.stiff_joints {
+            let q = std::array::from_fn(|i| base.at(i, tau).0);
+            rhs += self.joint_wrench(&c, &r, &input.base.pose.rotation, &q);
         }
         let chol = Cholesky::new(m)
             .ok_or_else(|| self.diverged(tau, "mass matrix not positive definite"))?;

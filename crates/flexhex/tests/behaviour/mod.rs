@@ -8,6 +8,7 @@ mod identify_monte_carlo_thread_independence;
 mod identify_noise_free_recovery;
 mod isolation_iff_linear_attenuation;
 mod lti_balance_badly_scaled;
+mod model_joint_stiffness;
 mod prioritized_errors;
 mod prioritized_pointing_nonlinear;
 mod prioritized_pointing_uw;
