@@ -15,13 +15,10 @@
 
 use crate::error::{CliError, CliResult};
 use crate::output;
-use flexhex::prioritized::fsm::FastSteeringMirror;
-use flexhex::prioritized::pointing::{self, PointingPlan};
-use flexhex::prioritized::{
-    ConstrainedModel, Failure, FailureKind, Feasibility, Objective, VelocityWeights,
-};
+use flexhex::prioritized::{Failure, FailureKind, Objective};
+use flexhex::scenario::ScenarioError;
+use flexhex::scenario::prioritize::{self, Case, Manipulator, Model, Weights};
 use nalgebra::DMatrix;
-use serde::Serialize;
 use std::path::PathBuf;
 
 /// Arguments of `flexhex prioritize`.
@@ -68,47 +65,18 @@ pub enum ObjectiveName {
     Both,
 }
 
-impl ObjectiveName {
-    /// The name as typed on the command line (and written to the JSON).
-    fn as_str(self) -> &'static str {
-        match self {
-            ObjectiveName::Joint => "joint",
-            ObjectiveName::Secondary => "secondary",
-            ObjectiveName::Both => "both",
-        }
-    }
-}
-
-/// The model chosen on the command line.
-struct Model {
-    name: &'static str,
-    constrained: ConstrainedModel,
-    actuators: usize,
-    task_dof: &'static [&'static str],
-}
-
 fn load_model(name: ModelName) -> CliResult<Model> {
-    match name {
-        ModelName::Fsm => Ok(Model {
-            name: "fsm",
-            constrained: FastSteeringMirror::unit_cube()
-                .constrained_model()
-                .map_err(|e| CliError::runtime(format!("fsm model: {e}")))?,
-            actuators: flexhex::prioritized::fsm::LEGS,
-            task_dof: &["theta_x", "theta_y", "z"],
-        }),
-        ModelName::Uw => {
-            let hex = flexhex::reference::uw();
-            let j = flexhex::kinematics::jacobian(&hex, &hex.home_bp)
-                .map_err(|e| CliError::input(format!("--model uw: strut Jacobian: {e}")))?;
-            Ok(Model {
-                name: "uw",
-                constrained: pointing::hexapod_model(&j)
-                    .map_err(|e| CliError::input(format!("--model uw: {e}")))?,
-                actuators: pointing::STRUTS,
-                task_dof: &["theta_x", "theta_y", "theta_z", "T_x", "T_y", "T_z"],
-            })
-        }
+    Model::new(match name {
+        ModelName::Fsm => Manipulator::Fsm,
+        ModelName::Uw => Manipulator::Uw,
+    })
+    .map_err(cli_error)
+}
+
+fn cli_error(e: ScenarioError) -> CliError {
+    match e {
+        ScenarioError::Option { .. } => CliError::input(e.to_string()),
+        ScenarioError::Step { .. } => CliError::runtime(e.to_string()),
     }
 }
 
@@ -142,25 +110,11 @@ fn parse_failure(s: &str, actuators: usize) -> CliResult<Failure> {
     Ok(Failure { joint: n - 1, kind })
 }
 
-fn failure_label(f: &Failure) -> String {
-    let kind = match f.kind {
-        FailureKind::Torque => "torque",
-        FailureKind::Position => "position",
-    };
-    format!("{kind}:{}", f.joint + 1)
-}
-
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WeightsFile {
     w1: Option<Vec<Vec<f64>>>,
     w2: Option<Vec<Vec<f64>>>,
-}
-
-/// Weight matrices as given in the file (shapes checked per case).
-struct WeightRows {
-    w1: Option<DMatrix<f64>>,
-    w2: Option<DMatrix<f64>>,
 }
 
 fn matrix_from_rows(field: &str, rows: &[Vec<f64>], path: &str) -> CliResult<DMatrix<f64>> {
@@ -186,13 +140,13 @@ fn matrix_from_rows(field: &str, rows: &[Vec<f64>], path: &str) -> CliResult<DMa
     Ok(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
 }
 
-fn load_weights(path: &std::path::Path) -> CliResult<WeightRows> {
+fn load_weights(path: &std::path::Path) -> CliResult<Weights> {
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::input(format!("--weights {shown}: cannot read: {e}")))?;
     let file: WeightsFile =
         toml::from_str(&text).map_err(|e| CliError::input(format!("--weights {shown}: {e}")))?;
-    Ok(WeightRows {
+    Ok(Weights {
         w1: file
             .w1
             .map(|r| matrix_from_rows("w1", &r, &shown))
@@ -204,130 +158,8 @@ fn load_weights(path: &std::path::Path) -> CliResult<WeightRows> {
     })
 }
 
-fn weights_for(rows: &WeightRows, n: usize, m2: usize) -> CliResult<VelocityWeights> {
-    let pick = |w: &Option<DMatrix<f64>>, field: &str, size: usize| -> CliResult<DMatrix<f64>> {
-        match w {
-            None => Ok(DMatrix::identity(size, size)),
-            Some(m) if m.nrows() == size => Ok(m.clone()),
-            Some(m) => Err(CliError::input(format!(
-                "--weights: {field} is {r}x{r}, must be {size}x{size} ({what})",
-                r = m.nrows(),
-                what = if field == "w1" {
-                    "the actuators still active"
-                } else {
-                    "the secondary DOF"
-                }
-            ))),
-        }
-    };
-    Ok(VelocityWeights {
-        w1: pick(&rows.w1, "w1", n)?,
-        w2: pick(&rows.w2, "w2", m2)?,
-    })
-}
-
-/// The singularity report of the JSON output.
-#[derive(Serialize)]
-struct SingularityJson {
-    unmanipulable: bool,
-    unmanipulable_full_task: bool,
-    unstable: bool,
-    unstable_major: bool,
-    major_rank: usize,
-    free_motion_dim: usize,
-    internal_force_dim: usize,
-    compatibility_rows: usize,
-}
-
-/// One case of the JSON output.
-#[derive(Serialize)]
-struct CaseJson {
-    model: &'static str,
-    failures: Vec<String>,
-    objective: String,
-    theorem: Option<&'static str>,
-    task_dof: Vec<&'static str>,
-    major_dof: Vec<&'static str>,
-    /// Actuators still active (1-based), the columns of task_jacobian, rows of mapping.
-    active_joints: Vec<usize>,
-    /// Manipulability Jacobian (5.15) after the failures: task motion per joint motion.
-    task_jacobian: Vec<Vec<f64>>,
-    /// Joint displacement per major-DOF displacement (active joints x 2).
-    mapping: Option<Vec<Vec<f64>>>,
-    feasible: bool,
-    reason: Option<String>,
-    singularity: SingularityJson,
-    condition_number: Option<f64>,
-    isotropic_condition_number: Option<f64>,
-    joint_gain_max: Option<f64>,
-    joint_gain_rms: Option<f64>,
-}
-
-fn run_case(
-    model: &Model,
-    failures: &[Failure],
-    objective: Objective,
-    objective_name: &str,
-    weights: Option<&WeightRows>,
-) -> CliResult<CaseJson> {
-    let reconfigured = model
-        .constrained
-        .with_failures(failures)
-        .map_err(|e| CliError::input(format!("--failure: {e}")))?;
-    let dk = reconfigured
-        .differential_kinematics()
-        .map_err(|e| CliError::runtime(format!("differential kinematics: {e}")))?;
-    let w = match weights {
-        Some(rows) if dk.feasibility().is_feasible() => Some(weights_for(
-            rows,
-            dk.active_joints.len(),
-            dk.manipulability_jacobian.nrows() - dk.major_dof,
-        )?),
-        _ => None,
-    };
-    let plan: PointingPlan = pointing::plan_from_model(
-        &reconfigured,
-        failures,
-        objective,
-        w.as_ref(),
-        model.actuators,
-    )
-    .map_err(|e| CliError::input(format!("mapping: {e}")))?;
-    let s = &dk.singularity;
-    Ok(CaseJson {
-        model: model.name,
-        failures: failures.iter().map(failure_label).collect(),
-        objective: objective_name.to_string(),
-        theorem: plan.mapping.as_ref().map(|m| m.theorem.citation()),
-        task_dof: model.task_dof.to_vec(),
-        major_dof: model.task_dof[..dk.major_dof].to_vec(),
-        active_joints: dk.active_joints.iter().map(|j| j + 1).collect(),
-        task_jacobian: output::rows(&plan.task_jacobian),
-        mapping: plan.mapping.as_ref().map(|m| output::rows(&m.major)),
-        feasible: plan.feasibility.is_feasible(),
-        reason: match &plan.feasibility {
-            Feasibility::Feasible => None,
-            Feasibility::Infeasible(e) => Some(e.to_string()),
-        },
-        singularity: SingularityJson {
-            unmanipulable: s.unmanipulable,
-            unmanipulable_full_task: s.unmanipulable_full,
-            unstable: s.unstable,
-            unstable_major: s.unstable_major,
-            major_rank: s.major_rank,
-            free_motion_dim: s.free_motion_dim,
-            internal_force_dim: s.internal_force_dim,
-            compatibility_rows: dk.compatibility.nrows(),
-        },
-        condition_number: plan.condition_number,
-        isotropic_condition_number: plan.isotropic_condition_number,
-        joint_gain_max: plan.strut_gain,
-        joint_gain_rms: plan.strut_gain_rms,
-    })
-}
-
-fn fmt_rows(rows: &[Vec<f64>]) -> String {
-    rows.iter()
+fn fmt_rows(m: &DMatrix<f64>) -> String {
+    m.row_iter()
         .map(|r| {
             let cells: Vec<String> = r.iter().map(|v| format!("{v:>12.6}")).collect();
             format!("    [{}]", cells.join(" "))
@@ -340,7 +172,7 @@ fn fmt_opt(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.6}"))
 }
 
-fn print_case(c: &CaseJson) {
+fn print_case(c: &Case) {
     let failures = if c.failures.is_empty() {
         "none".to_string()
     } else {
@@ -378,7 +210,7 @@ fn print_case(c: &CaseJson) {
     }
 }
 
-fn print_table(cases: &[CaseJson]) {
+fn print_table(cases: &[Case]) {
     println!(
         "{:<12} {:<9} {:>14} {:>14} {:>10}  reason",
         "failure", "feasible", "gain max", "gain rms", "cond"
@@ -416,18 +248,8 @@ pub fn run(args: Args) -> CliResult<()> {
                 "--single-failures runs every single failure; do not combine it with --failure",
             ));
         }
-        let mut cases = Vec::with_capacity(2 * model.actuators);
-        for kind in [FailureKind::Torque, FailureKind::Position] {
-            for joint in 0..model.actuators {
-                cases.push(run_case(
-                    &model,
-                    &[Failure { joint, kind }],
-                    objective,
-                    args.objective.as_str(),
-                    weights.as_ref(),
-                )?);
-            }
-        }
+        let cases =
+            prioritize::single_failures(&model, objective, weights.as_ref()).map_err(cli_error)?;
         if args.json {
             println!("{}", output::to_json(&cases)?);
         } else {
@@ -435,13 +257,8 @@ pub fn run(args: Args) -> CliResult<()> {
         }
         return Ok(());
     }
-    let case = run_case(
-        &model,
-        &failures,
-        objective,
-        args.objective.as_str(),
-        weights.as_ref(),
-    )?;
+    let case =
+        prioritize::run_case(&model, &failures, objective, weights.as_ref()).map_err(cli_error)?;
     if args.json {
         println!("{}", output::to_json(&case)?);
     } else {
