@@ -26,7 +26,25 @@ where
     F: Fn(usize, &mut ChaCha8Rng) -> T + Sync,
     G: Fn() + Sync,
 {
-    (0..experiments)
+    run_range(seed, 0..experiments, experiment, progress)
+}
+
+/// Run the experiments `range` (0-based indices of a larger run) in parallel, exactly as
+/// [`run`] runs them: `experiment(i, rng)` with `rng = experiment_rng(seed, i)` for `i` in
+/// `range`. Results are in index order, so the concatenation of the results of consecutive
+/// ranges equals [`run`]'s.
+pub fn run_range<T, F, G>(
+    seed: u64,
+    range: std::ops::Range<usize>,
+    experiment: F,
+    progress: G,
+) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize, &mut ChaCha8Rng) -> T + Sync,
+    G: Fn() + Sync,
+{
+    range
         .into_par_iter()
         .map(|i| {
             let mut rng = experiment_rng(seed, i as u64);

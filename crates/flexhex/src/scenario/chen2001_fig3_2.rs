@@ -44,9 +44,10 @@
 //! conditions in the order of [`Outcome::conditions`]: results do not depend on the thread
 //! count.
 
+use super::shard::MonteCarlo;
 use super::{Progress, ScenarioError};
 use crate::geometry::Hexapod;
-use crate::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run as mc_run};
+use crate::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run_range};
 use crate::identify::{Gram, spde, symmetric_procrustes};
 use crate::lti::solve_sylvester;
 use crate::model::JointSpaceModel;
@@ -66,7 +67,7 @@ pub const CLAIM: &str = "Compared with LS, SPDE provides more precise estimates 
 
 /// Parameters of the experiment; `Default` is the dissertation's setting with the noise
 /// levels of the module doc.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Options {
     /// Seed of every random process (excitation, plant noise, measurement noise). Default 1.
     pub seed: u64,
@@ -326,16 +327,46 @@ fn specs(o: &Options) -> Vec<Spec> {
     v
 }
 
-/// What one experiment gives.
-struct Experiment {
-    /// Per condition: (LS, SPDE), `None` if an estimate failed.
-    conditions: Vec<Option<(DMatrix<f64>, DMatrix<f64>)>>,
-    /// Noise-free acceleration covariance `A0^T A0 / N` (m^2/s^4).
-    cov_acc: DMatrix<f64>,
-    /// Noise-free RMS over the struts.
-    rms_force: f64,
-    rms_acc: f64,
-    saturated: usize,
+/// A 6 x 6 matrix as rows, the layout of a [`ExperimentResult`] in JSON.
+pub type Rows6 = [[f64; 6]; 6];
+
+fn rows6(m: &DMatrix<f64>) -> Rows6 {
+    let mut r = [[0.0; 6]; 6];
+    for (i, row) in r.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = m.get((i, j)).copied().unwrap_or(f64::NAN);
+        }
+    }
+    r
+}
+
+fn matrix6(r: &Rows6) -> DMatrix<f64> {
+    DMatrix::from_fn(6, 6, |i, j| r[i][j])
+}
+
+/// The LS and SPDE estimates of `Mp` (kg, rows) under one condition.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Estimates {
+    /// Symmetric Procrustes ("LS").
+    pub ls: Rows6,
+    /// SPDE (eq. 3.11).
+    pub spde: Rows6,
+}
+
+/// The raw result of one simulated experiment.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ExperimentResult {
+    /// Per condition (in the order of [`Outcome::conditions`]): the estimates, `None` if an
+    /// estimate failed.
+    pub conditions: Vec<Option<Estimates>>,
+    /// Noise-free acceleration covariance `A0^T A0 / N` (m^2/s^4, rows).
+    pub cov_acc: Rows6,
+    /// Noise-free force RMS over the struts (N).
+    pub rms_force: f64,
+    /// Noise-free acceleration RMS over the struts (m/s^2).
+    pub rms_acc: f64,
+    /// Samples clipped by the DAC or an ADC.
+    pub saturated: usize,
 }
 
 fn counts(ls: &[ErrorStats], sd: &[ErrorStats]) -> Counts {
@@ -395,7 +426,7 @@ fn experiment(
     hex: &Hexapod,
     specs: &[Spec],
     rng: &mut rand::rngs::ChaCha8Rng,
-) -> Result<Experiment, String> {
+) -> Result<ExperimentResult, String> {
     // The plant runs noise-free; every condition measures the true signals itself.
     let chain = ChainConfig {
         force_noise_rms: 0.0,
@@ -456,28 +487,23 @@ fn experiment(
             g.push(&a, &b).map_err(|e| e.to_string())?;
         }
         conditions.push(match (symmetric_procrustes(&g), spde(&g)) {
-            (Ok(l), Ok(s)) => Some((l.x, s.x)),
+            (Ok(l), Ok(s)) => Some(Estimates {
+                ls: rows6(&l.x),
+                spde: rows6(&s.x),
+            }),
             _ => None,
         });
     }
-    Ok(Experiment {
+    Ok(ExperimentResult {
         conditions,
-        cov_acc,
+        cov_acc: rows6(&cov_acc),
         rms_force,
         rms_acc,
         saturated: saturated + exp.record.clips.map_or(0, |c| c.total()),
     })
 }
 
-/// Run the reproduction: `o.experiments` simulated experiments (in parallel, reported to
-/// `progress` as one stage of `o.experiments` units), each measured under every condition,
-/// then the statistics of the 21 entries per condition and the first-order bias theory.
-///
-/// # Errors
-/// [`ScenarioError::Option`] for `--experiments` below 2; [`ScenarioError::Step`] for a
-/// failing simulation (`experiment`), a condition where fewer than two experiments gave
-/// estimates (`estimates`), or the bias theory (`bias theory`).
-pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioError> {
+fn check(o: &Options) -> Result<usize, ScenarioError> {
     if o.experiments < 2 {
         return Err(ScenarioError::option(
             "--experiments",
@@ -487,6 +513,71 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
             ),
         ));
     }
+    Ok(o.experiments)
+}
+
+/// Run the simulated experiments `range` (0-based, of `o.experiments`; indices past it are
+/// not run) in parallel, reported to `progress` as one stage of `range.len()` units, each
+/// measured under every condition.
+///
+/// # Errors
+/// [`ScenarioError::Option`] for `--experiments` below 2; [`ScenarioError::Step`] for a
+/// failing simulation (`experiment`).
+pub fn run_experiments(
+    o: &Options,
+    range: std::ops::Range<usize>,
+    progress: &dyn Progress,
+) -> Result<Vec<ExperimentResult>, ScenarioError> {
+    let total = check(o)?;
+    let range = range.start.min(total)..range.end.min(total);
+    let hex = crate::reference::uw();
+    let specs = specs(o);
+    progress.start("chen2001-fig3.2 experiments", range.len() as u64);
+    let results = run_range(
+        o.seed,
+        range,
+        |_, rng| experiment(o, &hex, &specs, rng),
+        || progress.advance(1),
+    );
+    progress.finish();
+    results
+        .into_iter()
+        .collect::<Result<_, _>>()
+        .map_err(ScenarioError::step("experiment"))
+}
+
+/// Run the reproduction: `o.experiments` simulated experiments (in parallel, reported to
+/// `progress` as one stage of `o.experiments` units), each measured under every condition,
+/// then the statistics of the 21 entries per condition and the first-order bias theory:
+/// [`summarize`]`(`[`run_experiments`]`(all))`.
+///
+/// # Errors
+/// [`ScenarioError::Option`] for `--experiments` below 2; [`ScenarioError::Step`] for a
+/// failing simulation (`experiment`), a condition where fewer than two experiments gave
+/// estimates (`estimates`), or the bias theory (`bias theory`).
+pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioError> {
+    let total = check(o)?;
+    summarize(o, run_experiments(o, 0..total, progress)?)
+}
+
+/// The statistics of the 21 entries per condition and the first-order bias theory from the
+/// results of all `o.experiments` experiments, in experiment order.
+///
+/// # Errors
+/// [`ScenarioError::Option`] for `--experiments` below 2; [`ScenarioError::Step`] if
+/// `results` does not hold one result per experiment (`merge`), a condition where fewer
+/// than two experiments gave estimates (`estimates`), or the bias theory (`bias theory`).
+pub fn summarize(o: &Options, outcomes: Vec<ExperimentResult>) -> Result<Outcome, ScenarioError> {
+    let total = check(o)?;
+    if outcomes.len() != total {
+        return Err(ScenarioError::Step {
+            step: "merge".into(),
+            message: format!(
+                "{} experiment results, the study has {total}",
+                outcomes.len()
+            ),
+        });
+    }
     let hex = crate::reference::uw();
     let mp6 = JointSpaceModel::new(&hex)
         .map_err(ScenarioError::step("model"))?
@@ -495,32 +586,19 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
     let adc = crate::reference::uw_chain();
     let rate = adc.sample_rate_hz;
     let specs = specs(o);
-
-    progress.start("chen2001-fig3.2 experiments", o.experiments as u64);
-    let results = mc_run(
-        o.seed,
-        o.experiments,
-        |_, rng| experiment(o, &hex, &specs, rng),
-        || progress.advance(1),
-    );
-    progress.finish();
-    let outcomes: Vec<Experiment> = results
-        .into_iter()
-        .collect::<Result<_, _>>()
-        .map_err(ScenarioError::step("experiment"))?;
     let ne = outcomes.len() as f64;
     let force_rms = outcomes.iter().map(|o| o.rms_force).sum::<f64>() / ne;
     let acc_rms = outcomes.iter().map(|o| o.rms_acc).sum::<f64>() / ne;
     let mut cov_acc = DMatrix::<f64>::zeros(6, 6);
     for o in &outcomes {
-        cov_acc += &o.cov_acc;
+        cov_acc += matrix6(&o.cov_acc);
     }
     cov_acc /= ne;
 
     let mut conditions = Vec::with_capacity(specs.len());
     let mut main = None;
     for (c, spec) in specs.iter().enumerate() {
-        let pairs: Vec<&(DMatrix<f64>, DMatrix<f64>)> = outcomes
+        let pairs: Vec<&Estimates> = outcomes
             .iter()
             .filter_map(|o| o.conditions.get(c).and_then(|p| p.as_ref()))
             .collect();
@@ -536,8 +614,8 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
                 ),
             });
         }
-        let l: Vec<DMatrix<f64>> = pairs.iter().map(|p| p.0.clone()).collect();
-        let s: Vec<DMatrix<f64>> = pairs.iter().map(|p| p.1.clone()).collect();
+        let l: Vec<DMatrix<f64>> = pairs.iter().map(|p| matrix6(&p.ls)).collect();
+        let s: Vec<DMatrix<f64>> = pairs.iter().map(|p| matrix6(&p.spde)).collect();
         let ls_c: Vec<ErrorStats> = entry_error_stats(&l, &mp)
             .iter()
             .map(ErrorStats::from)
@@ -641,4 +719,26 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
         conditions,
         saturated_samples: outcomes.iter().map(|o| o.saturated).sum(),
     })
+}
+
+impl MonteCarlo for Options {
+    type Result = ExperimentResult;
+    type Outcome = Outcome;
+    const TARGET: &'static str = "chen2001-fig3.2";
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+    fn total(&self) -> Result<usize, ScenarioError> {
+        check(self)
+    }
+    fn run_experiments(
+        &self,
+        range: std::ops::Range<usize>,
+        progress: &dyn Progress,
+    ) -> Result<Vec<ExperimentResult>, ScenarioError> {
+        run_experiments(self, range, progress)
+    }
+    fn summarize(&self, results: Vec<ExperimentResult>) -> Result<Outcome, ScenarioError> {
+        summarize(self, results)
+    }
 }

@@ -10,8 +10,9 @@
 //! [`experiment_rng`](crate::identify::monte_carlo::experiment_rng)`(seed, k)`, `V_a` then
 //! `V_b`, row by row: results do not depend on the thread count.
 
+use super::shard::MonteCarlo;
 use super::{Progress, ScenarioError};
-use crate::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run as mc_run};
+use crate::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run_range};
 use crate::identify::{Gram, spde, symmetric_procrustes};
 use crate::reference::chen2001_sec3_4;
 use nalgebra::DMatrix;
@@ -27,7 +28,7 @@ pub const ENTRIES: [&str; 3] = ["x11", "x12", "x22"];
 pub const CLAIM: &str = "SPDE outperforms LS (symmetric Procrustes) significantly at large STD{v_a}; no improvement at STD{v_a} = 0 (Chen 2001 Sec. 3.4)";
 
 /// Parameters of the experiment; `Default` is Figure 3.3's setting.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Options {
     /// Seed of every random process. Default 1.
     pub seed: u64,
@@ -136,12 +137,25 @@ pub struct Outcome {
     pub claim: Claim,
 }
 
-/// Run the reproduction: `o.levels * o.experiments` experiments in parallel (reported to
-/// `progress` as one stage of that many units), then the statistics per level.
-///
-/// # Errors
-/// [`ScenarioError::Option`] for `--experiments` below 2 or `levels` 0.
-pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioError> {
+/// The raw result of one experiment: the estimates of `X` (2 x 2, rows), `None` where the
+/// estimator failed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ExperimentResult {
+    /// Symmetric Procrustes ("LS").
+    pub sp: Option<[[f64; 2]; 2]>,
+    /// SPDE (eq. 3.11).
+    pub spde: Option<[[f64; 2]; 2]>,
+}
+
+fn rows2(m: &DMatrix<f64>) -> Option<[[f64; 2]; 2]> {
+    (m.shape() == (2, 2)).then(|| [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]])
+}
+
+fn matrix2(r: &[[f64; 2]; 2]) -> DMatrix<f64> {
+    DMatrix::from_fn(2, 2, |i, j| r[i][j])
+}
+
+fn check(o: &Options) -> Result<usize, ScenarioError> {
     if o.experiments < 2 {
         return Err(ScenarioError::option(
             "--experiments",
@@ -154,13 +168,30 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
     if o.levels == 0 {
         return Err(ScenarioError::option("levels", "0: at least 1 is needed"));
     }
+    o.levels
+        .checked_mul(o.experiments)
+        .ok_or_else(|| ScenarioError::option("--experiments", "levels x experiments overflows"))
+}
+
+/// Run the experiments `range` (0-based, of `o.levels * o.experiments`; experiment `k` is
+/// at level `k / o.experiments`) in parallel, reported to `progress` as one stage of
+/// `range.len()` units. Indices past the study are not run.
+///
+/// # Errors
+/// [`ScenarioError::Option`] for `--experiments` below 2 or `levels` 0.
+pub fn run_experiments(
+    o: &Options,
+    range: std::ops::Range<usize>,
+    progress: &dyn Progress,
+) -> Result<Vec<ExperimentResult>, ScenarioError> {
+    let total = check(o)?;
+    let range = range.start.min(total)..range.end.min(total);
     let problem = chen2001_sec3_4();
     let experiments = o.experiments;
-    let total = o.levels * experiments;
-    progress.start("chen2001-fig3.3 experiments", total as u64);
-    let results = mc_run(
+    progress.start("chen2001-fig3.3 experiments", range.len() as u64);
+    let results = run_range(
         o.seed,
-        total,
+        range,
         |k, rng| {
             let std_va = (k / experiments) as f64 / 10.0;
             let a = DMatrix::from_fn(4, 2, |i, j| {
@@ -170,21 +201,62 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
                 problem.b[(i, j)] + o.std_vb * rng.sample::<f64, _>(StandardNormal)
             });
             match Gram::from_matrices(&a, &b) {
-                Ok(g) => (
-                    symmetric_procrustes(&g).ok().map(|e| e.x),
-                    spde(&g).ok().map(|e| e.x),
-                ),
-                Err(_) => (None, None),
+                Ok(g) => ExperimentResult {
+                    sp: symmetric_procrustes(&g).ok().and_then(|e| rows2(&e.x)),
+                    spde: spde(&g).ok().and_then(|e| rows2(&e.x)),
+                },
+                Err(_) => ExperimentResult {
+                    sp: None,
+                    spde: None,
+                },
             }
         },
         || progress.advance(1),
     );
     progress.finish();
+    Ok(results)
+}
 
+/// Run the reproduction: `o.levels * o.experiments` experiments in parallel (reported to
+/// `progress` as one stage of that many units), then the statistics per level:
+/// [`summarize`]`(`[`run_experiments`]`(all))`.
+///
+/// # Errors
+/// [`ScenarioError::Option`] for `--experiments` below 2 or `levels` 0.
+pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioError> {
+    let total = check(o)?;
+    summarize(o, run_experiments(o, 0..total, progress)?)
+}
+
+/// The statistics per level and the claim from the results of all `o.levels *
+/// o.experiments` experiments, in experiment order.
+///
+/// # Errors
+/// [`ScenarioError::Option`] for bad options; [`ScenarioError::Step`] (`merge`) if
+/// `results` does not hold one result per experiment.
+pub fn summarize(o: &Options, results: Vec<ExperimentResult>) -> Result<Outcome, ScenarioError> {
+    let total = check(o)?;
+    if results.len() != total {
+        return Err(ScenarioError::Step {
+            step: "merge".into(),
+            message: format!(
+                "{} experiment results, the study has {total}",
+                results.len()
+            ),
+        });
+    }
+    let problem = chen2001_sec3_4();
+    let experiments = o.experiments;
     let mut levels = Vec::with_capacity(o.levels);
     for (l, chunk) in results.chunks(experiments).enumerate() {
-        let sp: Vec<DMatrix<f64>> = chunk.iter().filter_map(|r| r.0.clone()).collect();
-        let sd: Vec<DMatrix<f64>> = chunk.iter().filter_map(|r| r.1.clone()).collect();
+        let sp: Vec<DMatrix<f64>> = chunk
+            .iter()
+            .filter_map(|r| r.sp.as_ref().map(matrix2))
+            .collect();
+        let sd: Vec<DMatrix<f64>> = chunk
+            .iter()
+            .filter_map(|r| r.spde.as_ref().map(matrix2))
+            .collect();
         levels.push(Level {
             std_va: l as f64 / 10.0,
             sp_failures: experiments - sp.len(),
@@ -227,4 +299,26 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
         levels,
         claim,
     })
+}
+
+impl MonteCarlo for Options {
+    type Result = ExperimentResult;
+    type Outcome = Outcome;
+    const TARGET: &'static str = "chen2001-fig3.3";
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+    fn total(&self) -> Result<usize, ScenarioError> {
+        check(self)
+    }
+    fn run_experiments(
+        &self,
+        range: std::ops::Range<usize>,
+        progress: &dyn Progress,
+    ) -> Result<Vec<ExperimentResult>, ScenarioError> {
+        run_experiments(self, range, progress)
+    }
+    fn summarize(&self, results: Vec<ExperimentResult>) -> Result<Outcome, ScenarioError> {
+        summarize(self, results)
+    }
 }

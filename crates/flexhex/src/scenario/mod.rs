@@ -26,6 +26,7 @@ pub mod chen2002_decoupling;
 pub mod isolation;
 pub mod mvs_runs;
 pub mod mvs_tracking;
+pub mod shard;
 pub mod yang2016_fig8;
 pub mod yang2016_gains;
 pub mod yang2016_modes;
