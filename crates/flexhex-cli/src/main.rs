@@ -73,6 +73,8 @@ enum Command {
     Compliance(commands::cartesian::Args),
     /// Noise budgets of a dataset: ASD, cumulative power and amplitude spectra.
     Psd(commands::psd::Args),
+    /// Combine the `--shard K/N` partial files of a Monte Carlo study into its outputs.
+    Merge(commands::merge::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -114,6 +116,7 @@ fn main() {
         Command::Transmissibility(a) => commands::cartesian::run_transmissibility(a),
         Command::Compliance(a) => commands::cartesian::run_compliance(a),
         Command::Psd(a) => commands::psd::run(a),
+        Command::Merge(a) => commands::merge::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

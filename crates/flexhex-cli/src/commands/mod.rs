@@ -9,6 +9,7 @@ pub mod fmu;
 pub mod frf;
 pub mod identify;
 pub mod lti;
+pub mod merge;
 pub mod model;
 pub mod mvs;
 pub mod prioritize;

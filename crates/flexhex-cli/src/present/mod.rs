@@ -3,4 +3,7 @@
 //! here computes physics.
 
 pub mod calibrate;
+pub mod chen2001_fig3_2;
+pub mod chen2001_fig3_3;
 pub mod mvs;
+pub mod shard;

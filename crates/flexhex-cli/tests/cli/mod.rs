@@ -18,3 +18,4 @@ mod reproduce_chen2001_ch4_export_lti_norm;
 mod reproduce_chen2001_fig3_2;
 mod reproduce_chen2001_fig3_3;
 mod reproduce_isolation_outputs;
+mod shard_merge;

@@ -3,131 +3,28 @@
 //! ([`flexhex::scenario::chen2001_fig3_3`]). Writes `chen2001_fig3_3.json` (the library's
 //! result) and `chen2001_fig3_3.svg` into `--out` and prints the table and the claim.
 
+//! With `--shard K/N` (or `--shard slurm`) it runs only that shard's experiments and writes
+//! `partial-K-of-N.json` instead; `flexhex merge` turns the shards into the outputs above.
+
 use super::Args;
 use crate::error::CliResult;
-use crate::output::{to_json, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
-use flexhex::scenario::chen2001_fig3_3::{
-    ENTRIES, EntryStats, Level, Options, Outcome, run as compute,
-};
+use flexhex::scenario::chen2001_fig3_3::{Options, run as compute};
 
-/// The JSON table: the target's name, then the library's result.
-#[derive(serde::Serialize)]
-struct Table<'a> {
-    target: &'static str,
-    #[serde(flatten)]
-    outcome: &'a Outcome,
-}
-
-/// Run the reproduction.
+/// Run the reproduction (or one shard of it).
 ///
 /// # Errors
-/// `--experiments` below 2 ([`CliError::Input`](crate::error::CliError::Input)); IO
-/// ([`CliError::Runtime`](crate::error::CliError::Runtime)).
+/// `--experiments` below 2 or a bad `--shard` ([`CliError::Input`](crate::error::CliError::Input));
+/// a failing step or IO ([`CliError::Runtime`](crate::error::CliError::Runtime)).
 pub fn run(args: &Args) -> CliResult<()> {
     let o = Options {
         seed: args.seed,
         experiments: args.experiments.unwrap_or(1000),
         ..Options::default()
     };
+    if let Some(shard) = crate::present::shard::requested(args.shard.as_deref())? {
+        return crate::present::shard::run_and_write(&o, shard, &args.out, args.json);
+    }
     let r = compute(&o, &crate::progress::Bar::new(args.json))
         .map_err(super::scenario_error("chen2001-fig3.3"))?;
-    let table = Table {
-        target: "chen2001-fig3.3",
-        outcome: &r,
-    };
-    let json_path = args.out.join("chen2001_fig3_3.json");
-    let svg_path = args.out.join("chen2001_fig3_3.svg");
-    write_json(&json_path, &table)?;
-    write_svg(&svg_path, &panels(&r), 800, 220)?;
-    if args.json {
-        println!("{}", to_json(&table)?);
-    } else {
-        print_table(&r);
-        println!("wrote {} and {}", json_path.display(), svg_path.display());
-    }
-    Ok(())
-}
-
-/// Mean and STD of each entry's error vs `STD{v_a}`, LS dashed, SPDE solid.
-fn panels(r: &Outcome) -> Vec<Panel> {
-    let x: Vec<f64> = r.levels.iter().map(|l| l.std_va).collect();
-    let mut panels = Vec::new();
-    for (e, name) in ENTRIES.iter().enumerate() {
-        for (what, pick) in [
-            (
-                "Mean",
-                (|s: &EntryStats| s.abs_mean) as fn(&EntryStats) -> f64,
-            ),
-            ("STD", |s: &EntryStats| s.std),
-        ] {
-            let series = |label: &str, v: fn(&Level) -> &Vec<EntryStats>, style| Series {
-                label: label.into(),
-                x: x.clone(),
-                y: r.levels
-                    .iter()
-                    .map(|l| v(l).get(e).map(pick).unwrap_or(f64::NAN))
-                    .collect(),
-                style,
-            };
-            panels.push(Panel {
-                title: format!("{what}{{error of {name}}}"),
-                x_label: "STD{v_a}".into(),
-                y_label: if what == "Mean" {
-                    format!("|mean error {name}|")
-                } else {
-                    format!("std error {name}")
-                },
-                log_x: false,
-                log_y: false,
-                series: vec![
-                    series("LS (symmetric Procrustes)", |l| &l.sp, Style::Dashed),
-                    series("SPDE", |l| &l.spde, Style::Line),
-                ],
-            });
-        }
-    }
-    panels
-}
-
-/// The readable summary on standard output.
-fn print_table(r: &Outcome) {
-    println!(
-        "Chen 2001 Fig. 3.3: {} experiments per level, seed {}, STD{{v_b}} = 1",
-        r.experiments_per_level, r.seed
-    );
-    println!(
-        "{:>7} | {:^35} | {:^35}",
-        "STD{va}", "LS (SP): |mean| / std", "SPDE: |mean| / std"
-    );
-    println!(
-        "{:>7} | {:>11} {:>11} {:>11} | {:>11} {:>11} {:>11}",
-        "", "x11", "x12", "x22", "x11", "x12", "x22"
-    );
-    for l in &r.levels {
-        let cells: Vec<String> = (l.sp.iter().chain(&l.spde))
-            .map(|s| format!("{:>11}", format!("{:.3}/{:.3}", s.abs_mean, s.std)))
-            .collect();
-        let (a, b) = cells.split_at(l.sp.len());
-        println!("{:>7.1} | {} | {}", l.std_va, a.join(" "), b.join(" "));
-    }
-    let c = &r.claim;
-    let f = |v: &[f64]| {
-        v.iter()
-            .map(|r| format!("{r:.2}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    println!(
-        "at STD{{v_a}} = 1.9, SP/SPDE ratios (x11, x12, x22): |mean| {}; std {}; rms {}",
-        f(&c.mean_ratio_sp_over_spde_at_largest),
-        f(&c.std_ratio_sp_over_spde_at_largest),
-        f(&c.rms_ratio_sp_over_spde_at_largest)
-    );
-    println!(
-        "at STD{{v_a}} = 0, SP/SPDE rms ratios: {}",
-        f(&c.rms_ratio_sp_over_spde_at_zero)
-    );
-    let holds = if c.holds { "holds" } else { "DOES NOT HOLD" };
-    println!("claim (SPDE mean error smaller at STD{{v_a}} = 1.9, SPDE no better at 0): {holds}");
+    crate::present::chen2001_fig3_3::write_outputs(&args.out, args.json, &r)
 }

@@ -4,7 +4,7 @@
 //! Each target lives in its own file of this folder and registers itself in [`TARGETS`].
 
 mod chen2001_fig3_2;
-pub mod chen2001_fig3_3;
+mod chen2001_fig3_3;
 mod chen2001_pointing;
 mod chen2002_decoupling;
 
@@ -37,6 +37,11 @@ pub struct Args {
     /// Print the JSON table on standard output instead of a readable summary.
     #[arg(long)]
     pub json: bool,
+    /// Run only shard K/N (1-based K, e.g. 2/4) of a Monte Carlo target's experiments and
+    /// write `partial-K-of-N.json` into --out; `slurm` takes K = SLURM_ARRAY_TASK_ID -
+    /// SLURM_ARRAY_TASK_MIN + 1 and N = SLURM_ARRAY_TASK_COUNT. Combine with `flexhex merge`.
+    #[arg(long, value_name = "K/N|slurm")]
+    pub shard: Option<String>,
 }
 
 /// A reproduction target: its name, a one-line description, and its entry point.
@@ -48,6 +53,9 @@ pub struct Target {
     /// Run it.
     pub run: fn(&Args) -> CliResult<()>,
 }
+
+/// The Monte Carlo targets, which take `--shard K/N` (and `flexhex merge` combines).
+pub const MONTE_CARLO: &[&str] = &["chen2001-fig3.2", "chen2001-fig3.3"];
 
 /// Every reproduction target.
 pub const TARGETS: &[Target] = &[
@@ -129,6 +137,13 @@ pub fn run(args: Args) -> CliResult<()> {
             println!("{:<24} {}", t.name, t.about);
         }
         return Ok(());
+    }
+    if args.shard.is_some() && !MONTE_CARLO.contains(&args.name.as_str()) {
+        return Err(CliError::input(format!(
+            "reproduce {}: --shard: not a Monte Carlo target; --shard works with {}",
+            args.name,
+            MONTE_CARLO.join(", ")
+        )));
     }
     match TARGETS.iter().find(|t| t.name == args.name) {
         Some(t) => (t.run)(&args),
