@@ -73,6 +73,9 @@ enum Command {
     Compliance(commands::cartesian::Args),
     /// Noise budgets of a dataset: ASD, cumulative power and amplitude spectra.
     Psd(commands::psd::Args),
+    /// Strut stroke for a mobility box (Jacobian and exact IK), reachable mobility, joint
+    /// angles and a conditioning map.
+    Stroke(commands::stroke::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -114,6 +117,7 @@ fn main() {
         Command::Transmissibility(a) => commands::cartesian::run_transmissibility(a),
         Command::Compliance(a) => commands::cartesian::run_compliance(a),
         Command::Psd(a) => commands::psd::run(a),
+        Command::Stroke(a) => commands::stroke::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

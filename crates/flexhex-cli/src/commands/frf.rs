@@ -141,26 +141,14 @@ pub fn run(args: Args) -> CliResult<()> {
         }),
     )?;
     if let Some(p) = &args.csv {
-        let mut t = String::from("freq_hz");
-        for kind in ["mag_db", "phase_deg", "coherence"] {
-            for o in 1..=6 {
-                for i in 1..=6 {
-                    t.push_str(&format!(",{kind}_r{o}_c{i}"));
-                }
-            }
-        }
-        t.push('\n');
-        for (k, fk) in frf.freq_hz.iter().enumerate() {
-            t.push_str(&format!("{fk:e}"));
-            for table in [&mag, &phase, &frf.coherence] {
-                for row in table.iter() {
-                    for col in row.iter() {
-                        t.push_str(&format!(",{:e}", col[k]));
-                    }
-                }
-            }
-            t.push('\n');
-        }
+        let t = crate::present::frf_csv::frf_csv(
+            &frf.freq_hz,
+            &[
+                ("mag_db", &mag),
+                ("phase_deg", &phase),
+                ("coherence", &frf.coherence),
+            ],
+        );
         crate::output::write_atomic(p, t.as_bytes())?;
     }
     if let Some(p) = &args.plot {

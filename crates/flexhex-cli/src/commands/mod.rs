@@ -15,3 +15,4 @@ pub mod prioritize;
 pub mod psd;
 pub mod reproduce;
 pub mod simulate;
+pub mod stroke;

@@ -29,6 +29,13 @@ pub struct Args {
     /// doubles, `preconditions` a struct).
     #[arg(long, value_name = "FILE")]
     out: Option<std::path::PathBuf>,
+    /// Also write the frequency response of the joint-space plant from motor forces to strut
+    /// length changes (`(Mp s^2 + B s + K)^-1`, m/N, Chen 2001 eq. 1.9) as CSV: `freq_hz`, then
+    /// `mag_db_r{o}_c{i}` (dB re 1 m/N) and `phase_deg_r{o}_c{i}`, o = output (strut length
+    /// o), i = input (motor force i), 1..6, order (output, input) as `frf --csv`; 400
+    /// log-spaced frequencies from a tenth of the lowest mode to ten times the highest.
+    #[arg(long, value_name = "FILE.csv")]
+    csv: Option<std::path::PathBuf>,
     /// Also write the hexapod as a TOML config (explicit joints) to FILE.
     #[arg(long, value_name = "FILE")]
     save_config: Option<std::path::PathBuf>,
@@ -86,6 +93,32 @@ fn print_matrix(title: &str, m: &Matrix6) {
     }
 }
 
+/// The `--csv` table: the quiet-box response (motor force -> strut length) on the default
+/// band of [`flexhex::analysis::default_band_hz`].
+fn response_csv(model: &JointSpaceModel) -> CliResult<String> {
+    let err = |e: String| CliError::input(format!("model --csv: {e}"));
+    let band = flexhex::analysis::default_band_hz(model).map_err(|e| err(e.to_string()))?;
+    let freq = flexhex::lti::log_grid_hz(band[0], band[1], 400).map_err(|e| err(e.to_string()))?;
+    let h = model
+        .frequency_response(flexhex::model::Problem::Quiet, &freq)
+        .map_err(|e| err(e.to_string()))?;
+    let pick = |f: &dyn Fn(num_complex::Complex<f64>) -> f64| -> Vec<Vec<Vec<f64>>> {
+        (0..6)
+            .map(|o| {
+                (0..6)
+                    .map(|i| h.iter().map(|m| f(m[(o, i)])).collect())
+                    .collect()
+            })
+            .collect()
+    };
+    let mag = pick(&|z| 20.0 * z.norm().log10());
+    let phase = pick(&|z| z.arg().to_degrees());
+    Ok(crate::present::frf_csv::frf_csv(
+        &freq,
+        &[("mag_db", &mag), ("phase_deg", &phase)],
+    ))
+}
+
 /// Run `flexhex model`.
 ///
 /// # Errors
@@ -129,6 +162,9 @@ pub fn run(args: Args) -> CliResult<()> {
         "bmx_diagonal": { "holds": offdiag_rel(&model.mx) <= 1e-9, "needed_by": ["jacobian-transpose", "jacobian-inverse"] },
     });
     let lengths = hex.home_lengths();
+    if let Some(path) = &args.csv {
+        crate::output::write_atomic(path, response_csv(&model)?.as_bytes())?;
+    }
     if let Some(path) = &args.save_config {
         crate::output::write_atomic(path, crate::config::to_toml(hex).as_bytes())?;
     }

@@ -3,4 +3,5 @@
 //! here computes physics.
 
 pub mod calibrate;
+pub mod frf_csv;
 pub mod mvs;

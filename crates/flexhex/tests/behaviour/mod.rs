@@ -1,5 +1,6 @@
 //! Behaviour of the library: known answers, errors, edge cases.
 
+mod analysis_stroke;
 mod control_design;
 mod control_realtime;
 mod frf_recovers_known_lti;
