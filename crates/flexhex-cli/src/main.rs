@@ -75,6 +75,9 @@ enum Command {
     Psd(commands::psd::Args),
     /// Combine the `--shard K/N` partial files of a Monte Carlo study into its outputs.
     Merge(commands::merge::Args),
+    /// Strut stroke for a mobility box (Jacobian and exact IK), reachable mobility, joint
+    /// angles and a conditioning map.
+    Stroke(commands::stroke::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -117,6 +120,7 @@ fn main() {
         Command::Compliance(a) => commands::cartesian::run_compliance(a),
         Command::Psd(a) => commands::psd::run(a),
         Command::Merge(a) => commands::merge::run(a),
+        Command::Stroke(a) => commands::stroke::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

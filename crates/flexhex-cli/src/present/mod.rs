@@ -5,5 +5,6 @@
 pub mod calibrate;
 pub mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;
+pub mod frf_csv;
 pub mod mvs;
 pub mod shard;
