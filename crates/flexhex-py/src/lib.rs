@@ -111,9 +111,10 @@ fn rows_of<'a>(
             "{name}: expected an N x {n} array, got shape {shape:?}"
         )));
     }
+    // `as_slice` also accepts Fortran order: borrow only a C-contiguous (row-major) array.
     match a.as_slice() {
-        Ok(s) => Ok(std::borrow::Cow::Borrowed(s)),
-        Err(_) => Ok(std::borrow::Cow::Owned(a.as_array().iter().copied().collect())),
+        Ok(s) if a.is_c_contiguous() => Ok(std::borrow::Cow::Borrowed(s)),
+        _ => Ok(std::borrow::Cow::Owned(a.as_array().iter().copied().collect())),
     }
 }
 
