@@ -48,7 +48,9 @@ def main():
     h = flexhex.Hexapod.preset("uw")
     k = 2000
     t = best(lambda: [h.model() for _ in range(k)], 5) / k
-    print(f"Hexapod.model() call: {t*1e6:.1f} us")
+    print(f"Hexapod.model() call (cached per immutable hexapod): {t*1e6:.2f} us")
+    t = best(lambda: [h.model(about=[0.0, 0.0, 0.0]) for _ in range(k)], 5) / k
+    print(f"Hexapod.model(about=...) (computed each call): {t*1e6:.1f} us")
     m = h.model()
     t = best(lambda: [m.mass_matrix for _ in range(k)], 5) / k
     print(f"Model.mass_matrix getter: {t*1e6:.2f} us")

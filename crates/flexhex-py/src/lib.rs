@@ -114,7 +114,9 @@ fn rows_of<'a>(
     // `as_slice` also accepts Fortran order: borrow only a C-contiguous (row-major) array.
     match a.as_slice() {
         Ok(s) if a.is_c_contiguous() => Ok(std::borrow::Cow::Borrowed(s)),
-        _ => Ok(std::borrow::Cow::Owned(a.as_array().iter().copied().collect())),
+        _ => Ok(std::borrow::Cow::Owned(
+            a.as_array().iter().copied().collect(),
+        )),
     }
 }
 
@@ -131,6 +133,8 @@ fn rows_of<'a>(
 pub struct PyHexapod {
     inner: LibHexapod,
     warnings: Vec<String>,
+    /// `model()` about the centre of mass, computed once (the hexapod is immutable).
+    model_cache: std::sync::OnceLock<Model>,
 }
 
 /// The exact state of a hexapod as a flat list of floats (pickle format).
@@ -219,6 +223,7 @@ impl PyHexapod {
         Ok(Self {
             inner: l.hexapod,
             warnings: l.warnings,
+            model_cache: Default::default(),
         })
     }
 
@@ -230,6 +235,7 @@ impl PyHexapod {
         Ok(Self {
             inner: l.hexapod,
             warnings: l.warnings,
+            model_cache: Default::default(),
         })
     }
 
@@ -293,6 +299,7 @@ impl PyHexapod {
         Ok(Self {
             inner: hex,
             warnings: v.warnings.iter().map(|w| w.to_string()).collect(),
+            model_cache: Default::default(),
         })
     }
 
@@ -339,29 +346,15 @@ impl PyHexapod {
     /// eq. 1.12), Mp (eq. 1.10), K, B, natural frequencies and Cartesian stiffness.
     #[pyo3(signature = (about=None))]
     fn model(&self, about: Option<Vec<f64>>) -> PyResult<Model> {
-        let hex = &self.inner;
-        let about = match about {
-            Some(v) => point3("about", &v)?,
-            None => Point3::origin(),
-        };
-        let model = JointSpaceModel::new(hex).map_err(num_err)?;
-        let jac = flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about)
-            .map_err(num_err)?;
-        let kc = cartesian_stiffness_about(hex, &about).map_err(num_err)?;
-        let modes = model.modes().map_err(num_err)?;
-        Ok(Model {
-            about: [about.x, about.y, about.z],
-            jacobian: jac,
-            mass_matrix: model.mp,
-            stiffness: model.k,
-            damping: model.b,
-            strut_mass: model.ms,
-            natural_frequencies_hz: modes.natural_frequencies_hz,
-            mode_shapes: modes.shapes,
-            cartesian_stiffness: kc,
-        })
+        if about.is_none() {
+            if let Some(m) = self.model_cache.get() {
+                return Ok(m.clone());
+            }
+            let m = self.compute_model(None)?;
+            return Ok(self.model_cache.get_or_init(|| m).clone());
+        }
+        self.compute_model(about)
     }
-
     /// The hexapod as a TOML config with explicit joints (as `flexhex model --save-config`).
     fn to_toml(&self) -> String {
         config::to_toml(&self.inner)
@@ -370,7 +363,9 @@ impl PyHexapod {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let me = slf.get();
-        let ctor = py.import("flexhex._flexhex")?.getattr("_hexapod_from_state")?;
+        let ctor = py
+            .import("flexhex._flexhex")?
+            .getattr("_hexapod_from_state")?;
         let args = (
             me.inner.name.clone(),
             hexapod_state(&me.inner),
@@ -390,6 +385,33 @@ impl PyHexapod {
             self.inner.payload.mass,
             self.inner.home_lengths()
         )
+    }
+}
+
+impl PyHexapod {
+    fn compute_model(&self, about: Option<Vec<f64>>) -> PyResult<Model> {
+        let hex = &self.inner;
+
+        let about = match about {
+            Some(v) => point3("about", &v)?,
+            None => Point3::origin(),
+        };
+        let model = JointSpaceModel::new(hex).map_err(num_err)?;
+        let jac =
+            flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about).map_err(num_err)?;
+        let kc = cartesian_stiffness_about(hex, &about).map_err(num_err)?;
+        let modes = model.modes().map_err(num_err)?;
+        Ok(Model {
+            about: [about.x, about.y, about.z],
+            jacobian: jac,
+            mass_matrix: model.mp,
+            stiffness: model.k,
+            damping: model.b,
+            strut_mass: model.ms,
+            natural_frequencies_hz: modes.natural_frequencies_hz,
+            mode_shapes: modes.shapes,
+            cartesian_stiffness: kc,
+        })
     }
 }
 
@@ -413,10 +435,15 @@ impl From<f64> for OneOrSix {
 }
 
 #[pyfunction]
-fn _hexapod_from_state(name: String, state: Vec<f64>, warnings: Vec<String>) -> PyResult<PyHexapod> {
+fn _hexapod_from_state(
+    name: String,
+    state: Vec<f64>,
+    warnings: Vec<String>,
+) -> PyResult<PyHexapod> {
     Ok(PyHexapod {
         inner: hexapod_from_state(name, &state)?,
         warnings,
+        model_cache: Default::default(),
     })
 }
 
@@ -509,7 +536,9 @@ impl Model {
             state.extend(m.iter().copied());
         }
         state.extend_from_slice(&me.natural_frequencies_hz);
-        let ctor = py.import("flexhex._flexhex")?.getattr("_model_from_state")?;
+        let ctor = py
+            .import("flexhex._flexhex")?
+            .getattr("_model_from_state")?;
         (ctor, (state,)).into_pyobject(py)
     }
 
@@ -586,7 +615,9 @@ impl Identification {
         let py = slf.py();
         let me = slf.get();
         let n = me.estimate.nrows();
-        let ctor = py.import("flexhex._flexhex")?.getattr("_identification_from_state")?;
+        let ctor = py
+            .import("flexhex._flexhex")?
+            .getattr("_identification_from_state")?;
         let se: Option<Vec<f64>> = me.standard_error.as_ref().map(|m| m.as_slice().to_vec());
         (
             ctor,
@@ -634,9 +665,7 @@ fn estimate_from_gram(g: &LibGram, method: &str) -> PyResult<Identification> {
     let (x, se) = match method {
         "spde" => (identify::spde(g).map_err(identify_err)?.x, None),
         "procrustes" | "ls" => (
-            identify::symmetric_procrustes(g)
-                .map_err(identify_err)?
-                .x,
+            identify::symmetric_procrustes(g).map_err(identify_err)?.x,
             None,
         ),
         "ols" => {
@@ -673,7 +702,12 @@ fn estimate_from_gram(g: &LibGram, method: &str) -> PyResult<Identification> {
     })
 }
 
-fn push_rows(g: &mut LibGram, a: &[f64], b: &[f64], n: usize) -> Result<(), identify::IdentifyError> {
+fn push_rows(
+    g: &mut LibGram,
+    a: &[f64],
+    b: &[f64],
+    n: usize,
+) -> Result<(), identify::IdentifyError> {
     for (ra, rb) in a.chunks_exact(n).zip(b.chunks_exact(n)) {
         g.push(ra, rb)?;
     }
@@ -731,7 +765,9 @@ fn identify_py(
                     })
                     .collect();
                 for h in handles {
-                    out.push(h.join().unwrap_or_else(|_| Err(NumericalError::new_err("identify: a worker thread failed"))));
+                    out.push(h.join().unwrap_or_else(|_| {
+                        Err(NumericalError::new_err("identify: a worker thread failed"))
+                    }));
                 }
             });
             out
@@ -817,14 +853,21 @@ impl PyGram {
     fn matrices<'py>(
         &self,
         py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)>
-    {
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+    )> {
         let g = self
             .inner
             .as_ref()
             .ok_or_else(|| DataError::new_err("Gram.matrices: no samples added"))?;
         let m = g.matrices();
-        Ok((dmat_to_py(py, &m.ata), dmat_to_py(py, &m.btb), dmat_to_py(py, &m.atb)))
+        Ok((
+            dmat_to_py(py, &m.ata),
+            dmat_to_py(py, &m.btb),
+            dmat_to_py(py, &m.atb),
+        ))
     }
 
     fn __getstate__(&self) -> Option<(u64, usize, Vec<f64>, Vec<f64>, Vec<f64>)> {
@@ -840,7 +883,10 @@ impl PyGram {
         })
     }
 
-    fn __setstate__(&mut self, state: Option<(u64, usize, Vec<f64>, Vec<f64>, Vec<f64>)>) -> PyResult<()> {
+    fn __setstate__(
+        &mut self,
+        state: Option<(u64, usize, Vec<f64>, Vec<f64>, Vec<f64>)>,
+    ) -> PyResult<()> {
         self.inner = match state {
             None => None,
             Some((samples, n, p, q, r)) => {
@@ -894,7 +940,15 @@ impl FrfResult {
         let py = slf.py();
         let me = slf.get();
         let ctor = py.import("flexhex._flexhex")?.getattr("_frf_from_arrays")?;
-        (ctor, (FrfResult::frequencies_hz(me, py), me.h(py), me.coherence(py))).into_pyobject(py)
+        (
+            ctor,
+            (
+                FrfResult::frequencies_hz(me, py),
+                me.h(py),
+                me.coherence(py),
+            ),
+        )
+            .into_pyobject(py)
     }
 }
 
@@ -934,8 +988,13 @@ fn frf(
     py.detach(move || {
         let ins: Vec<&[f64]> = uc.iter().map(|c| c.as_slice()).collect();
         let outs: Vec<&[f64]> = yc.iter().map(|c| c.as_slice()).collect();
-        let r = flexhex::frf::h1(&ins, &outs, rate_hz, &flexhex::frf::WelchConfig::new(nperseg))
-            .map_err(data_err)?;
+        let r = flexhex::frf::h1(
+            &ins,
+            &outs,
+            rate_hz,
+            &flexhex::frf::WelchConfig::new(nperseg),
+        )
+        .map_err(data_err)?;
         let (nf, p, m) = (r.freq_hz.len(), ins.len(), outs.len());
         let h = Array3::from_shape_fn((nf, m, p), |(k, i, j)| r.h[i][j][k]);
         let coh = Array3::from_shape_fn((nf, m, p), |(k, i, j)| r.coherence[i][j][k]);
@@ -962,7 +1021,12 @@ fn lti_norm<'py>(
     c: PyReadonlyArray2<'_, f64>,
     d: PyReadonlyArray2<'_, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (a, b, c, d) = (to_dmat("a", &a)?, to_dmat("b", &b)?, to_dmat("c", &c)?, to_dmat("d", &d)?);
+    let (a, b, c, d) = (
+        to_dmat("a", &a)?,
+        to_dmat("b", &b)?,
+        to_dmat("c", &c)?,
+        to_dmat("d", &d)?,
+    );
     let (stable, hinf, peak, h2) = py.detach(move || -> PyResult<_> {
         let sys = flexhex::lti::StateSpace::<flexhex::lti::Continuous>::new(a, b, c, d)
             .map_err(lti_err)?;
@@ -971,7 +1035,10 @@ fn lti_norm<'py>(
             return Ok((false, None, None, None));
         }
         let h = sys.hinf_norm().map_err(lti_err)?;
-        let peak = h.peak_frequency_hz.is_finite().then_some(h.peak_frequency_hz);
+        let peak = h
+            .peak_frequency_hz
+            .is_finite()
+            .then_some(h.peak_frequency_hz);
         Ok((true, Some(h.norm), peak, sys.h2_norm().ok()))
     })?;
     let out = PyDict::new(py);
