@@ -164,7 +164,7 @@ fn hexapod_from_state(name: String, v: &[f64]) -> PyResult<LibHexapod> {
         )));
     }
     let pt = |k: usize| Point3::new(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
-    let base_b = std::array::from_fn(|i| pt(i));
+    let base_b = std::array::from_fn(&pt);
     let payload_p = std::array::from_fn(|i| pt(6 + i));
     let o = 36;
     let home_bp = Isometry3::from_parts(
@@ -787,6 +787,15 @@ fn rayon_threads() -> usize {
         .unwrap_or(1)
 }
 
+/// Pickle state of a Gram: samples, n, then P, Q, A^T B column-major.
+type GramState = (u64, usize, Vec<f64>, Vec<f64>, Vec<f64>);
+/// Three n x n arrays.
+type Arrays3<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
 /// A streaming Gram accumulator for `A X ~ B` (Chen 2001 Ch. 3): feed chunks of rows with
 /// `add(acc, fb)` in any sizes (the result does not depend on the split), then
 /// `estimate(method)`.
@@ -850,14 +859,7 @@ impl PyGram {
     }
 
     /// `(P, Q, A^T B)`: the Gram matrices `A^T A`, `B^T B`, `A^T B` (n x n each).
-    fn matrices<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray2<f64>>,
-    )> {
+    fn matrices<'py>(&self, py: Python<'py>) -> PyResult<Arrays3<'py>> {
         let g = self
             .inner
             .as_ref()
@@ -870,7 +872,7 @@ impl PyGram {
         ))
     }
 
-    fn __getstate__(&self) -> Option<(u64, usize, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    fn __getstate__(&self) -> Option<GramState> {
         self.inner.as_ref().map(|g| {
             let m = g.matrices();
             (
@@ -883,10 +885,7 @@ impl PyGram {
         })
     }
 
-    fn __setstate__(
-        &mut self,
-        state: Option<(u64, usize, Vec<f64>, Vec<f64>, Vec<f64>)>,
-    ) -> PyResult<()> {
+    fn __setstate__(&mut self, state: Option<GramState>) -> PyResult<()> {
         self.inner = match state {
             None => None,
             Some((samples, n, p, q, r)) => {
