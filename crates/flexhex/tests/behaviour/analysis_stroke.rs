@@ -19,6 +19,7 @@ fn dehaeze_general() -> Hexapod {
         moving_mass: 0.0,
         stiffness: 20e6,
         damping: 20.0,
+        joints: Default::default(),
     };
     Hexapod::from_home_points(
         "dehaeze_general",
