@@ -151,10 +151,15 @@ fn hexapod_state(h: &LibHexapod) -> Vec<f64> {
     }
     v.push(h.payload.mass);
     v.extend(h.payload.inertia_c.iter().copied());
+    for s in &h.struts {
+        let j = &s.joints;
+        v.extend_from_slice(&[j.bending_base, j.bending_top, j.torsion_base, j.torsion_top]);
+    }
     v
 }
 
-const STATE_LEN: usize = 36 + 7 + 18 + 1 + 9;
+/// Joints, payload, struts, pose and points; the last 24 numbers are the flexure joints.
+const STATE_LEN: usize = 36 + 7 + 18 + 1 + 9 + 24;
 
 fn hexapod_from_state(name: String, v: &[f64]) -> PyResult<LibHexapod> {
     if v.len() != STATE_LEN {
@@ -172,10 +177,17 @@ fn hexapod_from_state(name: String, v: &[f64]) -> PyResult<LibHexapod> {
         UnitQuaternion::new_unchecked(Quaternion::new(v[o + 3], v[o + 4], v[o + 5], v[o + 6])),
     );
     let o = 43;
+    let j = 71;
     let struts = std::array::from_fn(|i| Strut {
         moving_mass: v[o + 3 * i],
         stiffness: v[o + 3 * i + 1],
         damping: v[o + 3 * i + 2],
+        joints: flexhex::geometry::FlexureJoints {
+            bending_base: v[j + 4 * i],
+            bending_top: v[j + 4 * i + 1],
+            torsion_base: v[j + 4 * i + 2],
+            torsion_top: v[j + 4 * i + 3],
+        },
     });
     let o = 61;
     let payload = RigidBody {
@@ -285,6 +297,7 @@ impl PyHexapod {
             moving_mass: ms[i],
             stiffness: k[i],
             damping: b[i],
+            joints: Default::default(),
         });
         let (hex, v) = LibHexapod::from_home_points(
             name,
