@@ -244,9 +244,16 @@ fn decouple_precondition_violation_is_named() {
 #[test]
 fn closed_stdout_ends_quietly_like_a_unix_filter() {
     use std::process::{Command, Stdio};
-    // the reader goes away before flexhex writes: the write fails with EPIPE
+    // The reader goes away: the write fails with EPIPE. The output (about 100 kB) is larger
+    // than a pipe buffer (64 kB), so the write cannot complete before the reader is gone,
+    // however the two processes are scheduled.
     let mut child = Command::new(env!("CARGO_BIN_EXE_flexhex"))
-        .args(["model", "--preset", "uw", "--json"])
+        .args([
+            "stroke",
+            "--mobility",
+            "50e-6,50e-6,50e-6,30e-6,30e-6,0",
+            "--json",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
