@@ -362,6 +362,7 @@ impl NonlinearPlant {
             rel = -rel;
         }
         let mut v = 0.0;
+        #[allow(clippy::needless_range_loop)] // i indexes five per-strut arrays
         for i in 0..6 {
             let j = &self.joints[i];
             if j.is_zero() {
