@@ -339,10 +339,7 @@ fn cartesian(
     let poles = sys.poles()?;
     let stable = poles.iter().all(|p| p.re < 0.0);
     Ok(CartesianResponse {
-        response: FreqResponse {
-            freq_hz: freq_hz.to_vec(),
-            h,
-        },
+        response: FreqResponse::new(freq_hz.to_vec(), h),
         sigma_max,
         frobenius,
         static_gain,

@@ -22,6 +22,7 @@
 //! has two channels and is a separate type.
 
 use crate::Matrix6;
+use crate::lti::FreqResponse;
 use crate::model::{CMatrix6, JointSpaceModel, ModelError, Problem, sorted_eigen};
 use nalgebra::{Complex, Matrix2, SMatrix};
 
@@ -404,7 +405,7 @@ impl Decoupler {
         out
     }
 
-    /// The decoupled plant `T_y G(j w) T_u` at each frequency of `freq_hz`.
+    /// The decoupled plant `T_y G(j w) T_u` (6 x 6) at each frequency of `freq_hz` (Hz).
     ///
     /// # Errors
     /// As [`JointSpaceModel::frequency_response`].
@@ -412,9 +413,12 @@ impl Decoupler {
         &self,
         model: &JointSpaceModel,
         freq_hz: &[f64],
-    ) -> Result<Vec<CMatrix6>, DecoupleError> {
+    ) -> Result<FreqResponse, DecoupleError> {
         let g = model.frequency_response(self.problem, freq_hz)?;
-        Ok(self.apply(&g))
+        Ok(FreqResponse::new(
+            freq_hz.to_vec(),
+            self.apply(&g).iter().map(dynamic).collect(),
+        ))
     }
 
     /// Apply the transforms to plant samples `G(j w)`: `T_y G T_u` for each.
@@ -507,7 +511,7 @@ pub fn pointing(
 
 impl PointingDecoupler {
     /// The decoupled 2x2 pointing plant `T_y S J^-1 (Mp s^2 + B s + K)^-1 T_u` at each
-    /// frequency (Chen 2001 eq. 2.33).
+    /// frequency of `freq_hz` (Hz) (Chen 2001 eq. 2.33).
     ///
     /// # Errors
     /// As [`JointSpaceModel::frequency_response`].
@@ -515,16 +519,19 @@ impl PointingDecoupler {
         &self,
         model: &JointSpaceModel,
         freq_hz: &[f64],
-    ) -> Result<Vec<nalgebra::Matrix2<Complex<f64>>>, DecoupleError> {
+    ) -> Result<FreqResponse, DecoupleError> {
         let g = model.frequency_response(Problem::Pointing, freq_hz)?;
         let tu = self.input_transform.map(|x| Complex::new(x, 0.0));
         let ty = self.output_transform.map(|x| Complex::new(x, 0.0));
-        Ok(g.iter()
-            .map(|gi| {
-                let chi_a = gi.fixed_view::<2, 6>(0, 0) * tu;
-                ty * chi_a
-            })
-            .collect())
+        Ok(FreqResponse::new(
+            freq_hz.to_vec(),
+            g.iter()
+                .map(|gi| {
+                    let chi_a = gi.fixed_view::<2, 6>(0, 0) * tu;
+                    dynamic(&(ty * chi_a))
+                })
+                .collect(),
+        ))
     }
 }
 
@@ -556,9 +563,10 @@ impl Coupling {
     }
 }
 
-/// Coupling metrics of square plant samples `g` (any size n, given as dynamic complex
-/// matrices or converted with [`to_dynamic`]).
-pub fn coupling(g: &[nalgebra::DMatrix<Complex<f64>>]) -> Coupling {
+/// Coupling metrics of a square plant response `g` (n x n at each frequency, any n): the
+/// decoupled plant of [`Decoupler::decoupled_response`] or an H1 estimate (`crate::frf`).
+pub fn coupling(g: &FreqResponse) -> Coupling {
+    let g = &g.h;
     let n = g.first().map(|m| m.nrows()).unwrap_or(0);
     let mut sep = vec![Vec::with_capacity(g.len()); n];
     let mut gersh = vec![Vec::with_capacity(g.len()); n];
@@ -600,13 +608,11 @@ pub fn coupling(g: &[nalgebra::DMatrix<Complex<f64>>]) -> Coupling {
     }
 }
 
-/// Convert fixed-size complex samples into dynamic matrices for [`coupling`].
-pub fn to_dynamic<const R: usize>(
-    g: &[SMatrix<Complex<f64>, R, R>],
-) -> Vec<nalgebra::DMatrix<Complex<f64>>> {
-    g.iter()
-        .map(|m| nalgebra::DMatrix::from_iterator(R, R, m.iter().copied()))
-        .collect()
+/// A fixed-size complex matrix as a dynamic one (same entries).
+fn dynamic<const R: usize, const C: usize>(
+    m: &SMatrix<Complex<f64>, R, C>,
+) -> nalgebra::DMatrix<Complex<f64>> {
+    nalgebra::DMatrix::from_iterator(R, C, m.iter().copied())
 }
 
 #[cfg(test)]
@@ -706,7 +712,7 @@ mod tests {
         let g = p
             .decoupled_response(&m, &crate::lti::log_grid_hz(1.0, 20.0, 30).unwrap())
             .unwrap();
-        for gi in &g {
+        for gi in &g.h {
             let off = gi[(0, 1)].norm().max(gi[(1, 0)].norm());
             let dia = gi[(0, 0)].norm().min(gi[(1, 1)].norm());
             assert!(off < 1e-9 * dia, "{off} vs {dia}");

@@ -25,15 +25,20 @@
 //! conj(U_j)]` (p x m), `H = S_yu S_uu^{-1}` at every frequency, the estimator that is
 //! unbiased for noise on the outputs. Solved by a Cholesky factorization of `S_uu`.
 //!
-//! **Coherence**: [`Frf::coherence`] is the *ordinary* coherence of each (output, input)
+//! The estimate is the crate's one frequency-response type [`FreqResponse`] (from `lti`),
+//! with its [`Coherence`] filled in.
+//!
+//! **Coherence**: [`Coherence::ordinary`] is the *ordinary* coherence of each (output, input)
 //! pair, `|S_yu[i][j]|^2 / (S_uu[j][j] S_yy[i][i])`, what the paper plots and what
 //! `scipy.signal.coherence(u_j, y_i)` gives. With several inputs excited at once it is
 //! below 1 even without noise (the other inputs also drive `y_i`); the fit of the whole
-//! MIMO model to output `i` is the *multiple* coherence [`Frf::multiple_coherence`],
+//! MIMO model to output `i` is the *multiple* coherence [`Coherence::multiple`],
 //! `S_yu[i] S_uu^{-1} S_yu[i]^H / S_yy[i][i]`, which is 1 for noise-free linear data.
 
 mod welch;
 
+use crate::lti::{Coherence, FreqResponse};
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use welch::{Engine, validate};
 
@@ -150,56 +155,6 @@ pub struct Csd {
     pub segments: usize,
 }
 
-/// A MIMO frequency-response estimate.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Frf {
-    /// Frequencies (Hz), `k rate_hz / nperseg`, `k = 0..=nperseg/2`.
-    pub freq_hz: Vec<f64>,
-    /// `h[i][j][k]`: output `i`, input `j`, frequency `k` (output units per input unit).
-    /// NaN at the frequencies listed in [`Frf::singular_bins`].
-    pub h: Vec<Vec<Vec<Complex64>>>,
-    /// `coherence[i][j][k]`: ordinary coherence of input `j` and output `i` (0..=1).
-    pub coherence: Vec<Vec<Vec<f64>>>,
-    /// `multiple_coherence[i][k]`: multiple coherence of output `i` with all inputs.
-    pub multiple_coherence: Vec<Vec<f64>>,
-    /// Frequency indices where the input spectral matrix is numerically singular (its
-    /// normalized Cholesky pivot below 1e-12); `h` and `multiple_coherence` are NaN there.
-    pub singular_bins: Vec<usize>,
-    /// Number of averaged segments.
-    pub segments: usize,
-}
-
-impl Frf {
-    /// Number of outputs p.
-    pub fn noutputs(&self) -> usize {
-        self.h.len()
-    }
-    /// Number of inputs m.
-    pub fn ninputs(&self) -> usize {
-        self.h.first().map_or(0, |r| r.len())
-    }
-    /// `20 log10 |h[output][input]|` over frequency (dB); empty for out-of-range indices.
-    pub fn magnitude_db(&self, output: usize, input: usize) -> Vec<f64> {
-        self.pair(output, input)
-            .iter()
-            .map(|c| 20.0 * c.norm().log10())
-            .collect()
-    }
-    /// Phase of `h[output][input]` over frequency (degrees, in (-180, 180]).
-    pub fn phase_deg(&self, output: usize, input: usize) -> Vec<f64> {
-        self.pair(output, input)
-            .iter()
-            .map(|c| c.arg().to_degrees())
-            .collect()
-    }
-    fn pair(&self, output: usize, input: usize) -> &[Complex64] {
-        self.h
-            .get(output)
-            .and_then(|r| r.get(input))
-            .map_or(&[], |v| v.as_slice())
-    }
-}
-
 /// One-sided power spectral density of `x` (as `scipy.signal.welch(x, fs=rate_hz,
 /// window='hann', nperseg, noverlap, detrend)` with density scaling and mean averaging).
 ///
@@ -253,26 +208,31 @@ pub fn coherence(x: &[f64], y: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Resul
         FrfError::DeadInput(_) | FrfError::DependentInputs(_) => {
             let n = x.len();
             let e = Engine::new(n, 1, cfg);
-            Ok(Frf {
+            let nan = Complex64::new(f64::NAN, f64::NAN);
+            Ok(FreqResponse {
                 freq_hz: e.freq_hz(rate_hz),
-                h: vec![vec![vec![Complex64::new(f64::NAN, f64::NAN); e.nfreq]]],
-                coherence: vec![vec![vec![f64::NAN; e.nfreq]]],
-                multiple_coherence: vec![vec![f64::NAN; e.nfreq]],
-                singular_bins: (0..e.nfreq).collect(),
-                segments: e.nseg,
+                h: vec![DMatrix::from_element(1, 1, nan); e.nfreq],
+                coherence: Some(Coherence {
+                    ordinary: vec![DMatrix::from_element(1, 1, f64::NAN); e.nfreq],
+                    multiple: vec![DVector::from_element(1, f64::NAN); e.nfreq],
+                    singular_bins: (0..e.nfreq).collect(),
+                    segments: e.nseg,
+                }),
             })
         }
         other => Err(other),
     })?;
+    let coh = frf.coherence.ok_or(FrfError::NoChannels("coherence"))?;
     Ok(Psd {
         freq_hz: frf.freq_hz,
-        density: frf.coherence.into_iter().flatten().flatten().collect(),
-        segments: frf.segments,
+        density: coh.ordinary.iter().map(|g| g[(0, 0)]).collect(),
+        segments: coh.segments,
     })
 }
 
 /// The MIMO H1 frequency-response estimate from `inputs` (m channels) to `outputs`
-/// (p channels), with ordinary and multiple coherence (see the module docs).
+/// (p channels), with ordinary and multiple coherence (see the module docs): a
+/// [`FreqResponse`] with `h[k]` p x m and `coherence: Some(..)`.
 ///
 /// Each segment of each channel is transformed once; the m(m+1)/2 input cross spectra,
 /// the p m output-input cross spectra and the p output auto spectra are accumulated from
@@ -291,7 +251,7 @@ pub fn coherence(x: &[f64], y: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Resul
 /// let u: Vec<f64> = (0..4096).map(|k| ((k * 7919) % 104_729) as f64 / 104_729.0 - 0.5).collect();
 /// let y: Vec<f64> = (0..4096).map(|k| if k == 0 { 0.0 } else { 2.0 * u[k - 1] }).collect();
 /// let frf = h1(&[&u], &[&y], 1000.0, &WelchConfig::new(256)).unwrap();
-/// let mag = frf.h[0][0][40].norm();
+/// let mag = frf.h[40][(0, 0)].norm();
 /// assert!((mag - 2.0).abs() < 0.05, "{mag}");
 /// ```
 #[allow(clippy::needless_range_loop)] // index arithmetic over (output, input, bin)
@@ -300,7 +260,7 @@ pub fn h1(
     outputs: &[&[f64]],
     rate_hz: f64,
     cfg: &WelchConfig,
-) -> Result<Frf, FrfError> {
+) -> Result<FreqResponse, FrfError> {
     if inputs.is_empty() {
         return Err(FrfError::NoChannels("input"));
     }
@@ -362,9 +322,9 @@ pub fn h1(
             return Err(FrfError::DeadInput(j));
         }
     }
-    let mut h = vec![vec![vec![zero; nf]; m]; p];
-    let mut coh = vec![vec![vec![0.0; nf]; m]; p];
-    let mut mcoh = vec![vec![0.0; nf]; p];
+    let mut h = vec![DMatrix::from_element(p, m, zero); nf];
+    let mut coh = vec![DMatrix::from_element(p, m, 0.0); nf];
+    let mut mcoh = vec![DVector::from_element(p, 0.0); nf];
     let mut singular_bins = Vec::new();
     let mut g = vec![zero; m * m];
     let mut x = vec![zero; m * p];
@@ -374,7 +334,7 @@ pub fn h1(
             for j in 0..m {
                 let num = gyu[i][j][k].norm_sqr();
                 let den = guu[j][j][k].re * gyy[i][k];
-                coh[i][j][k] = if den > 0.0 { num / den } else { f64::NAN };
+                coh[k][(i, j)] = if den > 0.0 { num / den } else { f64::NAN };
             }
         }
         // Normalized input matrix G = D^-1/2 S_uu D^-1/2 (unit diagonal), row-major.
@@ -399,9 +359,9 @@ pub fn h1(
             singular_bins.push(k);
             for i in 0..p {
                 for j in 0..m {
-                    h[i][j][k] = Complex64::new(f64::NAN, f64::NAN);
+                    h[k][(i, j)] = Complex64::new(f64::NAN, f64::NAN);
                 }
-                mcoh[i][k] = f64::NAN;
+                mcoh[k][i] = f64::NAN;
             }
             continue;
         }
@@ -417,10 +377,10 @@ pub fn h1(
             for j in 0..m {
                 // H = S_yu S_uu^-1 = (D^-1/2 X)^H.
                 let hij = (x[j * p + i] / d[j]).conj();
-                h[i][j][k] = hij;
+                h[k][(i, j)] = hij;
                 fit += (hij * gyu[i][j][k].conj()).re;
             }
-            mcoh[i][k] = if gyy[i][k] > 0.0 {
+            mcoh[k][i] = if gyy[i][k] > 0.0 {
                 fit / gyy[i][k]
             } else {
                 f64::NAN
@@ -430,13 +390,15 @@ pub fn h1(
     if singular_bins.len() == nf {
         return Err(FrfError::DependentInputs(nf));
     }
-    Ok(Frf {
+    Ok(FreqResponse {
         freq_hz: e.freq_hz(rate_hz),
         h,
-        coherence: coh,
-        multiple_coherence: mcoh,
-        singular_bins,
-        segments: e.nseg,
+        coherence: Some(Coherence {
+            ordinary: coh,
+            multiple: mcoh,
+            singular_bins,
+            segments: e.nseg,
+        }),
     })
 }
 
@@ -502,7 +464,7 @@ pub fn h1_record(
     tu_inv: &crate::Matrix6,
     ty: &crate::Matrix6,
     cfg: &WelchConfig,
-) -> Result<Frf, FrfError> {
+) -> Result<FreqResponse, FrfError> {
     let u = crate::data::transform(tu_inv, rec.fm("the FRF is from the motor forces")?);
     let y = crate::data::transform(ty, &rec.fb);
     let ins: Vec<&[f64]> = u.iter().map(|c| c.as_slice()).collect();

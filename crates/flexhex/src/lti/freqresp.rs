@@ -9,7 +9,7 @@
 //! (`O(n^2)`) and triangular solves (`O(n^2 m)`), with no allocation per frequency.
 
 use super::{LtiError, StateSpace, TimeDomain};
-use nalgebra::{DMatrix, Hessenberg};
+use nalgebra::{DMatrix, DVector, Hessenberg};
 use num_complex::Complex64;
 
 /// Reusable workspace for evaluating `G` at many points (Hessenberg form of `A` computed once).
@@ -24,16 +24,114 @@ pub struct FreqRespWorkspace<T> {
     time: T,
 }
 
-/// The frequency response of a system on a grid.
+/// The crate's one frequency-response type: a MIMO transfer matrix sampled on a frequency
+/// grid, computed from a model ([`StateSpace::freqresp`], `coherence: None`) or estimated
+/// from measured records (`crate::frf::h1`, with [`Coherence`]). Consumed by
+/// `crate::decouple::coupling` and the robust tests of `crate::control::robust`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FreqResponse {
     /// Frequencies (Hz).
     pub freq_hz: Vec<f64>,
-    /// `h[k]` is the p x m complex matrix `G` at `freq_hz[k]` (outputs x inputs).
+    /// `h[k]` is the p x m complex matrix `G` at `freq_hz[k]` (outputs x inputs; output
+    /// units per input unit). An estimate is NaN at its [`Coherence::singular_bins`].
     pub h: Vec<DMatrix<Complex64>>,
+    /// The coherence of an estimated response (`None` for a computed one).
+    pub coherence: Option<Coherence>,
 }
 
-/// Singular values of `G(j w)` over a frequency grid (sigma plot data).
+/// Coherence and averaging data of an estimated [`FreqResponse`] (Welch H1, module
+/// `crate::frf`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coherence {
+    /// `ordinary[k][(i, j)]`: ordinary coherence of input `j` and output `i` at frequency `k`
+    /// (0..=1; NaN where an auto spectrum is zero).
+    pub ordinary: Vec<DMatrix<f64>>,
+    /// `multiple[k][i]`: multiple coherence of output `i` with all inputs at frequency `k`.
+    pub multiple: Vec<DVector<f64>>,
+    /// Frequency indices where the input spectral matrix is numerically singular; `h` and
+    /// `multiple` are NaN there.
+    pub singular_bins: Vec<usize>,
+    /// Number of averaged segments.
+    pub segments: usize,
+}
+
+impl FreqResponse {
+    /// A computed response (no coherence): `h[k]` at `freq_hz[k]`.
+    pub fn new(freq_hz: Vec<f64>, h: Vec<DMatrix<Complex64>>) -> Self {
+        Self {
+            freq_hz,
+            h,
+            coherence: None,
+        }
+    }
+    /// Number of outputs p (0 for an empty grid).
+    pub fn noutputs(&self) -> usize {
+        self.h.first().map_or(0, |g| g.nrows())
+    }
+    /// Number of inputs m (0 for an empty grid).
+    pub fn ninputs(&self) -> usize {
+        self.h.first().map_or(0, |g| g.ncols())
+    }
+    /// `G[output][input]` over frequency; empty for out-of-range indices.
+    pub fn pair(&self, output: usize, input: usize) -> Vec<Complex64> {
+        if output >= self.noutputs() || input >= self.ninputs() {
+            return Vec::new();
+        }
+        self.h.iter().map(|g| g[(output, input)]).collect()
+    }
+    /// `20 log10 |G[output][input]|` over frequency (dB); empty for out-of-range indices.
+    pub fn magnitude_db(&self, output: usize, input: usize) -> Vec<f64> {
+        self.pair(output, input)
+            .iter()
+            .map(|c| 20.0 * c.norm().log10())
+            .collect()
+    }
+    /// Phase of `G[output][input]` over frequency (degrees, in (-180, 180]).
+    pub fn phase_deg(&self, output: usize, input: usize) -> Vec<f64> {
+        self.pair(output, input)
+            .iter()
+            .map(|c| c.arg().to_degrees())
+            .collect()
+    }
+    /// Ordinary coherence of (`output`, `input`) over frequency; empty for a computed
+    /// response or out-of-range indices.
+    pub fn ordinary_coherence(&self, output: usize, input: usize) -> Vec<f64> {
+        match &self.coherence {
+            Some(c) if output < self.noutputs() && input < self.ninputs() => {
+                c.ordinary.iter().map(|g| g[(output, input)]).collect()
+            }
+            _ => Vec::new(),
+        }
+    }
+    /// The response at the frequency indices `bins` only (coherence, if any, kept at those
+    /// bins; `singular_bins` renumbered). Out-of-range indices are skipped.
+    pub fn select(&self, bins: &[usize]) -> Self {
+        let bins: Vec<usize> = bins
+            .iter()
+            .copied()
+            .filter(|&k| k < self.h.len())
+            .collect();
+        Self {
+            freq_hz: bins.iter().map(|&k| self.freq_hz[k]).collect(),
+            h: bins.iter().map(|&k| self.h[k].clone()).collect(),
+            coherence: self.coherence.as_ref().map(|c| Coherence {
+                ordinary: bins.iter().filter_map(|&k| c.ordinary.get(k).cloned()).collect(),
+                multiple: bins.iter().filter_map(|&k| c.multiple.get(k).cloned()).collect(),
+                singular_bins: bins
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, k)| c.singular_bins.contains(k))
+                    .map(|(n, _)| n)
+                    .collect(),
+                segments: c.segments,
+            }),
+        }
+    }
+}
+
+/// Singular values of `G(j w)` over a frequency grid (sigma plot data): a different concept
+/// from [`FreqResponse`] (real singular values per frequency, not the transfer matrix), the
+/// output of [`StateSpace::sigma`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SigmaResponse {
     /// Frequencies (Hz).
@@ -49,12 +147,6 @@ pub struct SigmaResponse {
 /// [`LtiError::NonFiniteValue`] on a NaN/inf entry, [`LtiError::NoConvergence`] when the SVD
 /// does not converge.
 pub fn sigma_max(g: &DMatrix<Complex64>) -> Result<f64, LtiError> {
-    if let Some(v) = g.iter().find(|v| !(v.re.is_finite() && v.im.is_finite())) {
-        return Err(LtiError::NonFiniteValue {
-            what: "matrix entry for sigma_max",
-            value: if v.re.is_finite() { v.im } else { v.re },
-        });
-    }
     Ok(singular_values(g)?.first().copied().unwrap_or(0.0))
 }
 
@@ -89,11 +181,20 @@ pub fn log_grid_rad(w_min: f64, w_max: f64, n: usize) -> Result<Vec<f64>, LtiErr
     log_spaced(w_min, w_max, n, ("w_min", "w_max"))
 }
 
-/// Singular values of a complex matrix, largest first.
+/// Singular values of a complex matrix, largest first: the crate's one public `singular_values`
+/// (a real matrix is a complex one with zero imaginary parts). Entries are checked finite
+/// first: nalgebra's SVD panics ("Singular value was NaN") on non-finite input.
 ///
 /// # Errors
-/// [`LtiError::NoConvergence`] when the SVD does not converge.
+/// [`LtiError::NonFiniteValue`] on a NaN/inf entry, [`LtiError::NoConvergence`] when the SVD
+/// does not converge.
 pub fn singular_values(g: &DMatrix<Complex64>) -> Result<Vec<f64>, LtiError> {
+    if let Some(v) = g.iter().find(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(LtiError::NonFiniteValue {
+            what: "matrix entry for singular_values",
+            value: if v.re.is_finite() { v.im } else { v.re },
+        });
+    }
     if g.is_empty() {
         return Ok(Vec::new());
     }
@@ -254,10 +355,7 @@ impl<T: TimeDomain> StateSpace<T> {
             ws.eval_hz(f, &mut g)?;
             h.push(g);
         }
-        Ok(FreqResponse {
-            freq_hz: freqs_hz.to_vec(),
-            h,
-        })
+        Ok(FreqResponse::new(freqs_hz.to_vec(), h))
     }
 
     /// Singular values of the frequency response on the grid `freqs_hz` (Hz), largest first

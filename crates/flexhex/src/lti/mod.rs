@@ -29,7 +29,7 @@ pub mod sim;
 
 pub use connect::LoopTransfers;
 pub use freqresp::{
-    FreqRespWorkspace, FreqResponse, SigmaResponse, log_grid_hz, log_grid_rad, sigma_max,
+    Coherence, FreqRespWorkspace, FreqResponse, SigmaResponse, log_grid_hz, log_grid_rad, sigma_max,
     singular_values,
 };
 pub use lyap::{dlyap, lyap, solve_sylvester};

@@ -110,11 +110,12 @@ pub fn rank(what: &'static str, g: &DMatrix<f64>) -> Result<usize> {
     Ok(rank_of(&full_svd(what, g)?.s, RANK_RTOL))
 }
 
-/// Singular values of `g`, descending (length `min(r, c)`).
+/// Singular values of `g`, descending (length `min(r, c)`), from [`full_svd`] (crate-private:
+/// the public one is [`crate::lti::singular_values`]).
 ///
 /// # Errors
 /// As [`full_svd`].
-pub fn singular_values(what: &'static str, g: &DMatrix<f64>) -> Result<DVector<f64>> {
+pub(crate) fn singular_values(what: &'static str, g: &DMatrix<f64>) -> Result<DVector<f64>> {
     Ok(full_svd(what, g)?.s)
 }
 

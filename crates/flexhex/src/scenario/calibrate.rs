@@ -29,7 +29,8 @@ use super::{Progress, ScenarioError};
 use crate::Matrix6;
 use crate::data::{ClipCounts, Record, transform};
 use crate::decouple::{DecoupleError, DecoupleOptions, Method, coupling, decouple};
-use crate::frf::{Frf, FrfError, WelchConfig, h1_record};
+use crate::frf::{FrfError, WelchConfig, h1_record};
+use crate::lti::FreqResponse;
 use crate::geometry::Hexapod;
 use crate::identify::{Gram, IdentifyError, SpdeEstimate, spde, symmetric_procrustes};
 use crate::model::{JointSpaceModel, ModelError, Problem};
@@ -39,7 +40,7 @@ use crate::sim::{
     ChainConfig, CoriolisRatio, ManufacturingSpread, PlantKind, SimError, coriolis_energy_ratio,
     perturb, run_experiment, run_experiment_with_truth, with_point_mass,
 };
-use nalgebra::{Complex, DMatrix, Point3};
+use nalgebra::{DMatrix, Point3};
 
 /// Errors of the calibration pipeline (each names the step that failed).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -225,7 +226,7 @@ pub struct Validation {
     pub output_transform: Matrix6,
     /// The estimated decoupled FRF from `u` (6) to `y` (6). For J^T the Cartesian channels
     /// are normalized to newtons ([`crate::decouple::Decoupler::cartesian_normalized`]).
-    pub frf: Frf,
+    pub frf: FreqResponse,
     /// Separation (dB) of the reported channel, mean over the band.
     pub separation_db: f64,
     /// Separation (dB) of every channel, mean over the band.
@@ -322,7 +323,7 @@ fn decouplers(
 }
 
 fn metrics(
-    frf: &Frf,
+    frf: &FreqResponse,
     band: (f64, f64),
     channel: usize,
 ) -> Result<(f64, Vec<f64>, f64), CalibrateError> {
@@ -330,7 +331,14 @@ fn metrics(
         .freq_hz
         .iter()
         .enumerate()
-        .filter(|(k, f)| **f >= band.0 && **f <= band.1 && !frf.singular_bins.contains(k))
+        .filter(|(k, f)| {
+            **f >= band.0
+                && **f <= band.1
+                && !frf
+                    .coherence
+                    .as_ref()
+                    .is_some_and(|c| c.singular_bins.contains(k))
+        })
         .map(|(k, _)| k)
         .collect();
     if bins.is_empty() {
@@ -340,12 +348,7 @@ fn metrics(
             value: band.1 - band.0,
         });
     }
-    let p = frf.noutputs();
-    let samples: Vec<DMatrix<Complex<f64>>> = bins
-        .iter()
-        .map(|&k| DMatrix::from_fn(p, p, |i, j| frf.h[i][j][k]))
-        .collect();
-    let c = coupling(&samples);
+    let c = coupling(&frf.select(&bins));
     let all = c.mean_separation_db();
     let sep = all.get(channel).copied().unwrap_or(f64::NAN);
     Ok((sep, all, c.mean_rga_number()))

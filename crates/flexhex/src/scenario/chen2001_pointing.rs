@@ -13,7 +13,8 @@ use super::Progress;
 use super::calibrate::{CalibrateError, Identified, identify};
 use crate::Matrix6;
 use crate::decouple::{DecoupleOptions, PointingDecoupler, pointing, pointing_jacobian};
-use crate::frf::{Frf, WelchConfig, h1};
+use crate::frf::{WelchConfig, h1};
+use crate::lti::FreqResponse;
 use crate::model::JointSpaceModel;
 use crate::signal::excitation::{Amplitude, NoiseConfig, band_limited_noise};
 use crate::sim::{NonlinearConfig, NonlinearPlant, Plant, PlantInput, PlantOutput, run_experiment};
@@ -58,7 +59,7 @@ pub struct Validation {
     /// The decoupler (`f_m = T_u u`, `y = T_y chi_a`).
     pub decoupler: PointingDecoupler,
     /// H1 from `u` (2) to `y` (2), with coherence.
-    pub frf: Frf,
+    pub frf: FreqResponse,
     /// Mean over the band of `20 log10(|G_11| / |G_21|)` (dB).
     pub separation_db: f64,
 }
@@ -150,7 +151,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Pointing, Calibrat
             .collect();
         let separation_db = bins
             .iter()
-            .map(|&k| 20.0 * (frf.h[0][0][k].norm() / frf.h[1][0][k].norm()).log10())
+            .map(|&k| 20.0 * (frf.h[k][(0, 0)].norm() / frf.h[k][(1, 0)].norm()).log10())
             .sum::<f64>()
             / bins.len().max(1) as f64;
         validations.push(Validation {

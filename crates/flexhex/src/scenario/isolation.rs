@@ -357,9 +357,7 @@ fn sigma_curve(
     let outs: Vec<&[f64]> = run.outputs.iter().map(|v| v.as_slice()).collect();
     let frf = h1(&ins, &outs, rate, &WelchConfig::new(nperseg)).map_err(e("transmissibility"))?;
     let mut sig = Vec::with_capacity(frf.freq_hz.len());
-    for k in 0..frf.freq_hz.len() {
-        let m =
-            nalgebra::DMatrix::<Complex64>::from_fn(outs.len(), ins.len(), |i, j| frf.h[i][j][k]);
+    for m in &frf.h {
         let s = if m.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
             m.singular_values().max()
         } else {
