@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example 02_decouple_uw`
 
-use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, to_dynamic};
+use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple};
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::reference;
 
@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Method::Congruence,
     ] {
         let d = decouple(&model, method, Problem::Dirty, DecoupleOptions::default())?;
-        let c = coupling(&to_dynamic(&d.decoupled_response(&model, &band)?));
+        let c = coupling(&d.decoupled_response(&model, &band)?);
         let sep = c.mean_separation_db();
         println!(
             "{:<20} separation 30-100 Hz (dB): {:.1?}  RGA number {:.2e}",

@@ -78,7 +78,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 (0..6).map(move |j| {
                     format!(
                         "[{k},{i},{j},{:e},{:e},{:e}]",
-                        f.h[i][j][k].re, f.h[i][j][k].im, f.coherence[i][j][k]
+                        f.h[k][(i, j)].re,
+                        f.h[k][(i, j)].im,
+                        f.coherence
+                            .as_ref()
+                            .map_or(f64::NAN, |c| c.ordinary[k][(i, j)])
                     )
                 })
             })
@@ -92,7 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "null".into()
         },
         times,
-        frf.segments,
+        frf.segments(),
         frf.freq_hz.len(),
         probe.join(",")
     );

@@ -4,9 +4,7 @@
 use crate::config::HexapodArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{rows, to_json, write_atomic};
-use flexhex::decouple::{
-    DecoupleOptions, Method, coupling, decouple, pointing, pointing_jacobian, to_dynamic,
-};
+use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, pointing, pointing_jacobian};
 use flexhex::model::{JointSpaceModel, Problem};
 use nalgebra::DMatrix;
 use serde_json::json;
@@ -199,7 +197,7 @@ pub fn run(args: Args) -> CliResult<()> {
                         p.output_transform.iter().copied(),
                     ),
                 },
-                coupling(&to_dynamic(&g)),
+                coupling(&g),
                 vec![],
             )
         }
@@ -235,7 +233,7 @@ pub fn run(args: Args) -> CliResult<()> {
                         d.output_transform.iter().copied(),
                     ),
                 },
-                coupling(&to_dynamic(&g)),
+                coupling(&g),
                 d.warnings.iter().map(ToString::to_string).collect(),
             )
         }

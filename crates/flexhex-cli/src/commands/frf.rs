@@ -129,14 +129,17 @@ pub fn run(args: Args) -> CliResult<()> {
     let phase: Vec<Vec<Vec<f64>>> = (0..6)
         .map(|o| (0..6).map(|i| frf.phase_deg(o, i)).collect())
         .collect();
+    let coherence: Vec<Vec<Vec<f64>>> = (0..6)
+        .map(|o| (0..6).map(|i| frf.ordinary_coherence(o, i)).collect())
+        .collect();
     write_doc(
         &args.out,
         &json!({
             "freq_hz": frf.freq_hz,
             "magnitude_db": mag,
             "phase_deg": phase,
-            "coherence": frf.coherence,
-            "segments": frf.segments,
+            "coherence": coherence,
+            "segments": frf.segments(),
             "decoupler": args.decoupler.as_ref().map(|p| p.display().to_string()),
         }),
     )?;
@@ -152,7 +155,7 @@ pub fn run(args: Args) -> CliResult<()> {
         t.push('\n');
         for (k, fk) in frf.freq_hz.iter().enumerate() {
             t.push_str(&format!("{fk:e}"));
-            for table in [&mag, &phase, &frf.coherence] {
+            for table in [&mag, &phase, &coherence] {
                 for row in table.iter() {
                     for col in row.iter() {
                         t.push_str(&format!(",{:e}", col[k]));
@@ -196,7 +199,7 @@ pub fn run(args: Args) -> CliResult<()> {
                     y_label: "coherence".into(),
                     log_x: true,
                     log_y: false,
-                    series: series(&|o, k| frf.coherence[o][j][k]),
+                    series: series(&|o, k| coherence[o][j][k]),
                 },
             ],
             900,
@@ -205,7 +208,7 @@ pub fn run(args: Args) -> CliResult<()> {
     }
     println!(
         "{} segments, {} frequencies -> {}",
-        frf.segments,
+        frf.segments(),
         frf.freq_hz.len(),
         args.out.display()
     );

@@ -75,6 +75,7 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> CliR
     let mut cohs = Vec::new();
     for out in 0..6 {
         let db = v.frf.magnitude_db(out, channel);
+        let coh = v.frf.ordinary_coherence(out, channel);
         let style = if out == channel {
             Style::Markers
         } else {
@@ -94,10 +95,7 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> CliR
         cohs.push(Series {
             label,
             x: x.clone(),
-            y: keep
-                .iter()
-                .map(|&k| v.frf.coherence[out][channel][k])
-                .collect(),
+            y: keep.iter().map(|&k| coh[k]).collect(),
             style,
         });
     }

@@ -93,30 +93,37 @@ impl FreqResponse {
             .map(|c| c.arg().to_degrees())
             .collect()
     }
-    /// Ordinary coherence of (`output`, `input`) over frequency; empty for a computed
-    /// response or out-of-range indices.
+    /// Ordinary coherence of (`output`, `input`) over frequency; NaN at every frequency for
+    /// a computed response (no coherence), empty for out-of-range indices.
     pub fn ordinary_coherence(&self, output: usize, input: usize) -> Vec<f64> {
-        match &self.coherence {
-            Some(c) if output < self.noutputs() && input < self.ninputs() => {
-                c.ordinary.iter().map(|g| g[(output, input)]).collect()
-            }
-            _ => Vec::new(),
+        if output >= self.noutputs() || input >= self.ninputs() {
+            return Vec::new();
         }
+        match &self.coherence {
+            Some(c) => c.ordinary.iter().map(|g| g[(output, input)]).collect(),
+            None => vec![f64::NAN; self.h.len()],
+        }
+    }
+    /// Number of averaged segments of an estimate (0 for a computed response).
+    pub fn segments(&self) -> usize {
+        self.coherence.as_ref().map_or(0, |c| c.segments)
     }
     /// The response at the frequency indices `bins` only (coherence, if any, kept at those
     /// bins; `singular_bins` renumbered). Out-of-range indices are skipped.
     pub fn select(&self, bins: &[usize]) -> Self {
-        let bins: Vec<usize> = bins
-            .iter()
-            .copied()
-            .filter(|&k| k < self.h.len())
-            .collect();
+        let bins: Vec<usize> = bins.iter().copied().filter(|&k| k < self.h.len()).collect();
         Self {
             freq_hz: bins.iter().map(|&k| self.freq_hz[k]).collect(),
             h: bins.iter().map(|&k| self.h[k].clone()).collect(),
             coherence: self.coherence.as_ref().map(|c| Coherence {
-                ordinary: bins.iter().filter_map(|&k| c.ordinary.get(k).cloned()).collect(),
-                multiple: bins.iter().filter_map(|&k| c.multiple.get(k).cloned()).collect(),
+                ordinary: bins
+                    .iter()
+                    .filter_map(|&k| c.ordinary.get(k).cloned())
+                    .collect(),
+                multiple: bins
+                    .iter()
+                    .filter_map(|&k| c.multiple.get(k).cloned())
+                    .collect(),
                 singular_bins: bins
                     .iter()
                     .enumerate()

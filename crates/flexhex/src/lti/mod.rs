@@ -29,8 +29,8 @@ pub mod sim;
 
 pub use connect::LoopTransfers;
 pub use freqresp::{
-    Coherence, FreqRespWorkspace, FreqResponse, SigmaResponse, log_grid_hz, log_grid_rad, sigma_max,
-    singular_values,
+    Coherence, FreqRespWorkspace, FreqResponse, SigmaResponse, log_grid_hz, log_grid_rad,
+    sigma_max, singular_values,
 };
 pub use lyap::{dlyap, lyap, solve_sylvester};
 pub use norms::{HINF_DEFAULT_TOL, HinfNorm};

@@ -96,7 +96,8 @@ fn h1_recovers_exact_2x2_response_from_noise_free_data() {
     let frf = h1(&[u1, u2], &[&y[0], &y[1]], rate, &WelchConfig::new(NPERSEG)).unwrap();
     assert_eq!(frf.noutputs(), 2);
     assert_eq!(frf.ninputs(), 2);
-    assert_eq!(frf.segments, (n - NPERSEG / 2) / (NPERSEG / 2));
+    assert_eq!(frf.segments(), (n - NPERSEG / 2) / (NPERSEG / 2));
+    let coh = frf.coherence.as_ref().unwrap();
     let mut worst_db: f64 = 0.0;
     let mut worst_coh: f64 = 1.0;
     let mut bins = 0;
@@ -106,10 +107,10 @@ fn h1_recovers_exact_2x2_response_from_noise_free_data() {
         }
         bins += 1;
         for i in 0..2 {
-            worst_coh = worst_coh.min(frf.multiple_coherence[i][k]);
+            worst_coh = worst_coh.min(coh.multiple[k][i]);
             for j in 0..2 {
                 let want = g[i][j].response(f, rate);
-                let got = frf.h[i][j][k];
+                let got = frf.h[k][(i, j)];
                 worst_db = worst_db.max((20.0 * (got.norm() / want.norm()).log10()).abs());
                 let phase_err = (got / want).arg().abs();
                 assert!(
@@ -128,8 +129,8 @@ fn h1_recovers_exact_2x2_response_from_noise_free_data() {
     // Ordinary coherence is below 1 for a MIMO system driven by both inputs at once: it
     // is the share of output power from that input. At 220 Hz y2 is mostly from u2.
     let k = frf.freq_hz.iter().position(|&f| f >= 220.0).unwrap();
-    let c21 = frf.coherence[1][0][k];
-    let c22 = frf.coherence[1][1][k];
+    let c21 = coh.ordinary[k][(1, 0)];
+    let c22 = coh.ordinary[k][(1, 1)];
     assert!(
         c22 > 0.9 && c21 < 0.1 && (c21 + c22 - 1.0).abs() < 0.01,
         "{c21} {c22}"

@@ -1,14 +1,14 @@
 //! Static decoupling on the `uw` and `cubic` presets (Chen 2001 Chapter 2; issue acceptance
 //! 2 and 3).
 
-use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, to_dynamic};
+use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple};
 use flexhex::lti::log_grid_hz;
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::reference;
 
-fn max_offdiag_ratio(g: &[flexhex::model::CMatrix6]) -> f64 {
+fn max_offdiag_ratio(g: &flexhex::lti::FreqResponse) -> f64 {
     let mut worst: f64 = 0.0;
-    for m in g {
+    for m in &g.h {
         let dmin = (0..6)
             .map(|i| m[(i, i)].norm())
             .fold(f64::INFINITY, f64::min);
@@ -80,7 +80,7 @@ fn eq2_34_jacobian_transpose_leaves_visible_coupling_on_uw() {
         DecoupleOptions::default(),
     )
     .unwrap();
-    let c = coupling(&to_dynamic(&d.decoupled_response(&m, &f).unwrap()));
+    let c = coupling(&d.decoupled_response(&m, &f).unwrap());
     let sep = c.mean_separation_db();
     println!(
         "J^T separation 30-100 Hz (dB): {sep:?}, RGA number {:.3}",
@@ -101,7 +101,7 @@ fn eq2_34_jacobian_transpose_leaves_visible_coupling_on_uw() {
         DecoupleOptions::default(),
     )
     .unwrap();
-    let cc = coupling(&to_dynamic(&dc.decoupled_response(&m, &f).unwrap()));
+    let cc = coupling(&dc.decoupled_response(&m, &f).unwrap());
     assert!(
         cc.mean_separation_db().iter().all(|&s| s > 180.0),
         "{:?}",
@@ -136,7 +136,7 @@ fn svd_decoupler_is_diagonal_at_its_frequency() {
     )
     .unwrap();
     let g = d.decoupled_response(&m, &[60.0]).unwrap();
-    let re = g[0].map(|z| z.re);
+    let re = g.h[0].map(|z| z.re);
     let off = (0..6)
         .flat_map(|i| (0..6).filter(move |&j| j != i).map(move |j| (i, j)))
         .map(|(i, j)| re[(i, j)].abs())

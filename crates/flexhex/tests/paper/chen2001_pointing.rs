@@ -24,7 +24,7 @@ fn chen2001_figs_2_4_2_5_new_pointing_decoupler_beats_the_j_columns() {
     // Coherent estimates over the reported band.
     let f = &new.frf.freq_hz;
     for k in (0..f.len()).filter(|&k| f[k] >= 1.0 && f[k] <= 20.0) {
-        assert!(new.frf.coherence[0][0][k] > 0.9, "{} Hz", f[k]);
+        assert!(new.frf.ordinary_coherence(0, 0)[k] > 0.9, "{} Hz", f[k]);
     }
     assert_eq!(res.identification_samples, 262_144);
     assert!(res.mp_identified.iter().all(|x| x.is_finite()));

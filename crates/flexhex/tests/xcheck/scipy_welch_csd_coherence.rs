@@ -93,14 +93,14 @@ fn welch_csd_coherence_match_scipy() {
         let px = floats(&c["pxx"]);
         for k in 1..px.len() {
             let want = num_complex::Complex64::new(re[k], im[k]) / px[k];
-            let got = frf.h[0][0][k];
+            let got = frf.h[k][(0, 0)];
             assert!(
                 (got - want).norm() <= 1e-9 * want.norm() + 1e-300,
                 "{what} H1 bin {k}"
             );
         }
         assert_close(
-            &frf.coherence[0][0],
+            &frf.ordinary_coherence(0, 0),
             &floats(&c["cxy"]),
             1.0,
             1e-9,
@@ -108,7 +108,13 @@ fn welch_csd_coherence_match_scipy() {
         );
         // With one input, multiple coherence is the ordinary coherence.
         assert_close(
-            &frf.multiple_coherence[0],
+            &frf.coherence
+                .as_ref()
+                .unwrap()
+                .multiple
+                .iter()
+                .map(|m| m[0])
+                .collect::<Vec<f64>>(),
             &floats(&c["cxy"]),
             1.0,
             1e-9,

@@ -34,6 +34,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             .filter(|&k| frf.freq_hz[k] <= 200.0)
             .collect();
         let x: Vec<f64> = keep.iter().map(|&k| frf.freq_hz[k]).collect();
+        let coh: Vec<Vec<f64>> = (0..2).map(|o| frf.ordinary_coherence(o, 0)).collect();
         let series = |f: &dyn Fn(usize, usize) -> f64| -> Vec<Series> {
             (0..2)
                 .map(|o| Series {
@@ -50,7 +51,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             y_label: "magnitude (dB)".into(),
             log_x: true,
             log_y: false,
-            series: series(&|o, k| 20.0 * frf.h[o][0][k].norm().log10()),
+            series: series(&|o, k| 20.0 * frf.h[k][(o, 0)].norm().log10()),
         });
         panels.push(Panel {
             title: "coherence".into(),
@@ -58,7 +59,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             y_label: "coherence".into(),
             log_x: true,
             log_y: false,
-            series: series(&|o, k| frf.coherence[o][0][k]),
+            series: series(&|o, k| coh[o][k]),
         });
     }
     let doc = json!({ "separation": table, "paper": "about 20 dB between the two channels over 1-20 Hz for the new method (Fig. 2.5); strong coupling with the J columns (Fig. 2.4)", "mp_identified_samples": res.identification_samples });
