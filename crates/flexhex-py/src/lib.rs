@@ -1008,8 +1008,13 @@ fn frf(
         )
         .map_err(data_err)?;
         let (nf, p, m) = (r.freq_hz.len(), ins.len(), outs.len());
-        let h = Array3::from_shape_fn((nf, m, p), |(k, i, j)| r.h[i][j][k]);
-        let coh = Array3::from_shape_fn((nf, m, p), |(k, i, j)| r.coherence[i][j][k]);
+        let h = Array3::from_shape_fn((nf, m, p), |(k, i, j)| r.h[k][(i, j)]);
+        let ordinary = r
+            .coherence
+            .as_ref()
+            .map(|c| &c.ordinary)
+            .ok_or_else(|| NumericalError::new_err("H1 estimate without coherence"))?;
+        let coh = Array3::from_shape_fn((nf, m, p), |(k, i, j)| ordinary[k][(i, j)]);
         Ok(FrfResult {
             freq: r.freq_hz,
             h,
