@@ -655,7 +655,17 @@ fn read_npy(
         )));
     }
     let len = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
-    let need = hdr.data_offset + hdr.rows * hdr.cols as u64 * 8;
+    let need = hdr
+        .rows
+        .checked_mul(hdr.cols as u64)
+        .and_then(|n| n.checked_mul(8))
+        .and_then(|n| n.checked_add(hdr.data_offset));
+    let Some(need) = need else {
+        return Err(CliError::input(format!(
+            "dataset {file}: NPY shape ({}, {}) overflows a 64-bit byte count",
+            hdr.rows, hdr.cols
+        )));
+    };
     if len < need {
         return Err(CliError::input(format!(
             "dataset {file}: truncated NPY: {len} bytes, the header promises {need}"

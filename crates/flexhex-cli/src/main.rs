@@ -8,6 +8,7 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod budget;
 mod commands;
 mod config;
 #[allow(dead_code)] // the in-memory reader and writers serve `simulate`/`excite` as they land
@@ -34,6 +35,10 @@ use clap::{Parser, Subcommand};
 #[derive(Parser, Debug)]
 #[command(name = "flexhex", version, about, long_about = None)]
 struct Cli {
+    /// Memory budget of the run in GB (default 4.295 = 4 GiB); size-driven inputs whose
+    /// estimate exceeds it are refused before anything is allocated.
+    #[arg(long, global = true, value_name = "GB")]
+    max_memory: Option<f64>,
     #[command(subcommand)]
     command: Command,
 }
@@ -97,6 +102,12 @@ fn quiet_on_broken_pipe() {
 fn main() {
     quiet_on_broken_pipe();
     let cli = Cli::parse();
+    if let Some(gb) = cli.max_memory
+        && let Err(e) = budget::set_max_memory_gb(gb)
+    {
+        eprintln!("flexhex: error: {e}");
+        std::process::exit(e.exit_code());
+    }
     let result = match cli.command {
         Command::Model(a) => commands::model::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),

@@ -53,6 +53,11 @@ pub struct Args {
     pub json: bool,
 }
 
+/// Memory estimate per simulated sample: the excitation (6 f64), the record (time, motor
+/// and base forces, accelerations: 19 f64) and the simulator's per-sample state and
+/// validation copies, rounded up to 400 B.
+const CALIBRATE_BYTES_PER_SAMPLE: u64 = 400;
+
 /// Run `flexhex calibrate`.
 ///
 /// # Errors
@@ -93,13 +98,24 @@ pub fn run(args: Args) -> CliResult<()> {
             (cal, format!("measured dataset {}", path.display()))
         }
         None => {
-            if args.samples < 4 * args.nperseg {
+            let min = args.nperseg.checked_mul(4).ok_or_else(|| {
+                CliError::input(format!(
+                    "--nperseg {}: 4 x --nperseg overflows",
+                    args.nperseg
+                ))
+            })?;
+            if args.samples < min {
                 return Err(CliError::input(format!(
                     "--samples must be at least 4 x --nperseg = {}, got {}",
-                    4 * args.nperseg,
-                    args.samples
+                    min, args.samples
                 )));
             }
+            crate::budget::check_memory(
+                "--samples",
+                args.samples as u64,
+                CALIBRATE_BYTES_PER_SAMPLE,
+                "sample",
+            )?;
             let mut sc = calibrate::Options::chen2002(args.seed);
             sc.design = design.clone();
             sc.plant = plant;

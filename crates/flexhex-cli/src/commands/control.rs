@@ -401,6 +401,9 @@ pub fn run(args: Args) -> CliResult<()> {
     let f_min = g.and_then(|g| g.f_min_hz).unwrap_or(0.01);
     let f_max = g.and_then(|g| g.f_max_hz).unwrap_or(0.999 * fs / 2.0);
     let points = g.and_then(|g| g.points).unwrap_or(4000);
+    // Memory estimate per grid point: the 6x6 complex loop, sensitivity and margin
+    // responses of every channel kept for the report, rounded up to 8 KiB.
+    crate::budget::check_memory("[grid] points", points as u64, 8192, "grid point")?;
     let grid = flexhex::lti::log_grid_rad(TWO_PI * f_min, TWO_PI * f_max, points).map_err(|e| {
         CliError::input(format!(
             "grid (f_min_hz = {f_min}, f_max_hz = {f_max}, points = {points}): {e}"

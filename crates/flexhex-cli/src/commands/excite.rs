@@ -79,6 +79,12 @@ pub struct Args {
 /// Bands (Hz) at which the eq. (28) bound is tabulated, besides the chosen one.
 const TABLE_BANDS_HZ: [f64; 6] = [20.0, 40.0, 80.0, 160.0, 320.0, 640.0];
 
+/// Memory estimate per sample: 6 f64 channels (48 B) plus the CSV text (7 fields of up to
+/// 24 characters, 168 B).
+const BYTES_PER_SAMPLE: u64 = 216;
+
+use flexhex::signal::excitation::MAX_WARMUP_SAMPLES;
+
 fn positive(flag: &str, v: f64, unit: &str) -> CliResult<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -156,6 +162,24 @@ fn check(args: &Args) -> CliResult<usize> {
         }
         (None, None) => 262_144,
     };
+    let flag = if args.seconds.is_some() {
+        "--seconds/--rate (samples)"
+    } else {
+        "--samples"
+    };
+    crate::budget::check_memory(flag, samples as u64, BYTES_PER_SAMPLE, "sample")?;
+    if args.kind == Kind::Noise {
+        // The filter warm-up of band_limited_noise: ceil(20 rate / cutoff) samples per channel.
+        let warmup = (20.0 * args.rate / args.cutoff).ceil();
+        if !(warmup <= MAX_WARMUP_SAMPLES as f64) {
+            return Err(CliError::input(format!(
+                "--rate {:e} Hz / --cutoff {:e} Hz: the filter warm-up ceil(20 rate / cutoff) = {warmup:e} samples exceeds the limit {MAX_WARMUP_SAMPLES:e} (about {} s); raise --cutoff or lower --rate",
+                args.rate,
+                args.cutoff,
+                MAX_WARMUP_SAMPLES / 1_000_000
+            )));
+        }
+    }
     Ok(samples)
 }
 

@@ -140,7 +140,8 @@ pub struct Outcome {
 /// `progress` as one stage of that many units), then the statistics per level.
 ///
 /// # Errors
-/// [`ScenarioError::Option`] for `--experiments` below 2 or `levels` 0.
+/// [`ScenarioError::Option`] for `--experiments` below 2, `levels` 0, or a product
+/// `levels * experiments` that overflows.
 pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioError> {
     if o.experiments < 2 {
         return Err(ScenarioError::option(
@@ -156,7 +157,15 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
     }
     let problem = chen2001_sec3_4();
     let experiments = o.experiments;
-    let total = o.levels * experiments;
+    let Some(total) = o.levels.checked_mul(experiments) else {
+        return Err(ScenarioError::option(
+            "--experiments",
+            format!(
+                "{experiments}: levels ({}) x experiments overflows a count",
+                o.levels
+            ),
+        ));
+    };
     progress.start("chen2001-fig3.3 experiments", total as u64);
     let results = mc_run(
         o.seed,

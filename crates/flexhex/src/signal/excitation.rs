@@ -198,6 +198,10 @@ fn finish(
     })
 }
 
+/// The largest filter warm-up [`band_limited_noise`] runs (samples per channel): 4e6, about
+/// 4 s of filtering; a longer one (`cutoff_hz` tiny against `rate_hz`) is refused.
+pub const MAX_WARMUP_SAMPLES: usize = 4_000_000;
+
 /// Six independent channels of Gaussian white noise through an order-`order` Butterworth
 /// low-pass at `cutoff_hz` ([`butter`]), each scaled to `amplitude`.
 ///
@@ -207,7 +211,8 @@ fn finish(
 /// # Errors
 /// [`SignalError::Rate`], [`SignalError::Frequency`] (cutoff not in (0, Nyquist)),
 /// [`SignalError::Order`], [`SignalError::Count`] (fewer than 2 samples),
-/// [`SignalError::Parameter`] (amplitude not positive).
+/// [`SignalError::Parameter`] (amplitude not positive, or a warm-up longer than
+/// [`MAX_WARMUP_SAMPLES`]).
 ///
 /// # Example
 /// ```
@@ -236,7 +241,15 @@ pub fn band_limited_noise(cfg: &NoiseConfig) -> Result<Excitation, SignalError> 
         },
         cfg.rate_hz,
     )?;
-    let warmup = (20.0 * cfg.rate_hz / cfg.cutoff_hz).ceil() as usize;
+    let warmup = (20.0 * cfg.rate_hz / cfg.cutoff_hz).ceil();
+    if !(warmup <= MAX_WARMUP_SAMPLES as f64) {
+        return Err(SignalError::Parameter {
+            name: "cutoff_hz",
+            value: cfg.cutoff_hz,
+            rule: "the filter warm-up ceil(20 rate_hz / cutoff_hz) exceeds MAX_WARMUP_SAMPLES; raise cutoff_hz or lower rate_hz",
+        });
+    }
+    let warmup = warmup as usize;
     let channels: [Vec<f64>; CHANNELS] = std::array::from_fn(|i| {
         let mut rng = rng_for(cfg.seed, i);
         let mut f = sos.filter();

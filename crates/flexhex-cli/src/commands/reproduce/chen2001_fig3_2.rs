@@ -30,6 +30,8 @@ pub fn run(args: &Args) -> CliResult<()> {
         experiments: args.experiments.unwrap_or(100),
         ..Options::default()
     };
+    // Memory estimate per experiment: its estimates and statistics (8192 B).
+    crate::budget::check_memory("--experiments", o.experiments as u64, 8192, "experiment")?;
     let r = compute(&o, &crate::progress::Bar::new(args.json))
         .map_err(super::scenario_error("chen2001-fig3.2"))?;
     let table = Table {

@@ -30,6 +30,13 @@ pub fn run(args: &Args) -> CliResult<()> {
         experiments: args.experiments.unwrap_or(1000),
         ..Options::default()
     };
+    // Memory estimate per experiment: its estimates and statistics (512 B per level).
+    crate::budget::check_memory(
+        "--experiments",
+        o.experiments as u64,
+        512 * o.levels as u64,
+        "experiment (all levels)",
+    )?;
     let r = compute(&o, &crate::progress::Bar::new(args.json))
         .map_err(super::scenario_error("chen2001-fig3.3"))?;
     let table = Table {
