@@ -16,6 +16,7 @@ mod dataset;
 mod design_file;
 #[allow(dead_code)]
 mod error;
+mod finite;
 mod fmu;
 #[allow(dead_code)] // a reader/writer with a complete API; the verbs use part of it
 mod mat;

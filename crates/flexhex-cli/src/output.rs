@@ -48,9 +48,10 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// Serialize `value` as pretty JSON.
 ///
 /// # Errors
-/// [`CliError::Runtime`] if serialization fails (non-finite floats are written as null by
-/// serde_json, so this is not expected).
+/// [`CliError::Input`] naming the key path when a number is not finite (see
+/// [`check_finite`]); [`CliError::Runtime`] if serialization fails.
 pub fn to_json<T: serde::Serialize>(value: &T) -> CliResult<String> {
+    check_finite(value)?;
     serde_json::to_string_pretty(value)
         .map_err(|e| CliError::runtime(format!("cannot serialize JSON: {e}")))
 }
@@ -89,10 +90,26 @@ pub fn is_mat_path(path: &Path) -> bool {
 /// As [`write_json`] and [`crate::mat::write_file`].
 pub fn write_doc<T: serde::Serialize>(path: &Path, value: &T) -> CliResult<()> {
     if is_mat_path(path) {
+        check_finite(value)?;
         let v = serde_json::to_value(value)
             .map_err(|e| CliError::runtime(format!("cannot serialize the result: {e}")))?;
         crate::mat::write_file(path, &crate::mat::from_json(&v))
     } else {
         write_json(path, value)
     }
+}
+
+/// The central finite check: refuse to write a result holding NaN or infinity (serde_json
+/// would print `null`), naming its key path. The inputs drove the computation out of range,
+/// so this is an input error (exit 2).
+///
+/// # Errors
+/// [`CliError::Input`] naming the key path and the value.
+pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> CliResult<()> {
+    crate::finite::check(value).map_err(|nf| {
+        CliError::input(format!(
+            "result {} = {}: not finite; the inputs are out of the range this computation can represent",
+            nf.path, nf.value
+        ))
+    })
 }

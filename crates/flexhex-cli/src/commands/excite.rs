@@ -249,6 +249,22 @@ fn csv_text(e: &Excitation) -> String {
 pub fn run(args: Args) -> CliResult<()> {
     let samples = check(&args)?;
     let e = generate(&args, samples)?;
+    if let Some((i, v)) = e
+        .channels
+        .iter()
+        .enumerate()
+        .find_map(|(i, ch)| ch.iter().find(|v| !v.is_finite()).map(|v| (i, *v)))
+    {
+        let (flag, val) = match (args.peak, args.rms) {
+            (Some(p), _) => ("--peak", p),
+            (None, Some(r)) => ("--rms", r),
+            (None, None) => ("--rms", 1.0),
+        };
+        return Err(CliError::input(format!(
+            "{flag} {val:e} N: gives a non-finite force {v} on channel fm{}; choose a smaller amplitude",
+            i + 1
+        )));
+    }
     let (l, s) = (args.strut_length, args.stroke);
     let bound_at = |f_hz: f64| energy_ratio_bound(l, s, 2.0 * PI * f_hz, SIGMA_UNIFORM);
     let chosen = bound_at(args.cutoff).map_err(input_err("eq. (28)"))?;

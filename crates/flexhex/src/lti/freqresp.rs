@@ -97,6 +97,27 @@ pub fn singular_values(g: &DMatrix<Complex64>) -> Result<Vec<f64>, LtiError> {
     if g.is_empty() {
         return Ok(Vec::new());
     }
+    // Checked before nalgebra's SVD, which panics on a non-finite singular value.
+    if let Some(v) = g.iter().find(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(LtiError::NonFiniteValue {
+            what: "matrix entry for the SVD",
+            value: if v.re.is_finite() { v.im } else { v.re },
+        });
+    }
+    // Entries far from 1 are scaled by an exact power of two first (their squares would
+    // overflow or underflow inside the SVD); the singular values scale back exactly.
+    let amax = g.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+    if amax > 0.0 && amax.is_finite() && !(1e-100..=1e100).contains(&amax) {
+        let k = amax.log2().round() as i32;
+        let h = k / 2;
+        let p = |e: i32| f64::from_bits(((e.clamp(-1022, 1023) + 1023) as u64) << 52);
+        let (p1, p2) = (p(-h), p(-(k - h)));
+        let gs = g.map(|v| v * p1 * p2);
+        let mut s = singular_values(&gs)?;
+        let (q1, q2) = (p(h), p(k - h));
+        s.iter_mut().for_each(|x| *x = *x * q1 * q2);
+        return Ok(s);
+    }
     let svd = g
         .clone()
         .try_svd(false, false, f64::EPSILON, 10_000)

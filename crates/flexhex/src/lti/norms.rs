@@ -3,6 +3,15 @@
 //!
 //! The H-infinity norm bounds the robust stability tests of Chen 2001 eqs. (4.24)-(4.27)
 //! (`||W2 T_o W1||_inf <= gamma`, ...).
+//!
+//! **Scaling.** A system with an entry of magnitude above `2^100` (about 1e30) is first
+//! scaled by exact powers of two so that the kernels (Hamiltonian eigenvalues, SVD,
+//! Lyapunov) neither overflow nor lose accuracy: time `A' = A 2^-a`, `B' = B 2^-a` with `a`
+//! even (so `G(s) = G'(s 2^-a)`: the same peak value at `w = 2^a w'`), then a gain
+//! `G = 2^g G'` split between `B`, `C` and `D`. Hence `||G||_inf = 2^g ||G'||_inf` and
+//! `||G||_2 = 2^(g + a/2) ||G'||_2`, both exact. Systems with all entries below `2^100`
+//! are computed unscaled (unchanged results). A result that is still not finite is
+//! [`LtiError::NonFiniteValue`], never `0`, NaN or infinity.
 
 use super::freqresp::sigma_max;
 use super::{Continuous, Discrete, FreqRespWorkspace, LtiError, StateSpace, TimeDomain};
@@ -376,6 +385,81 @@ where
     Ok((x, if fx.is_finite() { 1.0 / fx.sqrt() } else { 0.0 }))
 }
 
+/// Entries above `2^SCALE_TRIGGER` in magnitude switch on the power-of-two scaling (see the
+/// module doc).
+const SCALE_TRIGGER: i32 = 100;
+
+/// `round(log2 max |m_ij|)` over the nonzero entries, `None` for a zero matrix.
+fn exp2_of(m: &DMatrix<f64>) -> Option<i32> {
+    let amax = m.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+    (amax > 0.0 && amax.is_finite()).then(|| amax.log2().round() as i32)
+}
+
+/// `2^k` for `|k| <= 1022` (exact).
+fn pow2(k: i32) -> f64 {
+    f64::from_bits(((k.clamp(-1022, 1023) + 1023) as u64) << 52)
+}
+
+/// `x 2^k` in two exact steps (so `|k|` up to about 2000 stays in range).
+fn ldexp(x: f64, k: i32) -> f64 {
+    let h = k / 2;
+    x * pow2(h) * pow2(k - h)
+}
+
+fn scale_mat(m: &mut DMatrix<f64>, k: i32) {
+    if k != 0 {
+        let h = k / 2;
+        let (p, q) = (pow2(h), pow2(k - h));
+        m.iter_mut().for_each(|v| *v = *v * p * q);
+    }
+}
+
+/// Exponents of the power-of-two scaling: time `a` (even) and gain `g`.
+#[derive(Debug, Clone, Copy)]
+struct Scaling {
+    a: i32,
+    g: i32,
+}
+
+/// The scaled system and its exponents, or `None` when no entry exceeds
+/// `2^SCALE_TRIGGER` (module doc). `time_scale` allows scaling `A` (continuous only).
+fn scaled<T: TimeDomain>(sys: &StateSpace<T>, time_scale: bool) -> Option<(StateSpace<T>, Scaling)>
+where
+    StateSpace<T>: Clone,
+{
+    let ex = [&sys.a, &sys.b, &sys.c, &sys.d].map(exp2_of);
+    if !ex.iter().flatten().any(|e| *e > SCALE_TRIGGER) {
+        return None;
+    }
+    let mut s = sys.clone();
+    let a = if time_scale {
+        ex[0].map_or(0, |e| 2 * e.div_euclid(2))
+    } else {
+        0
+    };
+    scale_mat(&mut s.a, -a);
+    scale_mat(&mut s.b, -a);
+    let (eb, ec, ed) = (exp2_of(&s.b), exp2_of(&s.c), exp2_of(&s.d));
+    let g = match (eb.zip(ec).map(|(b, c)| b + c), ed) {
+        (Some(x), Some(y)) => x.max(y),
+        (Some(x), None) | (None, Some(x)) => x,
+        (None, None) => 0,
+    };
+    let mb = eb.unwrap_or(0);
+    scale_mat(&mut s.b, -mb);
+    scale_mat(&mut s.c, -(g - mb));
+    scale_mat(&mut s.d, -g);
+    Some((s, Scaling { a, g }))
+}
+
+fn finite(what: &'static str, value: f64) -> Result<f64, LtiError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(LtiError::NonFiniteValue { what, value })
+    }
+}
+
 fn hz(omega: f64) -> f64 {
     omega / (2.0 * std::f64::consts::PI)
 }
@@ -420,6 +504,16 @@ impl StateSpace<Continuous> {
     }
 
     fn linf_norm_with_poles(&self, tol: f64, poles: &[Complex64]) -> Result<HinfNorm, LtiError> {
+        if let Some((s, sc)) = scaled(self, true) {
+            let poles = s.poles()?;
+            check_boundary(&s.time, &poles)?;
+            let (norm, w, iterations) = hinf_core(&s, &poles, tol)?;
+            return Ok(HinfNorm {
+                norm: finite("H-infinity norm", ldexp(norm, sc.g))?,
+                peak_frequency_hz: hz(ldexp(w, sc.a)),
+                iterations,
+            });
+        }
         check_boundary(&self.time, poles)?;
         let (norm, w, iterations) = hinf_core(self, poles, tol)?;
         Ok(HinfNorm {
@@ -442,11 +536,22 @@ impl StateSpace<Continuous> {
             return Err(LtiError::NonzeroFeedthrough { d_norm: dn });
         }
         self.require_stable()?;
+        if let Some((s, sc)) = scaled(self, true) {
+            let h = s.h2_norm_unscaled()?;
+            return finite("H2 norm", ldexp(h, sc.g + sc.a / 2));
+        }
+        self.h2_norm_unscaled()
+    }
+
+    fn h2_norm_unscaled(&self) -> Result<f64, LtiError> {
         // trace(C Wc C^T) is invariant under a state similarity; the balanced realization
         // keeps the Schur-based Lyapunov solve accurate on badly scaled systems.
         let (bal, _) = self.balanced();
         let wc = bal.controllability_gramian()?;
-        Ok((&bal.c * wc * bal.c.transpose()).trace().max(0.0).sqrt())
+        finite(
+            "H2 norm",
+            (&bal.c * wc * bal.c.transpose()).trace().max(0.0).sqrt(),
+        )
     }
 }
 
@@ -486,6 +591,17 @@ impl StateSpace<Discrete> {
     /// [`Self::hinf_norm_tol`] other than `Unstable`.
     pub fn linf_norm(&self, tol: f64) -> Result<HinfNorm, LtiError> {
         check_tol(tol)?;
+        if let Some((s, sc)) = scaled(self, false) {
+            let h = s.linf_norm_unscaled(tol)?;
+            return Ok(HinfNorm {
+                norm: finite("H-infinity norm", ldexp(h.norm, sc.g))?,
+                ..h
+            });
+        }
+        self.linf_norm_unscaled(tol)
+    }
+
+    fn linf_norm_unscaled(&self, tol: f64) -> Result<HinfNorm, LtiError> {
         let poles = self.poles()?;
         check_boundary(&self.time, &poles)?;
         // balanced first so that the (I + A)^-1 of the bilinear map is computed accurately
@@ -514,10 +630,14 @@ impl StateSpace<Discrete> {
     /// [`LtiError::Unstable`], and the errors of [`super::dlyap()`].
     pub fn h2_norm(&self) -> Result<f64, LtiError> {
         self.require_stable()?;
-        let (bal, _) = self.balanced();
+        let (sys, g) = match scaled(self, false) {
+            Some((s, sc)) => (s, sc.g),
+            None => (self.clone(), 0),
+        };
+        let (bal, _) = sys.balanced();
         let wc = bal.controllability_gramian()?;
         let v = (&bal.c * wc * bal.c.transpose()).trace() + (&bal.d * bal.d.transpose()).trace();
-        Ok(v.max(0.0).sqrt())
+        finite("H2 norm", ldexp(v.max(0.0).sqrt(), g))
     }
 }
 
