@@ -9,6 +9,7 @@ mod excite;
 mod fmu_export;
 mod foundation;
 mod golden;
+mod hardening;
 mod identify_cli;
 mod lti_norm_cli;
 mod mat_io;
