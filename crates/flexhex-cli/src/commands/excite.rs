@@ -79,6 +79,12 @@ pub struct Args {
 /// Bands (Hz) at which the eq. (28) bound is tabulated, besides the chosen one.
 const TABLE_BANDS_HZ: [f64; 6] = [20.0, 40.0, 80.0, 160.0, 320.0, 640.0];
 
+/// Memory estimate per sample: 6 f64 channels (48 B) plus the CSV text (7 fields of up to
+/// 24 characters, 168 B).
+const BYTES_PER_SAMPLE: u64 = 216;
+
+use flexhex::signal::excitation::MAX_WARMUP_SAMPLES;
+
 fn positive(flag: &str, v: f64, unit: &str) -> CliResult<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -156,6 +162,24 @@ fn check(args: &Args) -> CliResult<usize> {
         }
         (None, None) => 262_144,
     };
+    let flag = if args.seconds.is_some() {
+        "--seconds/--rate (samples)"
+    } else {
+        "--samples"
+    };
+    crate::budget::check_memory(flag, samples as u64, BYTES_PER_SAMPLE, "sample")?;
+    if args.kind == Kind::Noise {
+        // The filter warm-up of band_limited_noise: ceil(20 rate / cutoff) samples per channel.
+        let warmup = (20.0 * args.rate / args.cutoff).ceil();
+        if !(warmup <= MAX_WARMUP_SAMPLES as f64) {
+            return Err(CliError::input(format!(
+                "--rate {:e} Hz / --cutoff {:e} Hz: the filter warm-up ceil(20 rate / cutoff) = {warmup:e} samples exceeds the limit {MAX_WARMUP_SAMPLES:e} (about {} s); raise --cutoff or lower --rate",
+                args.rate,
+                args.cutoff,
+                MAX_WARMUP_SAMPLES / 1_000_000
+            )));
+        }
+    }
     Ok(samples)
 }
 
@@ -225,6 +249,22 @@ fn csv_text(e: &Excitation) -> String {
 pub fn run(args: Args) -> CliResult<()> {
     let samples = check(&args)?;
     let e = generate(&args, samples)?;
+    if let Some((i, v)) = e
+        .channels
+        .iter()
+        .enumerate()
+        .find_map(|(i, ch)| ch.iter().find(|v| !v.is_finite()).map(|v| (i, *v)))
+    {
+        let (flag, val) = match (args.peak, args.rms) {
+            (Some(p), _) => ("--peak", p),
+            (None, Some(r)) => ("--rms", r),
+            (None, None) => ("--rms", 1.0),
+        };
+        return Err(CliError::input(format!(
+            "{flag} {val:e} N: gives a non-finite force {v} on channel fm{}; choose a smaller amplitude",
+            i + 1
+        )));
+    }
     let (l, s) = (args.strut_length, args.stroke);
     let bound_at = |f_hz: f64| energy_ratio_bound(l, s, 2.0 * PI * f_hz, SIGMA_UNIFORM);
     let chosen = bound_at(args.cutoff).map_err(input_err("eq. (28)"))?;

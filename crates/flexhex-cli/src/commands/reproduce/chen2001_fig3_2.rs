@@ -21,6 +21,8 @@ pub fn run(args: &Args) -> CliResult<()> {
         experiments: args.experiments.unwrap_or(100),
         ..Options::default()
     };
+    // Memory estimate per experiment: its estimates and statistics (8192 B).
+    crate::budget::check_memory("--experiments", o.experiments as u64, 8192, "experiment")?;
     if let Some(shard) = crate::present::shard::requested(args.shard.as_deref())? {
         return crate::present::shard::run_and_write(&o, shard, &args.out, args.json);
     }

@@ -21,6 +21,13 @@ pub fn run(args: &Args) -> CliResult<()> {
         experiments: args.experiments.unwrap_or(1000),
         ..Options::default()
     };
+    // Memory estimate per experiment: its estimates and statistics (512 B per level).
+    crate::budget::check_memory(
+        "--experiments",
+        o.experiments as u64,
+        512 * o.levels as u64,
+        "experiment (all levels)",
+    )?;
     if let Some(shard) = crate::present::shard::requested(args.shard.as_deref())? {
         return crate::present::shard::run_and_write(&o, shard, &args.out, args.json);
     }
