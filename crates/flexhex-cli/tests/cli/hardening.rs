@@ -36,7 +36,7 @@ fn hardening_excite_sizes_are_refused_before_allocation() {
     );
     refused(
         &["excite", "--samples", "1000000000000", "--out", o],
-        &["--samples 1000000000000", "216.000 GB", "4.295 GB"],
+        &["--samples 1000000000000", "216000.000 GB", "4.295 GB"],
         &out,
     );
     refused(
