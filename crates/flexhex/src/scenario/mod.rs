@@ -28,6 +28,7 @@ pub mod mvs_runs;
 pub mod mvs_tracking;
 pub mod prioritize;
 pub mod shard;
+pub mod tolerance;
 pub mod yang2016_fig8;
 pub mod yang2016_gains;
 pub mod yang2016_modes;
