@@ -84,6 +84,9 @@ enum Command {
     /// Strut stroke for a mobility box (Jacobian and exact IK), reachable mobility, joint
     /// angles and a conditioning map.
     Stroke(commands::stroke::Args),
+    /// Monte Carlo over manufacturing variances: percentiles of modes, decoupling, RGA and
+    /// Cartesian stiffness, and first-order sensitivities.
+    Tolerance(commands::tolerance::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -133,6 +136,7 @@ fn main() {
         Command::Psd(a) => commands::psd::run(a),
         Command::Merge(a) => commands::merge::run(a),
         Command::Stroke(a) => commands::stroke::run(a),
+        Command::Tolerance(a) => commands::tolerance::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

@@ -1,13 +1,13 @@
 //! `flexhex merge PATH... --out DIR`: combine the `partial-K-of-N.json` files written by
-//! `flexhex reproduce TARGET --shard K/N` into the target's outputs (JSON, SVG), byte for
-//! byte those of a single run. A PATH is a partial file or a directory, whose
+//! `flexhex reproduce TARGET --shard K/N` or `flexhex tolerance --shard K/N` into the
+//! target's outputs (JSON, SVG, CSV), byte for byte those of a single run. A PATH is a partial file or a directory, whose
 //! `partial-*.json` files are taken. Missing, duplicate or mismatched shards (another
 //! target, seed or options) are input errors (exit 2) naming the shard.
 
 use crate::error::{CliError, CliResult};
 use crate::present::shard::parse;
 use flexhex::scenario::shard::{MonteCarlo, ShardError, merge};
-use flexhex::scenario::{chen2001_fig3_2, chen2001_fig3_3};
+use flexhex::scenario::{chen2001_fig3_2, chen2001_fig3_3, tolerance};
 use std::path::PathBuf;
 
 /// Arguments of `flexhex merge`.
@@ -119,9 +119,12 @@ pub fn run(args: Args) -> CliResult<()> {
             let (o, r) = merged::<chen2001_fig3_2::Options>(&files)?;
             crate::present::chen2001_fig3_2::write_outputs(&args.out, args.json, &r, o.main_snr_db)
         }
-        // Hook: the tolerance study's target goes here once it implements `MonteCarlo`.
+        <tolerance::Options as MonteCarlo>::TARGET => {
+            let (_, r) = merged::<tolerance::Options>(&files)?;
+            crate::present::tolerance::write_outputs(&args.out, args.json, &r)
+        }
         other => Err(CliError::input(format!(
-            "merge: target {other:?} has no shards; known: chen2001-fig3.2, chen2001-fig3.3"
+            "merge: target {other:?} has no shards; known: chen2001-fig3.2, chen2001-fig3.3, tolerance"
         ))),
     }
 }

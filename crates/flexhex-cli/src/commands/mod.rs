@@ -17,3 +17,4 @@ pub mod psd;
 pub mod reproduce;
 pub mod simulate;
 pub mod stroke;
+pub mod tolerance;

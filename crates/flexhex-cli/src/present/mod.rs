@@ -8,3 +8,4 @@ pub mod chen2001_fig3_3;
 pub mod frf_csv;
 pub mod mvs;
 pub mod shard;
+pub mod tolerance;

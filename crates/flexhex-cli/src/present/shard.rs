@@ -1,5 +1,5 @@
-//! `--shard K/N` of the Monte Carlo `reproduce` targets and the partial files `flexhex
-//! merge` reads: `partial-K-of-N.json` in `--out`, the library's
+//! `--shard K/N` of the Monte Carlo `reproduce` targets and of `flexhex tolerance`, and the
+//! partial files `flexhex merge` reads: `partial-K-of-N.json` in `--out`, the library's
 //! [`Partial`](flexhex::scenario::shard::Partial) (target name, shard, seed, options, the
 //! shard's per-experiment results).
 //!
@@ -75,15 +75,18 @@ pub fn requested(spec: Option<&str>) -> CliResult<Option<Shard>> {
 /// # Errors
 /// A bad option ([`CliError::Input`]); a failing step or IO ([`CliError::Runtime`]).
 pub fn run_and_write<O: MonteCarlo>(o: &O, shard: Shard, out: &Path, json: bool) -> CliResult<()> {
+    // The verb that runs the target: `tolerance` is a verb of its own, the others are
+    // `reproduce` targets.
+    let verb = if O::TARGET == "tolerance" {
+        O::TARGET.to_string()
+    } else {
+        format!("reproduce {}", O::TARGET)
+    };
     let p = run_shard(o, shard, &crate::progress::Bar::new(json)).map_err(|e| {
         use flexhex::scenario::ScenarioError;
         match e {
-            ScenarioError::Option { .. } => {
-                CliError::input(format!("reproduce {}: {e}", O::TARGET))
-            }
-            ScenarioError::Step { .. } => {
-                CliError::runtime(format!("reproduce {}: {e}", O::TARGET))
-            }
+            ScenarioError::Option { .. } => CliError::input(format!("{verb}: {e}")),
+            ScenarioError::Step { .. } => CliError::runtime(format!("{verb}: {e}")),
         }
     })?;
     let path = out.join(file_name(shard));

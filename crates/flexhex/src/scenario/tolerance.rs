@@ -39,9 +39,13 @@
 //! per unit of relative change for the others. The first-order output standard deviation is
 //! `sqrt(sum_j (S_kj std_j)^2)` (independent parameters). Caveats: at a repeated natural
 //! frequency (a symmetric design) the sorted eigenvalues are not differentiable (the pair
-//! splits as `+-|d|`), and the separation and RGA number of a decoupler that is exact at the
-//! nominal are at their extremum; there the finite difference is not a first-order
-//! prediction, and the Monte Carlo percentiles are the measure.
+//! splits as `+-|d|`; the central difference gives the pair's mean rate), and near-equal
+//! modes couple at second order over their small gap. The separation (a minimum over
+//! channels of a maximum over entries) and the RGA number (a sum of moduli, some of which
+//! vanish at a symmetric nominal) are piecewise smooth; the RGA number of a decoupler exact at
+//! the nominal is at its minimum. There a sensitivity is no first-order prediction and the
+//! Monte Carlo percentiles are the measure. The separation of a decoupler exact at the
+//! nominal has a cusp: its sensitivities are `None` ([`summarize`]).
 //!
 //! Experiment `i` draws its 61 standard normals (in the parameter order) from
 //! [`experiment_rng`](crate::identify::monte_carlo::experiment_rng)`(seed, i)`, so the study
@@ -749,12 +753,22 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
     }
 }
 
+/// First-order sensitivities at the nominal ([`sensitivities`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sensitivities {
+    /// `S[k][j] = d(output_k) / d(parameter_j)` (output unit per parameter unit), `None`
+    /// where a perturbed evaluation failed.
+    pub matrix: Vec<Vec<Option<f64>>>,
+    /// The finite-difference steps `h_j` (parameter units).
+    pub steps: Vec<f64>,
+}
+
 /// The first-order sensitivities `S[k][j]` of the outputs to the parameters at the nominal
 /// (central differences, module doc) and the steps `h_j`.
 ///
 /// # Errors
 /// [`ScenarioError`] as [`run_experiments`].
-pub fn sensitivities(o: &Options) -> Result<(Vec<Vec<Option<f64>>>, Vec<f64>), ScenarioError> {
+pub fn sensitivities(o: &Options) -> Result<Sensitivities, ScenarioError> {
     check(o)?;
     let des = design(o)?;
     let n_out = Options::outputs(&des.decouplers.iter().map(|(k, _)| *k).collect::<Vec<_>>()).len();
@@ -790,11 +804,12 @@ pub fn sensitivities(o: &Options) -> Result<(Vec<Vec<Option<f64>>>, Vec<f64>), S
                 .collect()
         })
         .collect();
-    Ok((s, steps))
+    Ok(Sensitivities { matrix: s, steps })
 }
 
 /// The statistics from the results of all `o.experiments` experiments, in experiment order,
-/// with the nominal values and the sensitivities.
+/// with the nominal values and the sensitivities ([`sensitivities`]; those of the separation
+/// of a decoupler exact at the nominal, at [`SEPARATION_CAP_DB`], are `None`: a cusp).
 ///
 /// # Errors
 /// [`ScenarioError::Option`] for bad options or an invalid nominal; [`ScenarioError::Step`]
@@ -832,7 +847,17 @@ pub fn summarize(o: &Options, results: Vec<ExperimentResult>) -> Result<Outcome,
             ),
         });
     }
-    let (sens, steps) = sensitivities(o)?;
+    let Sensitivities {
+        matrix: mut sens,
+        steps,
+    } = sensitivities(o)?;
+    // A decoupler exact at the nominal (separation at the cap) has a cusp there: no
+    // first-order sensitivity of its separation.
+    for (k, (name, _)) in names.iter().enumerate() {
+        if name.starts_with("separation_db.") && nominal[k] >= SEPARATION_CAP_DB {
+            sens[k].iter_mut().for_each(|v| *v = None);
+        }
+    }
     let sigma = stds(&o.spread);
     let n = ok.len() as f64;
     let outputs = names
@@ -840,7 +865,8 @@ pub fn summarize(o: &Options, results: Vec<ExperimentResult>) -> Result<Outcome,
         .enumerate()
         .map(|(k, (name, unit))| {
             let mut v: Vec<f64> = ok.iter().map(|r| r[k]).collect();
-            let mean = v.iter().sum::<f64>() / n;
+            // Deviations from the first value: the mean of equal values is that value.
+            let mean = v[0] + v.iter().map(|x| x - v[0]).sum::<f64>() / n;
             let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
             v.sort_by(f64::total_cmp);
             let first_order_std = sens[k]

@@ -14,6 +14,7 @@ mod prioritized_errors;
 mod prioritized_pointing_nonlinear;
 mod prioritized_pointing_uw;
 mod scenario_isolation_design_target;
+mod scenario_tolerance;
 mod signal_butterworth_analytic;
 mod signal_excitation;
 mod sim_chain_saturation;
