@@ -20,8 +20,30 @@ use nalgebra::Point3;
 use serde_json::json;
 use std::path::PathBuf;
 
+/// The rotation conventions table of `flexhex stroke --help` (also in the README).
+const CONVENTIONS: &str = "\
+Rotation convention: a motion is the translation (X,Y,Z, m, {B} axes) of the --about point
+and a rotation about that point given as a rotation vector theta = (RX,RY,RZ) (rad, {B}
+axes), R = exp([theta]x) (axis theta/|theta|, angle |theta|).
+
+  convention                                  rotation matrix       as our rotation vector theta
+  flexhex (rotation vector, {B} axes)         exp([theta]x)         theta
+  PI U->V->W, moving axes (U about X, then    Rx(U) Ry(V) Rz(W)     log(Rx(U) Ry(V) Rz(W)) =
+    V about the moved Y, then W about the                           (U + VW/2, V - UW/2, W + UV/2)
+    twice-moved Z); the same rotation as                            + third order
+    W about Z, V about Y, U about X, fixed
+  fixed-axis roll-pitch-yaw (a about X,       Rz(c) Ry(b) Rx(a)     (a - bc/2, b + ac/2, c - ab/2)
+    then b about Y, then c about Z, fixed)                          + third order
+
+From our theta to PI's: R = exp([theta]x), V = asin(R13), U = atan2(-R23, R33),
+W = atan2(-R12, R11) (|V| < 90 deg). For micro-radian mobility the conventions agree to
+first order (the second-order difference is below 1e-9 rad at 30 urad); for large rotations
+convert.
+PI's pivot point is our --about point.";
+
 /// Arguments of `flexhex stroke`.
 #[derive(clap::Args, Debug)]
+#[command(after_long_help = CONVENTIONS)]
 pub struct Args {
     #[command(flatten)]
     hexapod: HexapodArgs,

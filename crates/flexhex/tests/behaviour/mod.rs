@@ -1,6 +1,7 @@
 //! Behaviour of the library: known answers, errors, edge cases.
 
 mod analysis_stroke;
+mod analysis_stroke_pi_uvw;
 mod control_design;
 mod control_realtime;
 mod frf_recovers_known_lti;
