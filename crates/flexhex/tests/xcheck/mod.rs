@@ -10,3 +10,4 @@ mod prioritized_numpy;
 mod scipy_butter_sosfilt;
 mod scipy_welch_csd_coherence;
 mod sim_zoh_scipy;
+mod tolerance_numpy;
