@@ -8,27 +8,13 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod args;
 mod budget;
 mod commands;
-mod config;
-#[allow(dead_code)] // the in-memory reader and writers serve `simulate`/`excite` as they land
-mod dataset;
-mod design_file;
-#[allow(dead_code)]
 mod error;
-mod finite;
-mod fmu;
-#[allow(dead_code)] // a reader/writer with a complete API; the verbs use part of it
-mod mat;
-#[allow(dead_code)] // used by the verbs as they land
-mod output;
-#[allow(dead_code)] // used by the reproduce targets as they land
-mod plot;
 mod present;
 #[allow(dead_code)] // used by the reproduce targets as they move to the library
 mod progress;
-#[allow(dead_code)] // used by calibrate
-mod report;
 
 use clap::{Parser, Subcommand};
 

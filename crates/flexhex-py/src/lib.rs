@@ -22,13 +22,7 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-#[allow(dead_code, clippy::all)]
-#[path = "../../flexhex-cli/src/error.rs"]
-mod error;
-
-#[allow(dead_code, clippy::all)]
-#[path = "../../flexhex-cli/src/config.rs"]
-mod config;
+use flexhex_io::config;
 
 create_exception!(
     _flexhex,

@@ -6,13 +6,13 @@
 //! nonlinear plant, measurement chain). With `--data FILE` it skips the simulation and
 //! calibrates from a measured dataset (channels `fm1..6`, `fb1..6`, `acc1..6`).
 
-use crate::config::{HexapodArgs, PlantArg};
+use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
-use crate::output::to_json;
 use crate::present::calibrate::{title, write_report};
 use crate::progress::Bar;
 use flexhex::frf::WelchConfig;
 use flexhex::scenario::calibrate::{self, CHEN2002_COUNTERWEIGHT, MeasuredOptions};
+use flexhex_io::output::to_json;
 use std::path::PathBuf;
 
 /// Arguments of `flexhex calibrate`.
@@ -75,9 +75,9 @@ pub fn run(args: Args) -> CliResult<()> {
     let bar = Bar::new(args.json);
     let (cal, source) = match &args.data {
         Some(path) => {
-            let rec = crate::dataset::read(
+            let rec = flexhex_io::dataset::read(
                 path,
-                &crate::dataset::ReadOptions {
+                &flexhex_io::dataset::ReadOptions {
                     rate_hz: args.rate,
                     map: args.map.clone(),
                     ..Default::default()

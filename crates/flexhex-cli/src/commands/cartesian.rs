@@ -9,16 +9,16 @@
 //! both numbered 1..6 in the order `[theta_x, theta_y, theta_z, T_x, T_y, T_z]` (motions) and
 //! `[M_x, M_y, M_z, F_x, F_y, F_z]` (wrenches).
 
-use crate::config::HexapodArgs;
-use crate::design_file::{self, channel_compensator, matrix6};
+use crate::args::HexapodArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json, write_atomic, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::analysis::isolation::{LoopChoice, LoopSpec, StrutLoop};
 use flexhex::analysis::{
     CartesianResponse, compliance, default_band_hz, dvf_default, iff_default, transmissibility,
 };
 use flexhex::model::JointSpaceModel;
+use flexhex_io::design_file::{self, channel_compensator, matrix6};
+use flexhex_io::output::{rows, to_json, write_atomic, write_json};
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use nalgebra::Point3;
 use serde_json::json;
 use std::path::PathBuf;

@@ -1,11 +1,11 @@
 //! `flexhex decouple`: decoupling transforms and coupling metrics; export as JSON, CSV or a
 //! C header for a real-time target.
 
-use crate::config::HexapodArgs;
+use crate::args::HexapodArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json, write_atomic};
 use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, pointing, pointing_jacobian};
 use flexhex::model::{JointSpaceModel, Problem};
+use flexhex_io::output::{rows, to_json, write_atomic};
 use nalgebra::DMatrix;
 use serde_json::json;
 use std::path::PathBuf;
@@ -254,7 +254,7 @@ pub fn run(args: Args) -> CliResult<()> {
     if let Some(path) = &args.export {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         if ext == "mat" {
-            crate::output::write_doc(path, &doc)?;
+            flexhex_io::output::write_doc(path, &doc)?;
         }
         let body = match ext {
             "mat" => String::new(),

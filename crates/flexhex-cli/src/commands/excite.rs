@@ -3,7 +3,6 @@
 //! bound (eq. 28) on the neglected Coriolis term for the chosen band.
 
 use crate::error::{CliError, CliResult, input_err};
-use crate::output::{to_json, write_atomic};
 use flexhex::reference::{UW_STROKE, UW_STRUT_LENGTH};
 use flexhex::signal::coriolis::{
     SIGMA_UNIFORM, band_for_ratio, energy_ratio_bound, energy_ratio_stationary,
@@ -11,6 +10,7 @@ use flexhex::signal::coriolis::{
 use flexhex::signal::excitation::{
     Amplitude, Excitation, MultisineConfig, NoiseConfig, band_limited_noise, multisine,
 };
+use flexhex_io::output::{to_json, write_atomic};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write as _;

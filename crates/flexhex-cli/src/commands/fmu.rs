@@ -2,13 +2,13 @@
 //! (the zero-order-hold discrete state space `flexhex simulate --plant linear` runs,
 //! [`LinearPlant::fm_state_space`]) as an FMI 2.0 co-simulation source FMU: inputs `fm1..6`
 //! (N), outputs `fb1..6` (N), `acc1..6` (m/s^2) and `dl1..6` (m, strut extension), base at
-//! rest, no sensor noise or quantization. The writer is [`crate::fmu`].
+//! rest, no sensor noise or quantization. The writer is [`flexhex_io::fmu`].
 
-use crate::config::HexapodArgs;
+use crate::args::HexapodArgs;
 use crate::error::{CliError, CliResult};
-use crate::fmu::FmuModel;
-use crate::output::write_atomic;
 use flexhex::sim::LinearPlant;
+use flexhex_io::fmu::FmuModel;
+use flexhex_io::output::write_atomic;
 use std::path::PathBuf;
 
 /// Arguments of `flexhex fmu`.

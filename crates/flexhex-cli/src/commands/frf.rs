@@ -3,10 +3,10 @@
 //! (`u = T_u^-1 f_m`, `y = T_y f_b`, the JSON written by `flexhex decouple --export`).
 
 use crate::error::{CliError, CliResult};
-use crate::output::write_doc;
-use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::Matrix6;
 use flexhex::frf::{WelchConfig, h1_record};
+use flexhex_io::output::write_doc;
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -91,9 +91,9 @@ pub fn run(args: Args) -> CliResult<()> {
             args.input
         )));
     }
-    let d = crate::dataset::read(
+    let d = flexhex_io::dataset::read(
         &args.data,
-        &crate::dataset::ReadOptions {
+        &flexhex_io::dataset::ReadOptions {
             rate_hz: args.rate,
             map: args.map.clone(),
             ..Default::default()
@@ -152,7 +152,7 @@ pub fn run(args: Args) -> CliResult<()> {
                 ("coherence", &coherence),
             ],
         );
-        crate::output::write_atomic(p, t.as_bytes())?;
+        flexhex_io::output::write_atomic(p, t.as_bytes())?;
     }
     if let Some(p) = &args.plot {
         let j = args.input - 1;

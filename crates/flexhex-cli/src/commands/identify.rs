@@ -5,12 +5,12 @@
 //! With `A` = accelerations `acc1..acc6` (rows = samples) and `B` = base forces `fb1..fb6`,
 //! `f_b = Mp p_u` (Chen & McInroy eq. (15)) is `A Mp ~ B`.
 
-use crate::dataset::{ReadOptions, for_each_sample};
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json, write_doc};
 use flexhex::identify::{
     Diagnostics, Gram, IdentifyError, ols, spde, spde_rank_deficient, symmetric_procrustes,
 };
+use flexhex_io::dataset::{ReadOptions, for_each_sample};
+use flexhex_io::output::{rows, to_json, write_doc};
 use std::path::PathBuf;
 
 /// The estimator.

@@ -261,10 +261,10 @@ fn norm(args: NormArgs) -> CliResult<()> {
         }
     };
     if let Some(out) = &args.out {
-        if crate::output::is_mat_path(out) {
+        if flexhex_io::output::is_mat_path(out) {
             let doc = serde_json::to_value(&rep)
                 .map_err(|e| CliError::runtime(format!("cannot serialize the report: {e}")))?;
-            let mut vars = crate::mat::from_json(&doc);
+            let mut vars = flexhex_io::mat::from_json(&doc);
             let abcd = match parse_system(&text, &args.system)? {
                 Parsed::C(s) => [s.a, s.b, s.c, s.d],
                 Parsed::D(s) => [s.a, s.b, s.c, s.d],
@@ -274,16 +274,16 @@ fn norm(args: NormArgs) -> CliResult<()> {
                 let dims = vec![m.nrows(), m.ncols()];
                 vars.push((
                     name.into(),
-                    crate::mat::Value::double(dims, m.as_slice().to_vec()),
+                    flexhex_io::mat::Value::double(dims, m.as_slice().to_vec()),
                 ));
             }
-            crate::mat::write_file(out, &vars)?;
+            flexhex_io::mat::write_file(out, &vars)?;
         } else {
-            crate::output::write_json(out, &rep)?;
+            flexhex_io::output::write_json(out, &rep)?;
         }
     }
     if args.json {
-        println!("{}", crate::output::to_json(&rep)?);
+        println!("{}", flexhex_io::output::to_json(&rep)?);
     } else {
         let fmt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.10e}"));
         let kind = match rep.dt {

@@ -1,14 +1,14 @@
 //! `flexhex model`: geometry summary, Jacobian, Mp, K, B, modes, Cartesian stiffness and
 //! compliance, and the precondition checks of the decoupling methods.
 
-use crate::config::HexapodArgs;
+use crate::args::HexapodArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json};
 use flexhex::Matrix6;
 use flexhex::decouple::check_proportional;
 use flexhex::model::{
     JointSpaceModel, cartesian_compliance_about, cartesian_stiffness_about, sorted_eigen,
 };
+use flexhex_io::output::{rows, to_json};
 use nalgebra::Point3;
 use serde_json::json;
 
@@ -163,10 +163,10 @@ pub fn run(args: Args) -> CliResult<()> {
     });
     let lengths = hex.home_lengths();
     if let Some(path) = &args.csv {
-        crate::output::write_atomic(path, response_csv(&model)?.as_bytes())?;
+        flexhex_io::output::write_atomic(path, response_csv(&model)?.as_bytes())?;
     }
     if let Some(path) = &args.save_config {
-        crate::output::write_atomic(path, crate::config::to_toml(hex).as_bytes())?;
+        flexhex_io::output::write_atomic(path, flexhex_io::config::to_toml(hex).as_bytes())?;
     }
     if args.json || args.out.is_some() {
         let v = json!({
@@ -191,7 +191,7 @@ pub fn run(args: Args) -> CliResult<()> {
             "warnings": loaded.warnings,
         });
         if let Some(out) = &args.out {
-            crate::output::write_doc(out, &v)?;
+            flexhex_io::output::write_doc(out, &v)?;
         }
         if args.json {
             println!("{}", to_json(&v)?);

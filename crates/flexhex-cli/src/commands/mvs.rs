@@ -8,7 +8,6 @@
 //! `[angular; linear]` order elsewhere.
 
 use crate::error::{CliError, CliResult};
-use crate::output::{to_json, write_atomic, write_json};
 use crate::present::mvs::{
     fig8_json, fig8_svg, modes_json, modes_svg, print_fig8, print_modes, print_table4, table4_json,
     track_svgs,
@@ -24,8 +23,9 @@ use flexhex::scenario::mvs_runs::{
 };
 use flexhex::scenario::mvs_tracking::{self, ControllerKind, RobustChoice};
 use flexhex::scenario::{ScenarioError, yang2016_fig8, yang2016_modes};
+use flexhex_io::output::{to_json, write_atomic, write_json};
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `flexhex mvs`.
 #[derive(clap::Args, Debug)]
@@ -275,60 +275,6 @@ fn run_modes(a: ModesArgs) -> CliResult<()> {
     Ok(())
 }
 
-fn parse_f(s: &str, what: &str, row: usize, col: usize) -> CliResult<f64> {
-    let v: f64 = s.trim().parse().map_err(|_| {
-        CliError::input(format!(
-            "{what}: row {row}, column {col}: {s:?} is not a number"
-        ))
-    })?;
-    if !v.is_finite() {
-        return Err(CliError::input(format!(
-            "{what}: row {row}, column {col}: {v} is not finite"
-        )));
-    }
-    Ok(v)
-}
-
-/// Read a numeric CSV with a header and exactly `ncols` columns.
-fn read_csv(path: &Path, ncols: usize) -> CliResult<Vec<Vec<f64>>> {
-    let what = path.display().to_string();
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .from_path(path)
-        .map_err(|e| CliError::input(format!("{what}: {e}")))?;
-    let mut out = Vec::new();
-    for (i, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| CliError::input(format!("{what}: row {}: {e}", i + 1)))?;
-        if rec.len() != ncols {
-            return Err(CliError::input(format!(
-                "{what}: row {}: expected {ncols} columns, got {}",
-                i + 1,
-                rec.len()
-            )));
-        }
-        let row = rec
-            .iter()
-            .enumerate()
-            .map(|(c, s)| parse_f(s, &what, i + 1, c + 1))
-            .collect::<CliResult<Vec<f64>>>()?;
-        if let Some(prev) = out.last().map(|r: &Vec<f64>| r[0])
-            && row[0] <= prev
-        {
-            return Err(CliError::input(format!(
-                "{what}: row {}: time {} does not increase (previous {prev})",
-                i + 1,
-                row[0]
-            )));
-        }
-        out.push(row);
-    }
-    if out.is_empty() {
-        return Err(CliError::input(format!("{what}: no data rows")));
-    }
-    Ok(out)
-}
-
 fn v6(r: &[f64]) -> Vector6 {
     Vector6::from_fn(|i, _| r[i])
 }
@@ -336,7 +282,7 @@ fn v6(r: &[f64]) -> Vector6 {
 fn run_inverse(a: InverseArgs) -> CliResult<()> {
     let m = a.params.mechanism()?;
     let samples: Vec<RefSample> = match &a.trajectory {
-        Some(p) => read_csv(p, 19)?
+        Some(p) => flexhex_io::tables::read_numeric_csv(p, 19)?
             .into_iter()
             .map(|r| RefSample {
                 t: r[0],
@@ -401,7 +347,7 @@ fn run_simulate(a: SimulateArgs) -> CliResult<()> {
         }
         return Ok(());
     };
-    let data = read_csv(path, 7)?;
+    let data = flexhex_io::tables::read_numeric_csv(path, 7)?;
     let forces = ForceSamples::new(
         data.iter().map(|r| r[0]).collect(),
         data.iter().map(|r| v6(&r[1..7])).collect(),

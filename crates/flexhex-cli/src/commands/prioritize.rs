@@ -14,10 +14,10 @@
 //! position of each actuator) instead.
 
 use crate::error::{CliError, CliResult};
-use crate::output;
 use flexhex::prioritized::{Failure, FailureKind, Objective};
 use flexhex::scenario::ScenarioError;
-use flexhex::scenario::prioritize::{self, Case, Manipulator, Model, Weights};
+use flexhex::scenario::prioritize::{self, Case, Manipulator, Model};
+use flexhex_io::output;
 use nalgebra::DMatrix;
 use std::path::PathBuf;
 
@@ -110,54 +110,6 @@ fn parse_failure(s: &str, actuators: usize) -> CliResult<Failure> {
     Ok(Failure { joint: n - 1, kind })
 }
 
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct WeightsFile {
-    w1: Option<Vec<Vec<f64>>>,
-    w2: Option<Vec<Vec<f64>>>,
-}
-
-fn matrix_from_rows(field: &str, rows: &[Vec<f64>], path: &str) -> CliResult<DMatrix<f64>> {
-    let n = rows.len();
-    for (i, r) in rows.iter().enumerate() {
-        if r.len() != n {
-            return Err(CliError::input(format!(
-                "{path}: {field} row {} has {} entries, the matrix must be square {n}x{n}",
-                i + 1,
-                r.len()
-            )));
-        }
-        for (j, v) in r.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(CliError::input(format!(
-                    "{path}: {field} row {} column {} is {v}, must be finite",
-                    i + 1,
-                    j + 1
-                )));
-            }
-        }
-    }
-    Ok(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
-}
-
-fn load_weights(path: &std::path::Path) -> CliResult<Weights> {
-    let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("--weights {shown}: cannot read: {e}")))?;
-    let file: WeightsFile =
-        toml::from_str(&text).map_err(|e| CliError::input(format!("--weights {shown}: {e}")))?;
-    Ok(Weights {
-        w1: file
-            .w1
-            .map(|r| matrix_from_rows("w1", &r, &shown))
-            .transpose()?,
-        w2: file
-            .w2
-            .map(|r| matrix_from_rows("w2", &r, &shown))
-            .transpose()?,
-    })
-}
-
 fn fmt_rows(m: &DMatrix<f64>) -> String {
     m.row_iter()
         .map(|r| {
@@ -241,7 +193,11 @@ pub fn run(args: Args) -> CliResult<()> {
         .iter()
         .map(|s| parse_failure(s, model.actuators))
         .collect::<CliResult<Vec<_>>>()?;
-    let weights = args.weights.as_deref().map(load_weights).transpose()?;
+    let weights = args
+        .weights
+        .as_deref()
+        .map(flexhex_io::tables::load_weights)
+        .transpose()?;
     if args.single_failures {
         if !failures.is_empty() {
             return Err(CliError::input(

@@ -8,12 +8,12 @@
 //! `fm1..fm6` (motor forces, N) when present. Writes `psd.json`, `psd_asd.csv`,
 //! `psd_cps.csv`, `psd_cas.csv` (frequency first, one column per channel) and `psd.svg`.
 
-use crate::dataset::{ACC, FB, FM, ReadOptions};
 use crate::error::{CliError, CliResult};
-use crate::output::{to_json, write_atomic, write_json};
-use crate::plot::{Panel, Series, write_svg};
 use flexhex::analysis::{NoiseBudget, noise_budget};
 use flexhex::frf::WelchConfig;
+use flexhex_io::dataset::{ACC, FB, FM, ReadOptions};
+use flexhex_io::output::{to_json, write_atomic, write_json};
+use flexhex_io::plot::{Panel, Series, write_svg};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -87,7 +87,7 @@ fn unit_tag(unit: &str, kind: &str) -> String {
 /// # Errors
 /// Bad data or arguments: [`CliError::Input`]; IO: [`CliError::Runtime`].
 pub fn run(args: Args) -> CliResult<()> {
-    let d = crate::dataset::read(
+    let d = flexhex_io::dataset::read(
         &args.data,
         &ReadOptions {
             rate_hz: args.rate,

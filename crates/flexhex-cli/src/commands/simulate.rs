@@ -2,11 +2,11 @@
 //! `acc1..6`, `time`) through the measurement chain, in the format `identify`, `frf` and
 //! `calibrate --data` read.
 
-use crate::config::{HexapodArgs, PlantArg};
-use crate::dataset::{write_csv, write_npy};
+use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
-use crate::output::write_atomic;
 use flexhex::sim::{ChainConfig, Experiment, run_experiment_with_truth};
+use flexhex_io::dataset::{write_csv, write_npy};
+use flexhex_io::output::write_atomic;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `flexhex simulate`.

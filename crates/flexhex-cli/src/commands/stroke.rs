@@ -8,14 +8,14 @@
 //! Writes JSON (stdout with `--json`, and `stroke.json` in `--out DIR`) and, in `--out DIR`,
 //! `stroke_map.svg` (condition number and distance to singularity over the grid).
 
+use crate::args::HexapodArgs;
 use crate::commands::model::parse_point;
-use crate::config::HexapodArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json, write_atomic, write_json};
 use flexhex::Vector6;
 use flexhex::analysis::stroke::{
     AXES, ConditioningMap, MapOptions, conditioning_map, reachable, stroke_study,
 };
+use flexhex_io::output::{rows, to_json, write_atomic, write_json};
 use nalgebra::Point3;
 use serde_json::json;
 use std::path::PathBuf;

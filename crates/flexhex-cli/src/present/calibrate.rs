@@ -3,10 +3,10 @@
 //! SVG per decoupler and `report.html`, from a [`Calibration`] of the library.
 
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, write_atomic, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
-use crate::report::{Block, render};
 use flexhex::scenario::calibrate::{Calibration, Validation};
+use flexhex_io::output::{rows, write_atomic, write_json};
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
+use flexhex_io::report::{Block, render};
 use serde_json::json;
 use std::path::Path;
 
@@ -196,7 +196,7 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<se
         });
     }
     write_json(&dir.join("summary.json"), &s)?;
-    crate::output::write_doc(&dir.join("summary.mat"), &s)?;
+    flexhex_io::output::write_doc(&dir.join("summary.mat"), &s)?;
     write_atomic(
         &dir.join("report.html"),
         render("flexhex calibration report", &blocks).as_bytes(),

@@ -3,8 +3,6 @@
 //! `flexhex mvs` and of the `reproduce yang2016-*` targets, their SVG figures and tables.
 
 use crate::error::CliResult;
-use crate::output::rows;
-use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::mvs::AXIS_LABELS;
 use flexhex::mvs::control::GainScaling;
 use flexhex::mvs::forward::Cosimulation;
@@ -17,6 +15,8 @@ use flexhex::scenario::mvs_tracking::{
 };
 use flexhex::scenario::yang2016_fig8::{self, Fig8Result};
 use flexhex::scenario::yang2016_modes::ModesComparison;
+use flexhex_io::output::rows;
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use serde_json::{Value, json};
 use std::path::Path;
 

@@ -10,8 +10,8 @@
 //! standard error.
 
 use crate::error::{CliError, CliResult};
-use crate::output::{to_json, write_json};
 use flexhex::scenario::shard::{MonteCarlo, Partial, Shard, run_shard};
+use flexhex_io::output::{to_json, write_json};
 use std::path::Path;
 
 /// The partial file of `shard` in an output directory: `partial-K-of-N.json`.

@@ -6,11 +6,11 @@
 
 use super::Args;
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
 use crate::progress::Bar;
 use flexhex::scenario::ScenarioError;
 use flexhex::scenario::chen2001_ch4::{self, Options};
+use flexhex_io::output::{rows, to_json, write_json};
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use serde_json::json;
 use std::collections::BTreeMap;
 

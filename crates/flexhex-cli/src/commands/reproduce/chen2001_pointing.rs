@@ -5,10 +5,10 @@
 
 use super::Args;
 use crate::error::{CliError, CliResult};
-use crate::output::{to_json, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2001_pointing::{Options, run as reproduce};
+use flexhex_io::output::{to_json, write_json};
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use serde_json::json;
 
 /// Run the reproduction.

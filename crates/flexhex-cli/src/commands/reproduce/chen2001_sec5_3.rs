@@ -5,9 +5,9 @@
 
 use super::Args;
 use crate::error::CliResult;
-use crate::output;
 use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2001_sec5_3::{Options, run as compute};
+use flexhex_io::output;
 
 /// Run the target.
 ///

@@ -5,10 +5,10 @@
 
 use super::Args;
 use crate::error::{CliError, CliResult};
-use crate::output::{to_json, write_json};
 use crate::present::calibrate::write_report;
 use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2002_decoupling::{Options, PAPER_CLAIMS, run as reproduce};
+use flexhex_io::output::{to_json, write_json};
 
 /// Run the reproduction.
 ///

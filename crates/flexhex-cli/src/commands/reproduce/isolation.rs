@@ -5,11 +5,11 @@
 
 use super::Args;
 use crate::error::{CliError, CliResult};
-use crate::output::{to_json, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
 use crate::progress::Bar;
 use flexhex::scenario::ScenarioError;
 use flexhex::scenario::isolation::{self, LoopFigures, ModePeak, Options, SigmaCurves};
+use flexhex_io::output::{to_json, write_json};
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use serde_json::{Value, json};
 
 /// A channel row: `row` with the loop figures flattened into it.

@@ -3,7 +3,7 @@
 //!
 //! Text is rendered with the embedded DejaVu Sans font, so no system font setup is needed.
 
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 use std::path::Path;
@@ -140,20 +140,20 @@ fn tick_label(v: &f64) -> String {
     }
 }
 
-fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl FnOnce(E) -> CliError + '_ {
-    move |e| CliError::runtime(format!("cannot draw {}: {e:?}", path.display()))
+fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl FnOnce(E) -> Error + '_ {
+    move |e| Error::runtime(format!("cannot draw {}: {e:?}", path.display()))
 }
 
 /// Write a figure of `panels` stacked vertically to an SVG file at `path` (atomically).
 ///
 /// # Errors
-/// [`CliError::Input`] when a series has x and y of different lengths; [`CliError::Runtime`]
+/// [`Error::Input`] when a series has x and y of different lengths; [`Error::Runtime`]
 /// when drawing or writing fails.
-pub fn write_svg(path: &Path, panels: &[Panel], width: u32, panel_height: u32) -> CliResult<()> {
+pub fn write_svg(path: &Path, panels: &[Panel], width: u32, panel_height: u32) -> Result<()> {
     for p in panels {
         for s in &p.series {
             if s.x.len() != s.y.len() {
-                return Err(CliError::input(format!(
+                return Err(Error::input(format!(
                     "plot {:?}: series {:?} has {} x values and {} y values",
                     p.title,
                     s.label,
@@ -203,7 +203,7 @@ fn draw_panel<X, Y>(
     xr: X,
     yr: Y,
     path: &Path,
-) -> CliResult<()>
+) -> Result<()>
 where
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,

@@ -1,5 +1,4 @@
-//! Hexapod configuration files (TOML) and the `--preset`/`--config` choice shared by the
-//! verbs.
+//! Hexapod configuration files (TOML) and the built-in presets by name.
 //!
 //! Two ways to give the geometry: explicit joints (`[base] joints`, `[payload] joints`, both
 //! in {B} at the home pose, metres) or a `[cubic]` table (cube edge, strut length, azimuth,
@@ -13,41 +12,11 @@
 //! Every problem is reported with the key path (`payload.inertia[1][2]`) and the value, exit
 //! status 2.
 
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use flexhex::geometry::{CubicDesign, Hexapod, RigidBody, Strut, cubic_hexapod};
 use nalgebra::{Matrix3, Point3, Vector3};
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
-
-/// `--preset NAME | --config FILE` (exactly one; default `uw`).
-#[derive(clap::Args, Debug, Clone)]
-pub struct HexapodArgs {
-    /// Built-in hexapod: uw (default), cubic.
-    #[arg(long, conflicts_with = "config")]
-    pub preset: Option<String>,
-    /// A TOML file describing the hexapod (see examples/uw.toml).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-}
-
-/// `--plant`: the plant standing in for the hardware.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlantArg {
-    /// The nonlinear rigid-body plant (exact geometry, gravity, RK4).
-    Nonlinear,
-    /// The joint-space LTI model, ZOH-discretized.
-    Linear,
-}
-
-impl PlantArg {
-    /// The library's plant kind.
-    pub fn kind(self) -> flexhex::sim::PlantKind {
-        match self {
-            PlantArg::Nonlinear => flexhex::sim::PlantKind::Nonlinear,
-            PlantArg::Linear => flexhex::sim::PlantKind::Linear,
-        }
-    }
-}
+use std::path::Path;
 
 /// A loaded hexapod with its validation warnings.
 pub struct Loaded {
@@ -57,33 +26,19 @@ pub struct Loaded {
     pub warnings: Vec<String>,
 }
 
-impl HexapodArgs {
-    /// Load the preset or the config file.
-    ///
-    /// # Errors
-    /// Unknown preset, unreadable or malformed file, invalid geometry: [`CliError::Input`].
-    pub fn load(&self) -> CliResult<Loaded> {
-        match (&self.preset, &self.config) {
-            (_, Some(path)) => load_file(path),
-            (Some(name), None) => preset(name),
-            (None, None) => preset("uw"),
-        }
-    }
-}
-
 /// A built-in preset by name.
 ///
 /// # Errors
-/// [`CliError::Input`] naming the unknown preset and the known ones.
-pub fn preset(name: &str) -> CliResult<Loaded> {
+/// [`Error::Input`] naming the unknown preset and the known ones.
+pub fn preset(name: &str) -> Result<Loaded> {
     let hexapod = flexhex::reference::preset(name).ok_or_else(|| {
-        CliError::input(format!(
+        Error::input(format!(
             "--preset: unknown hexapod {name:?}; known: {}",
             flexhex::reference::PRESETS.join(", ")
         ))
     })?;
     let warnings = flexhex::kinematics::validate(&hexapod)
-        .map_err(|e| CliError::input(format!("preset {name}: {e}")))?
+        .map_err(|e| Error::input(format!("preset {name}: {e}")))?
         .warnings
         .iter()
         .map(ToString::to_string)
@@ -145,17 +100,17 @@ struct StrutTable {
     joint_torsion_stiffness: Option<PerStrut>,
 }
 
-fn finite(key: &str, v: f64) -> CliResult<f64> {
+fn finite(key: &str, v: f64) -> Result<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(CliError::input(format!("{key} must be finite, got {v}")))
+        Err(Error::input(format!("{key} must be finite, got {v}")))
     }
 }
 
-fn vec3(key: &str, v: &[f64]) -> CliResult<Vector3<f64>> {
+fn vec3(key: &str, v: &[f64]) -> Result<Vector3<f64>> {
     if v.len() != 3 {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{key} must have 3 entries [x, y, z], got {}",
             v.len()
         )));
@@ -166,9 +121,9 @@ fn vec3(key: &str, v: &[f64]) -> CliResult<Vector3<f64>> {
     Ok(Vector3::new(v[0], v[1], v[2]))
 }
 
-fn six_points(key: &str, v: &[Vec<f64>]) -> CliResult<[Point3<f64>; 6]> {
+fn six_points(key: &str, v: &[Vec<f64>]) -> Result<[Point3<f64>; 6]> {
     if v.len() != 6 {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{key} must list 6 joints, got {}",
             v.len()
         )));
@@ -180,12 +135,12 @@ fn six_points(key: &str, v: &[Vec<f64>]) -> CliResult<[Point3<f64>; 6]> {
     Ok(out)
 }
 
-fn per_strut(key: &str, v: &PerStrut) -> CliResult<[f64; 6]> {
+fn per_strut(key: &str, v: &PerStrut) -> Result<[f64; 6]> {
     let vals = match v {
         PerStrut::One(x) => [*x; 6],
         PerStrut::Six(xs) => {
             if xs.len() != 6 {
-                return Err(CliError::input(format!(
+                return Err(Error::input(format!(
                     "{key} must be one number or a list of 6, got a list of {}",
                     xs.len()
                 )));
@@ -199,10 +154,10 @@ fn per_strut(key: &str, v: &PerStrut) -> CliResult<[f64; 6]> {
     Ok(vals)
 }
 
-fn nonneg(key: &str, vals: &[f64; 6], strict: bool) -> CliResult<()> {
+fn nonneg(key: &str, vals: &[f64; 6], strict: bool) -> Result<()> {
     for (i, &x) in vals.iter().enumerate() {
         if (strict && x <= 0.0) || x < 0.0 {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "{key}[{i}] (strut {}) must be {}, got {x}",
                 i + 1,
                 if strict { "positive" } else { "non-negative" }
@@ -215,19 +170,19 @@ fn nonneg(key: &str, vals: &[f64; 6], strict: bool) -> CliResult<()> {
 /// Parse a TOML hexapod description (`origin` names it in messages).
 ///
 /// # Errors
-/// [`CliError::Input`] with the key path and the problem.
-pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
+/// [`Error::Input`] with the key path and the problem.
+pub fn parse(text: &str, origin: &str) -> Result<Loaded> {
     let cfg: ConfigFile = toml::from_str(text)
-        .map_err(|e| CliError::input(format!("{origin}: {}", e.to_string().trim_end())))?;
+        .map_err(|e| Error::input(format!("{origin}: {}", e.to_string().trim_end())))?;
     let p = &cfg.payload;
     let mass = finite("payload.mass", p.mass)?;
     if mass <= 0.0 {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "payload.mass must be positive, got {mass}"
         )));
     }
     if p.inertia.len() != 3 || p.inertia.iter().any(|r| r.len() != 3) {
-        return Err(CliError::input(
+        return Err(Error::input(
             "payload.inertia must be a 3x3 array of rows [[Ixx, Ixy, Ixz], [..], [..]]",
         ));
     }
@@ -244,7 +199,7 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
     nonneg("struts.stiffness", &k, true)?;
     let b = match (&s.damping, s.alpha) {
         (Some(_), Some(_)) => {
-            return Err(CliError::input(
+            return Err(Error::input(
                 "struts: give either damping or alpha (B = alpha K), not both",
             ));
         }
@@ -254,13 +209,13 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
             k.map(|ki| a * ki)
         }
         (None, None) => {
-            return Err(CliError::input(
+            return Err(Error::input(
                 "struts: missing damping (N s/m) or alpha (s, B = alpha K)",
             ));
         }
     };
     nonneg("struts.damping", &b, false)?;
-    let joint = |key: &str, v: &Option<PerStrut>| -> CliResult<[f64; 6]> {
+    let joint = |key: &str, v: &Option<PerStrut>| -> Result<[f64; 6]> {
         match v {
             None => Ok([0.0; 6]),
             Some(v) => {
@@ -284,11 +239,11 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
     };
     let name = cfg.name.clone().unwrap_or_else(|| origin.to_string());
     let geometry_err =
-        |e: flexhex::geometry::GeometryError| CliError::input(format!("{origin}: geometry: {e}"));
+        |e: flexhex::geometry::GeometryError| Error::input(format!("{origin}: geometry: {e}"));
     let (hexapod, validation) = match (&cfg.cubic, &cfg.base, &p.joints) {
         (Some(c), None, None) => {
             if p.com.is_some() {
-                return Err(CliError::input(
+                return Err(Error::input(
                     "payload.com: with [cubic] give the centre of mass as cubic.com_from_centre",
                 ));
             }
@@ -313,7 +268,7 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
             let com = match &p.com {
                 Some(v) => vec3("payload.com", v)?,
                 None => {
-                    return Err(CliError::input(
+                    return Err(Error::input(
                         "payload.com: missing (centre of mass in {B} at home, m)",
                     ));
                 }
@@ -322,12 +277,12 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
                 .map_err(geometry_err)?
         }
         (Some(_), _, _) => {
-            return Err(CliError::input(
+            return Err(Error::input(
                 "config: give the geometry either as [cubic] or as base.joints + payload.joints, not both",
             ));
         }
         _ => {
-            return Err(CliError::input(
+            return Err(Error::input(
                 "config: missing geometry: a [cubic] table, or base.joints and payload.joints",
             ));
         }
@@ -347,9 +302,9 @@ pub fn parse(text: &str, origin: &str) -> CliResult<Loaded> {
 ///
 /// # Errors
 /// Unreadable file or [`parse`] errors.
-pub fn load_file(path: &Path) -> CliResult<Loaded> {
+pub fn load_file(path: &Path) -> Result<Loaded> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("--config {}: {e}", path.display())))?;
+        .map_err(|e| Error::input(format!("--config {}: {e}", path.display())))?;
     parse(&text, &path.display().to_string())
 }
 

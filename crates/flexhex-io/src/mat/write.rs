@@ -1,16 +1,16 @@
 //! The MAT level-5 writer: one zlib-compressed `miMATRIX` per variable (`save -v7`).
 
 use super::{NumClass, Value};
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
 /// Serialize variables as a MAT-file (little-endian, compressed elements).
 ///
 /// # Errors
-/// [`CliError::Runtime`] if compression fails (not expected in memory) or a size exceeds
+/// [`Error::Runtime`] if compression fails (not expected in memory) or a size exceeds
 /// the format's 32-bit length fields.
-pub fn to_bytes(vars: &[(String, Value)]) -> CliResult<Vec<u8>> {
+pub fn to_bytes(vars: &[(String, Value)]) -> Result<Vec<u8>> {
     let mut out = Vec::with_capacity(4096);
     let mut text = b"MATLAB 5.0 MAT-file, Platform: flexhex, written by flexhex".to_vec();
     text.resize(116, b' ');
@@ -24,10 +24,10 @@ pub fn to_bytes(vars: &[(String, Value)]) -> CliResult<Vec<u8>> {
         let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
         z.write_all(&raw)
             .and_then(|_| z.flush())
-            .map_err(|e| CliError::runtime(format!("MAT variable {name}: compression: {e}")))?;
+            .map_err(|e| Error::runtime(format!("MAT variable {name}: compression: {e}")))?;
         let packed = z
             .finish()
-            .map_err(|e| CliError::runtime(format!("MAT variable {name}: compression: {e}")))?;
+            .map_err(|e| Error::runtime(format!("MAT variable {name}: compression: {e}")))?;
         tag(&mut out, 15, len32(packed.len(), name)?);
         out.extend_from_slice(&packed);
     }
@@ -38,13 +38,13 @@ pub fn to_bytes(vars: &[(String, Value)]) -> CliResult<Vec<u8>> {
 ///
 /// # Errors
 /// As [`to_bytes`] and [`crate::output::write_atomic`].
-pub fn write_file(path: &Path, vars: &[(String, Value)]) -> CliResult<()> {
+pub fn write_file(path: &Path, vars: &[(String, Value)]) -> Result<()> {
     crate::output::write_atomic(path, &to_bytes(vars)?)
 }
 
-fn len32(n: usize, name: &str) -> CliResult<u32> {
+fn len32(n: usize, name: &str) -> Result<u32> {
     u32::try_from(n).map_err(|_| {
-        CliError::runtime(format!(
+        Error::runtime(format!(
             "MAT variable {name}: {n} bytes exceed the 4 GiB limit of a level-5 element"
         ))
     })
@@ -62,7 +62,7 @@ fn pad8(out: &mut Vec<u8>) {
 }
 
 /// A data element of `ty` with `data`, padded (always in the normal, 8-byte tag form).
-fn element(out: &mut Vec<u8>, ty: u32, data: &[u8], name: &str) -> CliResult<()> {
+fn element(out: &mut Vec<u8>, ty: u32, data: &[u8], name: &str) -> Result<()> {
     tag(out, ty, len32(data.len(), name)?);
     out.extend_from_slice(data);
     pad8(out);
@@ -71,7 +71,7 @@ fn element(out: &mut Vec<u8>, ty: u32, data: &[u8], name: &str) -> CliResult<()>
 
 /// One `miMATRIX` element (tag and content) for `v` named `name` (empty inside cells and
 /// structs).
-fn matrix(out: &mut Vec<u8>, name: &str, v: &Value) -> CliResult<()> {
+fn matrix(out: &mut Vec<u8>, name: &str, v: &Value) -> Result<()> {
     let start = out.len();
     tag(out, 14, 0); // length patched below
     let (class, flags, dims): (u32, u32, &[usize]) = match v {
@@ -101,7 +101,7 @@ fn matrix(out: &mut Vec<u8>, name: &str, v: &Value) -> CliResult<()> {
         Value::Cell { dims, .. } => (1, 0, dims),
         Value::Struct { dims, .. } => (2, 0, dims),
         Value::Unsupported { class } => {
-            return Err(CliError::runtime(format!(
+            return Err(Error::runtime(format!(
                 "MAT variable {name}: cannot write a {class}"
             )));
         }
@@ -116,9 +116,8 @@ fn matrix(out: &mut Vec<u8>, name: &str, v: &Value) -> CliResult<()> {
         dd.push(1);
     }
     for &x in &dd {
-        let x = i32::try_from(x).map_err(|_| {
-            CliError::runtime(format!("MAT variable {name}: dimension {x} too large"))
-        })?;
+        let x = i32::try_from(x)
+            .map_err(|_| Error::runtime(format!("MAT variable {name}: dimension {x} too large")))?;
         d.extend_from_slice(&x.to_le_bytes());
     }
     element(out, 5, &d, name)?;

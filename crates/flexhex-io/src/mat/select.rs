@@ -15,7 +15,7 @@
 //! In layouts 1 and 2 a scalar variable `rate_hz` gives the sample rate.
 
 use super::{Value, read_file};
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use std::path::Path;
 
 /// Channels read from a MAT-file, in the order the dataset reader consumes them.
@@ -40,19 +40,19 @@ fn is_channel(name: &str) -> bool {
 /// Read the dataset channels of `path`, through the channel map `map` if given.
 ///
 /// # Errors
-/// [`CliError::Input`] naming the file, the variable or map entry and what was found.
-pub fn columns(path: &Path, map: Option<&Path>) -> CliResult<Columns> {
+/// [`Error::Input`] naming the file, the variable or map entry and what was found.
+pub fn columns(path: &Path, map: Option<&Path>) -> Result<Columns> {
     let file = path.display();
     let vars =
-        read_file(path).map_err(|e| CliError::input(format!("dataset {file}: MAT-file: {e}")))?;
+        read_file(path).map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?;
     let cols = match map {
         Some(m) => by_map(&vars, m)?,
-        None => by_layout(&vars).map_err(|e| CliError::input(format!("dataset {file}: {e}")))?,
+        None => by_layout(&vars).map_err(|e| Error::input(format!("dataset {file}: {e}")))?,
     };
     let n = cols.data.first().map_or(0, Vec::len);
     for (name, c) in cols.names.iter().zip(&cols.data) {
         if c.len() != n {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: channel {name} has {} samples, {} has {n}",
                 c.len(),
                 cols.names.first().map_or("?", String::as_str)
@@ -171,19 +171,19 @@ pub(super) fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
     })
 }
 
-fn by_map(vars: &[(String, Value)], map: &Path) -> CliResult<Columns> {
+fn by_map(vars: &[(String, Value)], map: &Path) -> Result<Columns> {
     let m = map.display();
     let text = std::fs::read_to_string(map)
-        .map_err(|e| CliError::input(format!("--map {m}: cannot read: {e}")))?;
+        .map_err(|e| Error::input(format!("--map {m}: cannot read: {e}")))?;
     let table: toml::Table = toml::from_str(&text)
-        .map_err(|e| CliError::input(format!("--map {m}: malformed TOML: {e}")))?;
+        .map_err(|e| Error::input(format!("--map {m}: malformed TOML: {e}")))?;
     let mut out = Columns {
         names: vec![],
         data: vec![],
         rate_hz: None,
     };
     for (key, val) in &table {
-        let entry = |e: String| CliError::input(format!("--map {m}: {key}: {e}"));
+        let entry = |e: String| Error::input(format!("--map {m}: {key}: {e}"));
         match (key.as_str(), val) {
             ("rate_hz", toml::Value::Float(r)) => out.rate_hz = Some(*r),
             ("rate_hz", toml::Value::Integer(r)) => out.rate_hz = Some(*r as f64),
@@ -205,7 +205,7 @@ fn by_map(vars: &[(String, Value)], map: &Path) -> CliResult<Columns> {
         }
     }
     if out.names.is_empty() {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "--map {m}: no channels (lines like `acc1 = \"exp.Y(3).Data\"`)"
         )));
     }

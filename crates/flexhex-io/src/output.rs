@@ -3,20 +3,20 @@
 //! Nothing is ever left half-written: every file goes to `NAME.tmp-PID` first and is renamed
 //! into place only when complete.
 
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Write `bytes` to `path` atomically (temp file in the same directory, then rename).
 ///
 /// # Errors
-/// [`CliError::Runtime`] naming the path when the directory or file cannot be written.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
+/// [`Error::Runtime`] naming the path when the directory or file cannot be written.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
     {
         std::fs::create_dir_all(dir)
-            .map_err(|e| CliError::runtime(format!("cannot create {}: {e}", dir.display())))?;
+            .map_err(|e| Error::runtime(format!("cannot create {}: {e}", dir.display())))?;
     }
     let tmp = temp_path(path);
     let res = (|| -> std::io::Result<()> {
@@ -27,7 +27,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
     })();
     if let Err(e) = res {
         let _ = std::fs::remove_file(&tmp);
-        return Err(CliError::runtime(format!(
+        return Err(Error::runtime(format!(
             "cannot write {}: {e}",
             path.display()
         )));
@@ -48,19 +48,19 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// Serialize `value` as pretty JSON.
 ///
 /// # Errors
-/// [`CliError::Input`] naming the key path when a number is not finite (see
-/// [`check_finite`]); [`CliError::Runtime`] if serialization fails.
-pub fn to_json<T: serde::Serialize>(value: &T) -> CliResult<String> {
+/// [`Error::Input`] naming the key path when a number is not finite (see
+/// [`check_finite`]); [`Error::Runtime`] if serialization fails.
+pub fn to_json<T: serde::Serialize>(value: &T) -> Result<String> {
     check_finite(value)?;
     serde_json::to_string_pretty(value)
-        .map_err(|e| CliError::runtime(format!("cannot serialize JSON: {e}")))
+        .map_err(|e| Error::runtime(format!("cannot serialize JSON: {e}")))
 }
 
 /// Write `value` as pretty JSON to `path`, atomically.
 ///
 /// # Errors
 /// As [`write_atomic`] and [`to_json`].
-pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> CliResult<()> {
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     let mut s = to_json(value)?;
     s.push('\n');
     write_atomic(path, s.as_bytes())
@@ -88,11 +88,11 @@ pub fn is_mat_path(path: &Path) -> bool {
 ///
 /// # Errors
 /// As [`write_json`] and [`crate::mat::write_file`].
-pub fn write_doc<T: serde::Serialize>(path: &Path, value: &T) -> CliResult<()> {
+pub fn write_doc<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     if is_mat_path(path) {
         check_finite(value)?;
         let v = serde_json::to_value(value)
-            .map_err(|e| CliError::runtime(format!("cannot serialize the result: {e}")))?;
+            .map_err(|e| Error::runtime(format!("cannot serialize the result: {e}")))?;
         crate::mat::write_file(path, &crate::mat::from_json(&v))
     } else {
         write_json(path, value)
@@ -104,10 +104,10 @@ pub fn write_doc<T: serde::Serialize>(path: &Path, value: &T) -> CliResult<()> {
 /// so this is an input error (exit 2).
 ///
 /// # Errors
-/// [`CliError::Input`] naming the key path and the value.
-pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> CliResult<()> {
+/// [`Error::Input`] naming the key path and the value.
+pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<()> {
     crate::finite::check(value).map_err(|nf| {
-        CliError::input(format!(
+        Error::input(format!(
             "result {} = {}: not finite; the inputs are out of the range this computation can represent",
             nf.path, nf.value
         ))

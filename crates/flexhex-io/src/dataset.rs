@@ -30,7 +30,7 @@
 //! NaN/Inf, ragged rows, missing channels, no rows, constant (dead) channels. Writing
 //! ([`write_csv`], [`write_npy`]) is atomic.
 
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use crate::output::{write_atomic, write_json};
 use flexhex::data::{Record, Sample};
 use std::fs::File;
@@ -90,11 +90,11 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(file: &Path, names: Vec<String>) -> CliResult<Self> {
+    fn new(file: &Path, names: Vec<String>) -> Result<Self> {
         let mut slots = Vec::with_capacity(names.len());
         for (c, name) in names.iter().enumerate() {
             if let Some(prev) = names.iter().take(c).position(|n| n == name) {
-                return Err(CliError::input(format!(
+                return Err(Error::input(format!(
                     "dataset {}: column {} \"{name}\" duplicates column {}",
                     file.display(),
                     c + 1,
@@ -121,7 +121,7 @@ impl Layout {
             .chain((0..6).filter(|&i| !present(Slot::Acc(i))).map(|i| ACC[i]))
             .collect();
         if !missing.is_empty() {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {}: missing channel(s) {} (columns found: {})",
                 file.display(),
                 missing.join(", "),
@@ -134,7 +134,7 @@ impl Layout {
                 .filter(|&i| !present(Slot::Fm(i)))
                 .map(|i| FM[i])
                 .collect();
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {}: motor forces are all six or none: missing channel(s) {}",
                 file.display(),
                 absent.join(", ")
@@ -175,9 +175,9 @@ impl Tracker {
     fn fill(
         &mut self,
         layout: &Layout,
-        values: impl Iterator<Item = CliResult<f64>>,
+        values: impl Iterator<Item = Result<f64>>,
         where_: &dyn Fn() -> String,
-    ) -> CliResult<Sample> {
+    ) -> Result<Sample> {
         let mut s = Sample::default();
         let mut fm = [0.0; 6];
         for (c, v) in values.enumerate() {
@@ -187,7 +187,7 @@ impl Tracker {
                 continue;
             }
             if !v.is_finite() {
-                return Err(CliError::input(format!(
+                return Err(Error::input(format!(
                     "dataset {}: {}, column {} ({}): value {v} is not finite",
                     self.file.display(),
                     where_(),
@@ -202,7 +202,7 @@ impl Tracker {
             match slot {
                 Slot::Time => {
                     if self.rows > 0 && v <= self.t_last {
-                        return Err(CliError::input(format!(
+                        return Err(Error::input(format!(
                             "dataset {}: {}, column {} (time): time {v} s does not increase (previous row {} s)",
                             self.file.display(),
                             where_(),
@@ -230,10 +230,10 @@ impl Tracker {
     }
 
     /// End-of-pass checks and the summary.
-    fn finish(self, layout: &Layout, meta_rate: Option<f64>) -> CliResult<Summary> {
+    fn finish(self, layout: &Layout, meta_rate: Option<f64>) -> Result<Summary> {
         let file = self.file.display();
         if self.rows == 0 {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: too few samples: the file has no data rows"
             )));
         }
@@ -245,7 +245,7 @@ impl Tracker {
                 if let (Some(lo), Some(hi)) = (self.min.get(c), self.max.get(c))
                     && lo == hi
                 {
-                    return Err(CliError::input(format!(
+                    return Err(Error::input(format!(
                         "dataset {file}: channel {} (column {}) is constant ({lo}) over all {} rows: dead sensor or disconnected channel",
                         layout.names.get(c).map(String::as_str).unwrap_or("?"),
                         c + 1,
@@ -262,14 +262,14 @@ impl Tracker {
         if let Some(r) = meta_rate
             && !(r.is_finite() && r > 0.0)
         {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: sample rate {r} Hz must be positive and finite"
             )));
         }
         if let (Some(r), Some(t)) = (meta_rate, time_rate)
             && ((r - t) / r).abs() > 1e-3
         {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: sample rate {r} Hz disagrees with the time column ({t} Hz from {} rows over {} s)",
                 self.rows,
                 self.t_last - self.t_first
@@ -290,22 +290,22 @@ fn is_npy(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
 }
 
-fn open(path: &Path) -> CliResult<File> {
+fn open(path: &Path) -> Result<File> {
     File::open(path)
-        .map_err(|e| CliError::input(format!("dataset {}: cannot open: {e}", path.display())))
+        .map_err(|e| Error::input(format!("dataset {}: cannot open: {e}", path.display())))
 }
 
 /// Stream the samples of a CSV or NPY dataset (by extension: `.npy` is NPY, anything else
 /// CSV) through `f`, one row in memory at a time.
 ///
 /// # Errors
-/// [`CliError::Input`] naming file, row, column and value for bad data (see the module
+/// [`Error::Input`] naming file, row, column and value for bad data (see the module
 /// doc); any error `f` returns, unchanged.
 pub fn for_each_sample(
     path: &Path,
     opts: &ReadOptions,
-    f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
+    f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
     if is_npy(path) {
         read_npy(path, opts, f)
     } else if crate::mat::is_mat(path) {
@@ -321,8 +321,8 @@ pub fn for_each_sample(
 /// `fm` is `None`; the clip counts of a file are unknown (`clips: None`).
 ///
 /// # Errors
-/// As [`for_each_sample`]; [`CliError::Input`] if no sample rate is given.
-pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Record> {
+/// As [`for_each_sample`]; [`Error::Input`] if no sample rate is given.
+pub fn read(path: &Path, opts: &ReadOptions) -> Result<Record> {
     let mut d = Record::default();
     let mut fm: [Vec<f64>; 6] = Default::default();
     let summary = for_each_sample(path, opts, |s| {
@@ -341,7 +341,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Record> {
         Ok(())
     })?;
     d.rate_hz = summary.rate_hz.ok_or_else(|| {
-        CliError::input(format!(
+        Error::input(format!(
             "dataset {}: no sample rate: give --rate, a `# rate_hz=...` comment (CSV), \"rate_hz\" in the sidecar (NPY), or a time column",
             path.display()
         ))
@@ -361,8 +361,8 @@ fn read_columns(
     names: Vec<String>,
     data: &[Vec<f64>],
     meta_rate: Option<f64>,
-    mut f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
+    mut f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
     let layout = Layout::new(path, names)?;
     let mut tracker = Tracker::new(path, data.len());
     for row in 0..data.first().map_or(0, Vec::len) {
@@ -383,8 +383,8 @@ const CSV_BATCHES: usize = 4;
 fn read_csv(
     path: &Path,
     opts: &ReadOptions,
-    mut f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
+    mut f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
     let file = path.display().to_string();
     let mut reader = BufReader::with_capacity(1 << 16, open(path)?);
     // Leading comment lines: metadata.
@@ -393,13 +393,13 @@ fn read_csv(
     loop {
         let buf = reader
             .fill_buf()
-            .map_err(|e| CliError::input(format!("dataset {file}: cannot read: {e}")))?;
+            .map_err(|e| Error::input(format!("dataset {file}: cannot read: {e}")))?;
         if buf.first() != Some(&b'#') {
             break;
         }
         let mut line = String::new();
         reader.read_line(&mut line).map_err(|e| {
-            CliError::input(format!(
+            Error::input(format!(
                 "dataset {file}: cannot read line {}: {e}",
                 comment_lines + 1
             ))
@@ -411,7 +411,7 @@ fn read_csv(
             .or_else(|| body.strip_prefix("rate_hz ="))
         {
             let r: f64 = v.trim().parse().map_err(|_| {
-                CliError::input(format!(
+                Error::input(format!(
                     "dataset {file}: line {comment_lines}: cannot parse rate_hz value \"{}\" as a number",
                     v.trim()
                 ))
@@ -428,12 +428,12 @@ fn read_csv(
         .from_reader(reader);
     let header: Vec<String> = csv
         .headers()
-        .map_err(|e| CliError::input(format!("dataset {file}: cannot read the header row: {e}")))?
+        .map_err(|e| Error::input(format!("dataset {file}: cannot read the header row: {e}")))?
         .iter()
         .map(|h| h.trim().to_string())
         .collect();
     if header.iter().all(|h| h.is_empty()) {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset {file}: no header row (expected column names such as fb1..fb6, acc1..acc6)"
         )));
     }
@@ -446,7 +446,7 @@ fn read_csv(
     // the records have grown to the line length; results and error order are those of a
     // sequential read.
     let (full_tx, full_rx) =
-        std::sync::mpsc::sync_channel::<CliResult<(Vec<csv::StringRecord>, usize)>>(CSV_BATCHES);
+        std::sync::mpsc::sync_channel::<Result<(Vec<csv::StringRecord>, usize)>>(CSV_BATCHES);
     let (empty_tx, empty_rx) = std::sync::mpsc::channel::<Vec<csv::StringRecord>>();
     for _ in 0..CSV_BATCHES {
         // the receiver is alive: cannot fail
@@ -467,7 +467,7 @@ fn read_csv(
                         }
                         Ok(false) => break,
                         Err(e) => {
-                            let _ = full_tx.send(Err(CliError::input(format!(
+                            let _ = full_tx.send(Err(Error::input(format!(
                                 "dataset {worker_file}: row {}: {e}",
                                 rows + 1
                             ))));
@@ -492,7 +492,7 @@ fn read_csv(
                         .unwrap_or(0);
                     let where_ = || format!("row {row} (line {line})");
                     if rec.len() != ncols {
-                        return Err(CliError::input(format!(
+                        return Err(Error::input(format!(
                             "dataset {file}: {} has {} fields, the header has {ncols} (ragged row)",
                             where_(),
                             rec.len()
@@ -505,7 +505,7 @@ fn read_csv(
                         }
                         let field = field.trim();
                         field.parse::<f64>().ok().ok_or_else(|| {
-                            CliError::input(format!(
+                            Error::input(format!(
                                 "dataset {file}: {}, column {} ({}): cannot parse \"{}\" as a number",
                                 where_(),
                                 c + 1,
@@ -538,10 +538,10 @@ struct NpyHeader {
     data_offset: u64,
 }
 
-fn parse_npy_header(path: &Path, r: &mut impl Read) -> CliResult<NpyHeader> {
+fn parse_npy_header(path: &Path, r: &mut impl Read) -> Result<NpyHeader> {
     let file = path.display();
     let bad = |what: &str| {
-        CliError::input(format!(
+        Error::input(format!(
             "dataset {file}: not a 2-D float64 NPY file: {what}"
         ))
     };
@@ -618,18 +618,17 @@ struct Sidecar {
 fn read_npy(
     path: &Path,
     opts: &ReadOptions,
-    mut f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
+    mut f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
     let file = path.display().to_string();
     let mut first = BufReader::with_capacity(1 << 16, open(path)?);
     let hdr = parse_npy_header(path, &mut first)?;
     let side = sidecar_path(path);
     let sidecar: Option<Sidecar> = if side.exists() {
-        let text = std::fs::read_to_string(&side).map_err(|e| {
-            CliError::input(format!("dataset {}: cannot read: {e}", side.display()))
-        })?;
+        let text = std::fs::read_to_string(&side)
+            .map_err(|e| Error::input(format!("dataset {}: cannot read: {e}", side.display())))?;
         Some(serde_json::from_str(&text).map_err(|e| {
-            CliError::input(format!(
+            Error::input(format!(
                 "dataset {}: bad sidecar (expected {{\"columns\": [...], \"rate_hz\": ...}}): {e}",
                 side.display()
             ))
@@ -641,14 +640,14 @@ fn read_npy(
         (Some(c), _) => c.clone(),
         (None, Some(s)) => s.columns.clone(),
         (None, None) => {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: NPY column names unknown: write {} ({{\"columns\": [\"fb1\", ...]}}) or pass --columns",
                 side.display()
             )));
         }
     };
     if names.len() != hdr.cols {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset {file}: {} column names given, the array has {} columns",
             names.len(),
             hdr.cols
@@ -661,20 +660,20 @@ fn read_npy(
         .and_then(|n| n.checked_mul(8))
         .and_then(|n| n.checked_add(hdr.data_offset));
     let Some(need) = need else {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset {file}: NPY shape ({}, {}) overflows a 64-bit byte count",
             hdr.rows, hdr.cols
         )));
     };
     if len < need {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset {file}: truncated NPY: {len} bytes, the header promises {need}"
         )));
     }
     let layout = Layout::new(path, names)?;
     let mut tracker = Tracker::new(path, hdr.cols);
     let mut row_buf = vec![0.0f64; hdr.cols];
-    let io = |e: std::io::Error| CliError::input(format!("dataset {file}: read error: {e}"));
+    let io = |e: std::io::Error| Error::input(format!("dataset {file}: read error: {e}"));
     // C order: rows are contiguous. Fortran order: one buffered reader per column.
     let mut col_readers: Vec<BufReader<File>> = Vec::new();
     if hdr.fortran {
@@ -709,7 +708,7 @@ fn read_npy(
 
 /// Column names and data in file order: time, fb1..fb6, acc1..acc6, fm1..fm6 (time when
 /// the record has times, fm when it has motor forces).
-fn columns(d: &Record) -> CliResult<Vec<(&'static str, &[f64])>> {
+fn columns(d: &Record) -> Result<Vec<(&'static str, &[f64])>> {
     let mut cols: Vec<(&'static str, &[f64])> = Vec::new();
     if !d.t.is_empty() {
         cols.push((TIME, &d.t));
@@ -727,7 +726,7 @@ fn columns(d: &Record) -> CliResult<Vec<(&'static str, &[f64])>> {
     }
     let n = d.len();
     if let Some((name, c)) = cols.iter().find(|(_, c)| c.len() != n) {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset: channel {name} has {} samples, fb1 has {n}",
             c.len()
         )));
@@ -739,8 +738,8 @@ fn columns(d: &Record) -> CliResult<Vec<(&'static str, &[f64])>> {
 /// in shortest round-trip form), atomically.
 ///
 /// # Errors
-/// [`CliError::Input`] if channel lengths differ; [`CliError::Runtime`] on IO failure.
-pub fn write_csv(path: &Path, d: &Record) -> CliResult<()> {
+/// [`Error::Input`] if channel lengths differ; [`Error::Runtime`] on IO failure.
+pub fn write_csv(path: &Path, d: &Record) -> Result<()> {
     use std::fmt::Write as _;
     let cols = columns(d)?;
     let mut s = String::with_capacity(d.len() * cols.len() * 20 + 200);
@@ -765,7 +764,7 @@ pub fn write_csv(path: &Path, d: &Record) -> CliResult<()> {
 ///
 /// # Errors
 /// As [`write_csv`].
-pub fn write_npy(path: &Path, d: &Record) -> CliResult<()> {
+pub fn write_npy(path: &Path, d: &Record) -> Result<()> {
     let cols = columns(d)?;
     let n = d.len();
     let mut header = format!(

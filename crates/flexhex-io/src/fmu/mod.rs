@@ -1,12 +1,12 @@
 //! FMI 2.0 co-simulation **source** FMU writer for a discrete state space: the
 //! `modelDescription.xml`, the C sources with the matrices baked in, and the zip.
 //!
-//! The C body is `crates/flexhex-cli/c/fmu_discrete_ss.c` (the fmi2 functions; `fmi2DoStep`
+//! The C body is `crates/flexhex-io/c/fmu_discrete_ss.c` (the fmi2 functions; `fmi2DoStep`
 //! advances by whole sample periods), preceded by the generated model data; the FMI 2.0
 //! standard headers (2-clause BSD, Modelica Association) travel in `sources/` so the FMU
 //! compiles without an FMI SDK.
 
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use flexhex::lti::{Discrete, StateSpace};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -84,7 +84,7 @@ fn xml_escape(s: &str) -> String {
 }
 
 impl FmuModel<'_> {
-    fn check(&self) -> CliResult<()> {
+    fn check(&self) -> Result<()> {
         let s = self.system;
         let ok_id = !self.model_identifier.is_empty()
             && self
@@ -95,13 +95,13 @@ impl FmuModel<'_> {
                 .model_identifier
                 .starts_with(|c: char| c.is_ascii_digit());
         if !ok_id {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "FMU model identifier {:?} must be a C identifier",
                 self.model_identifier
             )));
         }
         if self.inputs.len() != s.b.ncols() || self.outputs.len() != s.c.nrows() {
-            return Err(CliError::runtime(format!(
+            return Err(Error::runtime(format!(
                 "FMU: {} input and {} output names for a system with {} inputs and {} outputs",
                 self.inputs.len(),
                 self.outputs.len(),
@@ -218,9 +218,9 @@ impl FmuModel<'_> {
     /// headers), deflate-compressed, entries in a fixed order with a fixed time stamp.
     ///
     /// # Errors
-    /// [`CliError::Input`] for a model identifier that is not a C identifier;
-    /// [`CliError::Runtime`] if the archive cannot be assembled.
-    pub fn zip(&self) -> CliResult<Vec<u8>> {
+    /// [`Error::Input`] for a model identifier that is not a C identifier;
+    /// [`Error::Runtime`] if the archive cannot be assembled.
+    pub fn zip(&self) -> Result<Vec<u8>> {
         self.check()?;
         let data = self.model_data("");
         let guid = guid(&data);
@@ -234,7 +234,7 @@ impl FmuModel<'_> {
         for (name, text) in FMI2_HEADERS {
             files.push((format!("sources/{name}"), text.to_string()));
         }
-        let zerr = |e: zip::result::ZipError| CliError::runtime(format!("FMU zip: {e}"));
+        let zerr = |e: zip::result::ZipError| Error::runtime(format!("FMU zip: {e}"));
         let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
         let opts = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated)
@@ -242,7 +242,7 @@ impl FmuModel<'_> {
         for (name, text) in &files {
             w.start_file(name.as_str(), opts).map_err(zerr)?;
             w.write_all(text.as_bytes())
-                .map_err(|e| CliError::runtime(format!("FMU zip {name}: {e}")))?;
+                .map_err(|e| Error::runtime(format!("FMU zip {name}: {e}")))?;
         }
         Ok(w.finish().map_err(zerr)?.into_inner())
     }
