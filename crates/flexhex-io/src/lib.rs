@@ -12,6 +12,7 @@
 //! | [`mat`] | MAT v5/v6/v7 (numeric, char, cell, struct, zlib) | MAT v7 |
 //! | [`output`], [`finite`] | | atomic files, JSON (every number checked finite) |
 //! | [`fmu`], [`csource`] | | FMI 2.0 source FMUs, the reference C99 controller step |
+//! | [`calibrate_report`] | | the calibration's `summary.json` and HTML report |
 //! | [`plot`], [`report`] | | SVG figures, self-contained HTML reports |
 //! | [`tables`] | prioritize weights (TOML), mvs profiles (CSV) | |
 //!
@@ -25,6 +26,7 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod calibrate_report;
 pub mod config;
 pub mod csource;
 pub mod dataset;

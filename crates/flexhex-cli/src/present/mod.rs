@@ -2,7 +2,6 @@
 //! tables built from the library's result structs, so that no verb imports another. Nothing
 //! here computes physics.
 
-pub mod calibrate;
 pub mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;
 pub mod frf_csv;

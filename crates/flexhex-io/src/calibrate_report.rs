@@ -2,11 +2,11 @@
 //! chen2002-decoupling`: `summary.json` (and the same as `summary.mat`), one Bode/coherence
 //! SVG per decoupler and `report.html`, from a [`Calibration`] of the library.
 
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use flexhex::scenario::calibrate::{Calibration, Validation};
-use flexhex_io::output::{rows, write_atomic, write_json};
-use flexhex_io::plot::{Panel, Series, Style, write_svg};
-use flexhex_io::report::{Block, render};
+use crate::output::{rows, write_atomic, write_json};
+use crate::plot::{Panel, Series, Style, write_svg};
+use crate::report::{Block, render};
 use serde_json::json;
 use std::path::Path;
 
@@ -65,7 +65,7 @@ pub fn title(name: &str) -> &'static str {
 }
 
 /// Write the Bode magnitude + coherence figure of column `channel` of a validation.
-fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> CliResult<()> {
+fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Result<()> {
     let f = &v.frf.freq_hz;
     let keep: Vec<usize> = (0..f.len())
         .filter(|&k| f[k] >= 1.0 && f[k] <= 400.0)
@@ -130,8 +130,8 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> CliR
 /// Write the report directory: summary.json, one SVG per decoupler, report.html.
 ///
 /// # Errors
-/// IO failures ([`CliError::Runtime`]).
-pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<serde_json::Value> {
+/// IO failures ([`Error::Runtime`]).
+pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> Result<serde_json::Value> {
     let s = summary(cal, source);
     let mut blocks = vec![
         Block::Text(format!(
@@ -188,7 +188,7 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<se
         let path = dir.join(format!("{}.svg", v.name));
         figure(&path, v, cal.channel, cal.band_hz)?;
         let svg = std::fs::read_to_string(&path)
-            .map_err(|e| CliError::runtime(format!("cannot read back {}: {e}", path.display())))?;
+            .map_err(|e| Error::runtime(format!("cannot read back {}: {e}", path.display())))?;
         blocks.push(Block::Heading(title(v.name).into()));
         blocks.push(Block::Figure {
             svg,
@@ -196,7 +196,7 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> CliResult<se
         });
     }
     write_json(&dir.join("summary.json"), &s)?;
-    flexhex_io::output::write_doc(&dir.join("summary.mat"), &s)?;
+    crate::output::write_doc(&dir.join("summary.mat"), &s)?;
     write_atomic(
         &dir.join("report.html"),
         render("flexhex calibration report", &blocks).as_bytes(),
