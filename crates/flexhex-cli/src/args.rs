@@ -1,14 +1,16 @@
-//! Arguments shared by the verbs: `--preset/--config` and `--plant`.
+//! Arguments shared by the verbs: `--preset/--config`, `--plant`, points (`--about X,Y,Z`).
 
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
 use flexhex_io::config::{Loaded, load_file, preset};
+use nalgebra::Point3;
 use std::path::PathBuf;
 
 /// `--preset NAME | --config FILE` (exactly one; default `uw`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct HexapodArgs {
-    /// Built-in hexapod: uw (default), cubic.
-    #[arg(long, conflicts_with = "config")]
+    /// Built-in hexapod (default uw).
+    #[arg(long, conflicts_with = "config",
+          value_parser = clap::builder::PossibleValuesParser::new(flexhex::reference::PRESETS))]
     pub preset: Option<String>,
     /// A TOML file describing the hexapod (see examples/uw.toml).
     #[arg(long)]
@@ -46,4 +48,22 @@ impl HexapodArgs {
             (None, None) => preset("uw"),
         }
     }
+}
+
+/// Parse `X,Y,Z` (metres).
+///
+/// # Errors
+/// [`CliError::Input`] naming the flag and value.
+pub fn parse_point(flag: &str, s: &str) -> CliResult<Point3<f64>> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| CliError::input(format!("{flag}: {s:?} is not three numbers X,Y,Z")))?;
+    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+        return Err(CliError::input(format!(
+            "{flag}: {s:?} must be three finite numbers X,Y,Z (m)"
+        )));
+    }
+    Ok(Point3::new(v[0], v[1], v[2]))
 }

@@ -3,10 +3,10 @@
 //! SVG per decoupler and `report.html`, from a [`Calibration`] of the library.
 
 use crate::error::{Error, Result};
-use flexhex::scenario::calibrate::{Calibration, Validation};
 use crate::output::{rows, write_atomic, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
 use crate::report::{Block, render};
+use flexhex::scenario::calibrate::{Calibration, Validation};
 use serde_json::json;
 use std::path::Path;
 

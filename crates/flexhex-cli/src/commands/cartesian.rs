@@ -209,7 +209,7 @@ fn run_verb(args: Args, verb: Verb) -> CliResult<()> {
     let hex = &loaded.hexapod;
     let model = JointSpaceModel::new(hex).map_err(|e| CliError::input(format!("model: {e}")))?;
     let about = match &args.about {
-        Some(s) => crate::commands::model::parse_point("--about", s)?,
+        Some(s) => crate::args::parse_point("--about", s)?,
         None => Point3::origin(),
     };
     let band = default_band_hz(&model).map_err(|e| CliError::input(format!("modes: {e}")))?;

@@ -41,24 +41,6 @@ pub struct Args {
     save_config: Option<std::path::PathBuf>,
 }
 
-/// Parse `X,Y,Z` (metres).
-///
-/// # Errors
-/// [`CliError::Input`] naming the flag and value.
-pub fn parse_point(flag: &str, s: &str) -> CliResult<Point3<f64>> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| CliError::input(format!("{flag}: {s:?} is not three numbers X,Y,Z")))?;
-    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-        return Err(CliError::input(format!(
-            "{flag}: {s:?} must be three finite numbers X,Y,Z (m)"
-        )));
-    }
-    Ok(Point3::new(v[0], v[1], v[2]))
-}
-
 fn offdiag_rel(m: &Matrix6) -> f64 {
     let mut off: f64 = 0.0;
     for i in 0..6 {
@@ -128,7 +110,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let hex = &loaded.hexapod;
     let model = JointSpaceModel::new(hex).map_err(|e| CliError::input(format!("model: {e}")))?;
     let about = match &args.about {
-        Some(s) => parse_point("--about", s)?,
+        Some(s) => crate::args::parse_point("--about", s)?,
         None => Point3::origin(),
     };
     let jac = flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about)

@@ -9,7 +9,7 @@
 //! `stroke_map.svg` (condition number and distance to singularity over the grid).
 
 use crate::args::HexapodArgs;
-use crate::commands::model::parse_point;
+use crate::args::parse_point;
 use crate::error::{CliError, CliResult};
 use flexhex::Vector6;
 use flexhex::analysis::stroke::{

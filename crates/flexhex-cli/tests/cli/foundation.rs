@@ -127,7 +127,7 @@ fn bad_inputs_exit_2_with_a_named_message() {
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["model".into(), "--preset".into(), "nope".into()],
-            "--preset: unknown hexapod \"nope\"; known: uw, cubic, mvs",
+            "invalid value 'nope' for '--preset <PRESET>'\n  [possible values: uw, cubic, mvs]",
         ),
         (
             vec![

@@ -23,7 +23,8 @@ mod isolation;
 /// Arguments of `flexhex reproduce`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Which figure or table (see `flexhex reproduce list`).
+    /// Which figure or table (`list` prints them with what each reproduces).
+    #[arg(value_parser = target_names())]
     pub name: String,
     /// Output directory for the JSON table and SVG figures.
     #[arg(long, default_value = "flexhex-reproduce")]
@@ -42,6 +43,13 @@ pub struct Args {
     /// SLURM_ARRAY_TASK_MIN + 1 and N = SLURM_ARRAY_TASK_COUNT. Combine with `flexhex merge`.
     #[arg(long, value_name = "K/N|slurm")]
     pub shard: Option<String>,
+}
+
+/// The NAMEs clap accepts: `list` and every target (validated before any work).
+fn target_names() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(
+        std::iter::once("list").chain(TARGETS.iter().map(|t| t.name)),
+    )
 }
 
 /// A reproduction target: its name, a one-line description, and its entry point.
