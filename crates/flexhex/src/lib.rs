@@ -6,8 +6,11 @@
 //! control and robustness analysis, prioritized and fault-tolerant manipulation, and the
 //! 6-DOF micro-vibration simulator.
 //!
-//! The library does no IO: no files, no printing, no plotting. The `flexhex` command line
-//! (crate `flexhex-cli`) does all of that.
+//! The library does no IO: no files, no printing, no plotting. Three crates sit on it:
+//! `flexhex-io` (every file format flexhex reads or writes: hexapod TOML, recordings, MAT,
+//! FMU, JSON, SVG, HTML), the `flexhex` command line (`flexhex-cli`: flags, progress, tables)
+//! and the Python package (`flexhex-py`). Experiments are library functions
+//! ([`scenario`]): `run(&Options, &dyn Progress) -> Result<Outcome, ScenarioError>`.
 //!
 //! ## Sources
 //!
