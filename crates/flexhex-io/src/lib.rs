@@ -14,7 +14,7 @@
 //! | [`fmu`], [`csource`] | | FMI 2.0 source FMUs, the reference C99 controller step |
 //! | [`calibrate_report`] | | the calibration's `summary.json` and HTML report |
 //! | [`plot`], [`report`] | | SVG figures, self-contained HTML reports |
-//! | [`tables`] | prioritize weights (TOML), mvs profiles (CSV) | |
+//! | [`tables`] | prioritize weights (TOML), tolerance spread (TOML), mvs profiles (CSV) | |
 //!
 //! Every error is an [`error::Error`]: `Input` (the user's file or value is wrong; the
 //! message names the field, the row or key, and the value; exit status 2 in the CLI) or

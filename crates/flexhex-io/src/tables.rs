@@ -1,9 +1,10 @@
 //! Small input tables of single verbs: the priority weights of `flexhex prioritize
-//! --weights` (TOML) and the numeric CSV profiles of `flexhex mvs` (`--spectrum-csv`,
-//! trajectories).
+//! --weights` (TOML), the manufacturing spread of `flexhex tolerance --spread` (TOML) and the
+//! numeric CSV profiles of `flexhex mvs` (`--spectrum-csv`, trajectories).
 
 use crate::error::{Error, Result};
 use flexhex::scenario::prioritize::Weights;
+use flexhex::scenario::tolerance::Spread;
 use nalgebra::DMatrix;
 use std::path::Path;
 
@@ -35,6 +36,29 @@ fn matrix_from_rows(field: &str, rows: &[Vec<f64>], path: &str) -> Result<DMatri
         }
     }
     Ok(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
+}
+
+/// The `--spread` of `flexhex tolerance`: `typical` ([`Spread::typical`]) or a TOML file of
+/// the [`Spread`] fields (standard deviations; every key optional, default 0; unknown keys
+/// refused), checked ([`Spread::check`]).
+///
+/// # Errors
+/// [`Error::Input`] naming the unreadable file, the unknown or malformed key, or the field
+/// and its bad value.
+pub fn load_spread(spec: &str) -> Result<Spread> {
+    if spec == "typical" {
+        return Ok(Spread::typical());
+    }
+    let text = std::fs::read_to_string(spec).map_err(|e| {
+        Error::input(format!(
+            "--spread {spec}: {e} (give `typical` or a TOML file)"
+        ))
+    })?;
+    let s: Spread = toml::from_str(&text)
+        .map_err(|e| Error::input(format!("--spread {spec}: {}", e.message())))?;
+    s.check()
+        .map_err(|e| Error::input(format!("{spec}: {e}")))?;
+    Ok(s)
 }
 
 /// Read the `--weights` TOML of `flexhex prioritize`: optional square matrices `w1`, `w2`

@@ -5,10 +5,10 @@
 //! shard's experiments, as `partial-K-of-N.json`, which `flexhex merge` combines into the
 //! outputs of one run, byte for byte.
 
-use crate::config::HexapodArgs;
+use crate::args::HexapodArgs;
 use crate::error::{CliError, CliResult};
 use flexhex::scenario::ScenarioError;
-use flexhex::scenario::tolerance::{Options, ProblemKind, Spread, run as compute};
+use flexhex::scenario::tolerance::{Options, ProblemKind, run as compute};
 use std::path::PathBuf;
 
 /// Arguments of `flexhex tolerance`.
@@ -67,26 +67,6 @@ pub enum ProblemArg {
     Dirty,
 }
 
-/// The spread of `--spread`: `typical` or a TOML file.
-///
-/// # Errors
-/// [`CliError::Input`] naming the unreadable file, the bad key or the bad value.
-pub fn load_spread(spec: &str) -> CliResult<Spread> {
-    if spec == "typical" {
-        return Ok(Spread::typical());
-    }
-    let text = std::fs::read_to_string(spec).map_err(|e| {
-        CliError::input(format!(
-            "--spread {spec}: {e} (give `typical` or a TOML file)"
-        ))
-    })?;
-    let s: Spread = toml::from_str(&text)
-        .map_err(|e| CliError::input(format!("--spread {spec}: {}", e.message())))?;
-    s.check()
-        .map_err(|e| CliError::input(format!("{spec}: {e}")))?;
-    Ok(s)
-}
-
 /// Run `flexhex tolerance`.
 ///
 /// # Errors
@@ -94,7 +74,7 @@ pub fn load_spread(spec: &str) -> CliResult<Spread> {
 /// ([`CliError::Runtime`]).
 pub fn run(args: Args) -> CliResult<()> {
     let loaded = args.hexapod.load()?;
-    let spread = load_spread(&args.spread)?;
+    let spread = flexhex_io::tables::load_spread(&args.spread)?;
     let band_hz = match &args.band {
         Some(b) if b.len() == 2 => Some([b[0], b[1]]),
         Some(b) => {

@@ -4,9 +4,9 @@
 //! percentile bars as `tolerance.svg`, all in `--out`; a readable table on standard output.
 
 use crate::error::CliResult;
-use crate::output::{to_json, write_atomic, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::scenario::tolerance::Outcome;
+use flexhex_io::output::{to_json, write_atomic, write_json};
+use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use std::path::Path;
 
 /// The JSON document: the target's name, then the library's result.

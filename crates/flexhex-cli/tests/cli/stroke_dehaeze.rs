@@ -3,7 +3,7 @@
 //! +-30 urad about x, y: the pure-motion range is +-38 um (76.1 um total, as his kinematic
 //! study prints), and the exact-IK box range over all 32 corners equals an independent
 //! inverse kinematics computed here from the file's joints (Rodrigues' formula, no library
-//! code) and numpy's (`tests/data/analysis/make_stroke_reference.py`). Also: the files `--out` writes, and bad input exiting 2 naming the flag.
+//! kinematics) and numpy's (`tests/data/analysis/make_stroke_reference.py`). Also: the files `--out` writes, and bad input exiting 2 naming the flag.
 
 use crate::common::{flexhex, tmpdir};
 
@@ -12,18 +12,6 @@ const CONFIG: &str = concat!(
     "/../../examples/dehaeze_general.toml"
 );
 const MOBILITY: &str = "50e-6,50e-6,50e-6,30e-6,30e-6,0";
-
-fn points(v: &toml::Value, key: &str) -> Vec<[f64; 3]> {
-    v[key]["joints"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| {
-            let p = p.as_array().unwrap();
-            [0, 1, 2].map(|k| p[k].as_float().unwrap())
-        })
-        .collect()
-}
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -90,10 +78,18 @@ fn stroke_dehaeze_general_pure_motion_38um_and_exact_ik_over_32_corners() {
     assert_eq!(y[4], pure);
 
     // Independent exact IK over the 32 corners.
-    let cfg: toml::Value = toml::from_str(&std::fs::read_to_string(CONFIG).unwrap()).unwrap();
-    let base = points(&cfg, "base");
-    let top = points(&cfg, "payload");
-    let com = [0, 1, 2].map(|k| cfg["payload"]["com"][k].as_float().unwrap());
+    // The file's joints (read by flexhex-io; the kinematics below are the test's own).
+    let hex = flexhex_io::config::load_file(std::path::Path::new(CONFIG))
+        .unwrap()
+        .hexapod;
+    let base: Vec<[f64; 3]> = hex.base_b.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let top: Vec<[f64; 3]> = hex
+        .payload_home_b()
+        .iter()
+        .map(|p| [p.x, p.y, p.z])
+        .collect();
+    let c = hex.com_home_b();
+    let com = [c.x, c.y, c.z];
     let home: Vec<f64> = (0..6).map(|i| norm(sub(top[i], base[i]))).collect();
     let half = [50e-6, 50e-6, 50e-6, 30e-6, 30e-6];
     let (mut lo, mut hi) = ([f64::INFINITY; 6], [f64::NEG_INFINITY; 6]);
@@ -205,7 +201,7 @@ fn stroke_bad_input_exits_2_naming_the_flag_and_writes_nothing() {
         (vec!["--mobility", MOBILITY, "--preset", "nope"], "nope"),
     ] {
         let mut a = vec!["stroke", "--config", CONFIG, "--out", &o];
-        if args.iter().any(|x| *x == "--preset") {
+        if args.contains(&"--preset") {
             a = vec!["stroke", "--out", &o];
         }
         a.extend(args.iter().copied());
