@@ -220,8 +220,34 @@ pub fn run_experiment_with_truth<P: Plant + ?Sized>(
     chain: &ChainConfig,
     seed: u64,
 ) -> Result<Experiment, SimError> {
-    let mut truth = ExperimentTruth::default();
-    let record = run(plant, fm_cmd, chain, seed, |_, _| {}, Some(&mut truth))?;
+    // capacity only: `run` checks the excitation
+    let n = fm_cmd.first().map_or(0, Vec::len);
+    let col = || Vec::with_capacity(n);
+    let cols = || std::array::from_fn::<Vec<f64>, 6, _>(|_| col());
+    let mut truth = ExperimentTruth {
+        fb: cols(),
+        acc: cols(),
+        acc_fixed: cols(),
+        coriolis: cols(),
+        extension: cols(),
+    };
+    let tr = &mut truth;
+    let record = run(
+        plant,
+        fm_cmd,
+        chain,
+        RunMode { seed, ideal: false },
+        |_, _| {},
+        |_, _, out: &PlantOutput| {
+            for i in 0..6 {
+                tr.fb[i].push(out.f_b[i]);
+                tr.acc[i].push(out.acc[i]);
+                tr.acc_fixed[i].push(out.acc_fixed[i]);
+                tr.coriolis[i].push(out.coriolis[i]);
+                tr.extension[i].push(out.extension[i]);
+            }
+        },
+    )?;
     Ok(Experiment { record, truth })
 }
 
@@ -252,24 +278,45 @@ where
     P: Plant + ?Sized,
     F: FnMut(usize, &mut PlantInput),
 {
-    run(plant, fm_cmd, chain, seed, inputs, None)
+    run(
+        plant,
+        fm_cmd,
+        chain,
+        RunMode { seed, ideal: false },
+        inputs,
+        |_, _, _| {},
+    )
 }
 
-/// The experiment loop of [`run_experiment_with`], filling `truth` when given.
+/// How [`run`] treats the measurement chain.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RunMode {
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Ideal sensors: no DAC, no noise, no ADC (no quantization, no clipping).
+    pub ideal: bool,
+}
+
+/// The experiment loop of [`run_experiment_with`]; `observe(k, &input, &output)` sees the
+/// plant's true signals of every sample. With `mode.ideal` the chain is bypassed: the motor
+/// force is the command, the recorded `fb`/`acc` are the plant's true `f_b`/`acc`, no noise is
+/// drawn and only the stroke is counted (the converter clip counts stay zero).
 // Indexing `fm_cmd[i][k]` is safe: `check_excitation` has checked 6 channels of `n` samples.
 #[allow(clippy::needless_range_loop)]
-fn run<P, F>(
+pub(super) fn run<P, F, O>(
     plant: &mut P,
     fm_cmd: &[Vec<f64>],
     chain: &ChainConfig,
-    seed: u64,
+    mode: RunMode,
     mut inputs: F,
-    mut truth: Option<&mut ExperimentTruth>,
+    mut observe: O,
 ) -> Result<Record, SimError>
 where
     P: Plant + ?Sized,
     F: FnMut(usize, &mut PlantInput),
+    O: FnMut(usize, &PlantInput, &PlantOutput),
 {
+    let seed = mode.seed;
     chain.check()?;
     let n = check_excitation(fm_cmd)?;
     let chain_dt = 1.0 / chain.sample_rate_hz;
@@ -288,15 +335,6 @@ where
     let mut fm = cols();
     let mut fb = cols();
     let mut acc = cols();
-    if let Some(tr) = truth.as_deref_mut() {
-        *tr = ExperimentTruth {
-            fb: cols(),
-            acc: cols(),
-            acc_fixed: cols(),
-            coriolis: cols(),
-            extension: cols(),
-        };
-    }
     let mut input = PlantInput {
         base: plant.rest_base(),
         ..PlantInput::default()
@@ -306,13 +344,31 @@ where
     let sat = &mut clips;
     for k in 0..n {
         for i in 0..6 {
-            let (f, clip) = chain.dac.apply(fm_cmd[i][k]);
-            sat.dac[i] += clip as usize;
-            input.f_m[i] = f;
+            if mode.ideal {
+                input.f_m[i] = fm_cmd[i][k];
+            } else {
+                let (f, clip) = chain.dac.apply(fm_cmd[i][k]);
+                sat.dac[i] += clip as usize;
+                input.f_m[i] = f;
+            }
         }
         inputs(k, &mut input);
         plant.step(&input, &mut out)?;
         t.push(k as f64 * chain_dt);
+        if mode.ideal {
+            for i in 0..6 {
+                fm[i].push(input.f_m[i]);
+                fb[i].push(out.f_b[i]);
+                acc[i].push(out.acc[i]);
+                let e = out.extension[i].abs();
+                sat.stroke[i] += (e > chain.stroke_m) as usize;
+                if !(e <= sat.max_abs_extension_m[i]) {
+                    sat.max_abs_extension_m[i] = e;
+                }
+            }
+            observe(k, &input, &out);
+            continue;
+        }
         for i in 0..6 {
             fm[i].push(input.f_m[i]);
             let noise: f64 = rng.sample(StandardNormal);
@@ -335,15 +391,7 @@ where
                 sat.max_abs_extension_m[i] = e;
             }
         }
-        if let Some(tr) = truth.as_deref_mut() {
-            for i in 0..6 {
-                tr.fb[i].push(out.f_b[i]);
-                tr.acc[i].push(out.acc[i]);
-                tr.acc_fixed[i].push(out.acc_fixed[i]);
-                tr.coriolis[i].push(out.coriolis[i]);
-                tr.extension[i].push(out.extension[i]);
-            }
-        }
+        observe(k, &input, &out);
     }
     Ok(Record {
         rate_hz: chain.sample_rate_hz,

@@ -19,6 +19,12 @@
 //!   exact geometry at every evaluation, gravity, moving base, RK4 with substeps. It keeps the
 //!   Coriolis, centripetal, gyroscopic and geometric terms the linear model drops.
 //!
+//! ## Experiments
+//!
+//! [`simulate`] runs a plant built from [`SimulateOptions`] (plant kind, gravity, substeps,
+//! initial state, real or ideal sensors) on a force excitation: the library side of
+//! `flexhex simulate`, a reference simulator with gravity off and ideal sensors.
+//!
 //! ## Closed loop
 //!
 //! [`closed_loop`] runs a controller against a plant through the measurement chain (DAC,
@@ -42,6 +48,7 @@
 
 mod chain;
 mod closed_loop;
+mod experiment;
 mod linear;
 mod nonlinear;
 mod perturb;
@@ -54,6 +61,7 @@ pub use closed_loop::{
     ClosedLoopConfig, ClosedLoopRun, Disturbance, DriftingBaseAcceleration, Feedback, WhiteWrench,
     closed_loop,
 };
+pub use experiment::{SimulateOptions, simulate};
 pub use linear::{LinearPlant, zoh};
 pub use nonlinear::{NonlinearConfig, NonlinearPlant};
 pub use perturb::{ManufacturingSpread, perturb, with_point_mass};
@@ -215,6 +223,15 @@ pub struct PlantOutput {
     /// `[omega_rel; v_rel]`: payload angular velocity relative to the base and centre-of-mass
     /// velocity relative to the base, in {B} axes (rad/s, m/s).
     pub chi_rate: Vector6,
+}
+
+impl PlantOutput {
+    /// The payload's rotation from its home attitude, `R_bp R_bp,home^T`, as a unit
+    /// quaternion (scalar part `w >= 0`): the exponential of the rotation vector in
+    /// [`PlantOutput::chi`].
+    pub fn rotation_from_home(&self) -> nalgebra::UnitQuaternion<f64> {
+        nalgebra::UnitQuaternion::from_scaled_axis(split(&self.chi).0)
+    }
 }
 
 /// A time-domain plant: motor forces and base motion in, physical signals out, one sample

@@ -289,6 +289,52 @@ impl NonlinearPlant {
         self.x.fixed_rows_mut::<3>(10).copy_from(&w);
     }
 
+    /// Set the initial state (the state [`Plant::reset`] returns to, and the current state)
+    /// from a displacement relative to home, with the base at rest at
+    /// [`NonlinearConfig::base_rest_u`]. The quantities are those of [`PlantOutput::chi`] and
+    /// [`PlantOutput::chi_rate`], so the first sample's output reports them back:
+    ///
+    /// * `chi = [theta; T]` in {B} axes: the payload is rotated from its home attitude by the
+    ///   rotation vector `theta` (rad) about its reference point, the origin of {P} (the centre
+    ///   of mass), and that point is moved by `T` (m): `R_bp = exp(theta) R_bp,home`,
+    ///   `c_b = c_b,home + T`.
+    /// * `chi_rate = [omega; v]` in {B} axes: angular velocity (rad/s) and centre-of-mass
+    ///   velocity (m/s) relative to the base.
+    ///
+    /// # Errors
+    /// [`SimError::BadConfig`] naming `initial_chi[k]` or `initial_chi_rate[k]` for a
+    /// non-finite component, or `initial_chi` (its rotation angle) when `|theta| >= pi`.
+    pub fn set_initial_state(&mut self, chi: &Vector6, chi_rate: &Vector6) -> Result<(), SimError> {
+        for (name, v) in [("initial_chi", chi), ("initial_chi_rate", chi_rate)] {
+            if let Some(k) = (0..6).find(|&k| !v[k].is_finite()) {
+                return Err(SimError::BadConfig {
+                    field: format!("{name}[{k}]"),
+                    requirement: "finite",
+                    value: v[k],
+                });
+            }
+        }
+        let (theta, t) = split(chi);
+        if !(theta.norm() < std::f64::consts::PI) {
+            return Err(SimError::BadConfig {
+                field: "initial_chi (rotation angle |theta|, rad)".into(),
+                requirement: "below pi",
+                value: theta.norm(),
+            });
+        }
+        let rest = self.cfg.base_rest_u;
+        let x_bp = Pose::from_parts(
+            Translation3::from(self.home_bp.translation.vector + t),
+            UnitQuaternion::from_scaled_axis(theta) * self.home_bp.rotation,
+        );
+        let x_up = rest * x_bp;
+        let (w_b, v_b) = split(chi_rate);
+        let twist_u = join(&(rest.rotation * w_b), &(rest.rotation * v_b));
+        self.set_state(&x_up, &twist_u);
+        self.x0 = self.x;
+        Ok(())
+    }
+
     /// The Cartesian mass matrix about the centre of mass at the current pose, in {U} axes,
     /// `[angular; linear]`: `Mx_U + J^T Ms J` (kg, kg m, kg m^2), with the base at its rest
     /// pose. At home `J^-T M J^-1` is `Mp` of Chen 2001 eq. (1.10).
