@@ -20,3 +20,4 @@ mod reproduce_chen2001_fig3_2;
 mod reproduce_chen2001_fig3_3;
 mod reproduce_isolation_outputs;
 mod shard_merge;
+mod simulate_reference;

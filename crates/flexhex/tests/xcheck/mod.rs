@@ -9,4 +9,5 @@ mod lti_reference_python_control;
 mod prioritized_numpy;
 mod scipy_butter_sosfilt;
 mod scipy_welch_csd_coherence;
+mod sim_reference_rigid_body;
 mod sim_zoh_scipy;
