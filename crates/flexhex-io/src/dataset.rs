@@ -34,7 +34,7 @@ use crate::error::{Error, Result};
 use crate::output::{write_atomic, write_json};
 use flexhex::data::{Record, Sample};
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
+use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 /// Names of the base-force channels.
@@ -92,8 +92,10 @@ struct Layout {
 impl Layout {
     fn new(file: &Path, names: Vec<String>) -> Result<Self> {
         let mut slots = Vec::with_capacity(names.len());
+        let mut seen: std::collections::HashMap<&str, usize> =
+            std::collections::HashMap::with_capacity(names.len());
         for (c, name) in names.iter().enumerate() {
-            if let Some(prev) = names.iter().take(c).position(|n| n == name) {
+            if let Some(prev) = seen.insert(name.as_str(), c) {
                 return Err(Error::input(format!(
                     "dataset {}: column {} \"{name}\" duplicates column {}",
                     file.display(),
@@ -375,159 +377,130 @@ fn read_columns(
     tracker.finish(&layout, meta_rate)
 }
 
-/// Records per batch handed from the CSV tokenizer thread to the parser.
-const RECORD_BATCH: usize = 512;
-/// Batches in circulation between the two threads.
-const CSV_BATCHES: usize = 4;
-
 fn read_csv(
     path: &Path,
     opts: &ReadOptions,
     mut f: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Summary> {
-    let file = path.display().to_string();
-    let mut reader = BufReader::with_capacity(1 << 16, open(path)?);
-    // Leading comment lines: metadata.
-    let mut meta_rate = None;
-    let mut comment_lines = 0u64;
-    loop {
-        let buf = reader
-            .fill_buf()
-            .map_err(|e| Error::input(format!("dataset {file}: cannot read: {e}")))?;
-        if buf.first() != Some(&b'#') {
-            break;
-        }
-        let mut line = String::new();
-        reader.read_line(&mut line).map_err(|e| {
-            Error::input(format!(
-                "dataset {file}: cannot read line {}: {e}",
-                comment_lines + 1
-            ))
-        })?;
-        comment_lines += 1;
-        let body = line.trim_start_matches('#').trim();
-        if let Some(v) = body
-            .strip_prefix("rate_hz=")
-            .or_else(|| body.strip_prefix("rate_hz ="))
-        {
-            let r: f64 = v.trim().parse().map_err(|_| {
-                Error::input(format!(
-                    "dataset {file}: line {comment_lines}: cannot parse rate_hz value \"{}\" as a number",
-                    v.trim()
-                ))
-            })?;
-            meta_rate = Some(r);
-        }
-    }
-    let mut csv = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        // fields are trimmed where they are parsed: csv's Trim::All rebuilds every record
-        // (an allocation per row)
-        .comment(Some(b'#'))
-        .from_reader(reader);
-    let header: Vec<String> = csv
-        .headers()
-        .map_err(|e| Error::input(format!("dataset {file}: cannot read the header row: {e}")))?
-        .iter()
-        .map(|h| h.trim().to_string())
-        .collect();
-    if header.iter().all(|h| h.is_empty()) {
-        return Err(Error::input(format!(
-            "dataset {file}: no header row (expected column names such as fb1..fb6, acc1..acc6)"
-        )));
-    }
-    let layout = Layout::new(path, header)?;
-    let ncols = layout.names.len();
-    let mut tracker = Tracker::new(path, ncols);
-    // Two stages: a worker thread tokenizes records (csv, with one UTF-8 check per record)
-    // into batches of RECORD_BATCH, this thread parses them in order. The batches circulate
-    // (CSV_BATCHES of them), so memory stays constant and nothing is allocated per row once
-    // the records have grown to the line length; results and error order are those of a
-    // sequential read.
-    let (full_tx, full_rx) =
-        std::sync::mpsc::sync_channel::<Result<(Vec<csv::StringRecord>, usize)>>(CSV_BATCHES);
-    let (empty_tx, empty_rx) = std::sync::mpsc::channel::<Vec<csv::StringRecord>>();
-    for _ in 0..CSV_BATCHES {
-        // the receiver is alive: cannot fail
-        let _ = empty_tx.send(vec![csv::StringRecord::new(); RECORD_BATCH]);
-    }
-    let worker_file = file.clone();
-    std::thread::scope(|scope| {
-        scope.spawn(move || {
-            let mut rows = 0u64;
-            while let Ok(mut batch) = empty_rx.recv() {
-                let mut n = 0;
-                while n < batch.len() {
-                    let Some(rec) = batch.get_mut(n) else { break };
-                    match csv.read_record(rec) {
-                        Ok(true) => {
-                            n += 1;
-                            rows += 1;
-                        }
-                        Ok(false) => break,
-                        Err(e) => {
-                            let _ = full_tx.send(Err(Error::input(format!(
-                                "dataset {worker_file}: row {}: {e}",
-                                rows + 1
-                            ))));
-                            return;
-                        }
-                    }
-                }
-                let last = n < batch.len();
-                if full_tx.send(Ok((batch, n))).is_err() || last {
-                    return;
-                }
-            }
-        });
-        let result = (|| {
-            while let Ok(msg) = full_rx.recv() {
-                let (batch, n) = msg?;
-                for rec in batch.iter().take(n) {
-                    let row = tracker.rows + 1;
-                    let line = rec
-                        .position()
-                        .map(|p| p.line() + comment_lines)
-                        .unwrap_or(0);
-                    let where_ = || format!("row {row} (line {line})");
-                    if rec.len() != ncols {
-                        return Err(Error::input(format!(
-                            "dataset {file}: {} has {} fields, the header has {ncols} (ragged row)",
-                            where_(),
-                            rec.len()
-                        )));
-                    }
-                    let names = &layout.names;
-                    let values = rec.iter().enumerate().map(|(c, field)| {
-                        if layout.slots.get(c) == Some(&Slot::Ignore) {
-                            return Ok(0.0);
-                        }
-                        let field = field.trim();
-                        field.parse::<f64>().ok().ok_or_else(|| {
-                            Error::input(format!(
-                                "dataset {file}: {}, column {} ({}): cannot parse \"{}\" as a number",
-                                where_(),
-                                c + 1,
-                                names.get(c).map(String::as_str).unwrap_or("?"),
-                                field
-                            ))
-                        })
-                    });
-                    let s = tracker.fill(&layout, values, &where_)?;
-                    f(&s)?;
-                }
-                // the worker may have finished: then the batch is simply dropped
-                let _ = empty_tx.send(batch);
-            }
-            Ok(())
-        })();
-        // unblock the worker before the scope joins it
-        drop(empty_tx);
-        drop(full_rx);
-        result
+    let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
+    let meta_rate = table.rate_hz;
+    let layout = Layout::new(path, table.names.clone())?;
+    let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
+    let mut tracker = Tracker::new(path, layout.names.len());
+    table.for_each_row(&parse, crate::numcsv::threads(), |r| {
+        let where_ = || format!("row {} (line {})", r.row, r.line);
+        let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
+        f(&s)
     })?;
     tracker.finish(&layout, opts.rate_hz.or(meta_rate))
+}
+
+/// A six-channel excitation: the sample rate and the motor force commands `fm1..fm6`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excitation {
+    /// Sample rate (Hz): from the `time` column, `(rows - 1) / (t_last - t_first)`, or the
+    /// `# rate_hz` comment when there is no time column.
+    pub rate_hz: f64,
+    /// Motor force commands, six channels of equal length (N).
+    pub fm: Vec<Vec<f64>>,
+}
+
+/// Read an excitation CSV (columns `fm1..fm6` and `time`, or `fm1..fm6` and a
+/// `# rate_hz=...` comment; other columns ignored) through the one CSV front end
+/// ([`crate::numcsv`]). With both a time column and a `rate_hz` comment they must agree
+/// to 0.1 %; the rate is then the time column's.
+///
+/// # Errors
+/// [`Error::Input`] naming the file, row, line and column: missing columns, non-numeric or
+/// non-finite cells, ragged rows, fewer than 2 rows, a time that does not increase, no rate.
+pub fn read_excitation(path: &Path) -> Result<Excitation> {
+    let name = format!("--excitation {}", path.display());
+    let table = crate::numcsv::Table::open(path, name.clone())?;
+    let names = table.names.clone();
+    let find = |c: &str| names.iter().position(|h| h == c);
+    let ti = find(TIME);
+    let fi: Vec<usize> = FM
+        .iter()
+        .map(|c| {
+            find(c).ok_or_else(|| {
+                Error::input(format!(
+                    "{name}: missing column {c:?} (header: {})",
+                    names.join(",")
+                ))
+            })
+        })
+        .collect::<Result<_>>()?;
+    let meta_rate = table.rate_hz;
+    if ti.is_none() && meta_rate.is_none() {
+        return Err(Error::input(format!(
+            "{name}: missing column \"time\" (or a `# rate_hz=...` comment before the header; header: {})",
+            names.join(",")
+        )));
+    }
+    let mut parse = vec![false; names.len()];
+    for &c in fi.iter().chain(ti.iter()) {
+        if let Some(p) = parse.get_mut(c) {
+            *p = true;
+        }
+    }
+    let mut fm = vec![Vec::new(); 6];
+    let (mut t_first, mut t_last) = (f64::NAN, f64::NAN);
+    let rows = table.for_each_row(&parse, crate::numcsv::threads(), |r| {
+        for &c in fi.iter().chain(ti.iter()) {
+            let v = r.values.get(c).copied().unwrap_or(f64::NAN);
+            if !v.is_finite() {
+                return Err(Error::input(format!(
+                    "{name}: row {} (line {}), column {} ({}): {v} is not finite",
+                    r.row,
+                    r.line,
+                    c + 1,
+                    names.get(c).map(String::as_str).unwrap_or("?")
+                )));
+            }
+        }
+        if let Some(c) = ti {
+            let t = r.values.get(c).copied().unwrap_or(f64::NAN);
+            if r.row > 1 && t <= t_last {
+                return Err(Error::input(format!(
+                    "{name}: row {} (line {}): time {t} s does not increase (previous row {t_last} s)",
+                    r.row, r.line
+                )));
+            }
+            if r.row == 1 {
+                t_first = t;
+            }
+            t_last = t;
+        }
+        for (k, &c) in fi.iter().enumerate() {
+            if let Some(ch) = fm.get_mut(k) {
+                ch.push(r.values.get(c).copied().unwrap_or(f64::NAN));
+            }
+        }
+        Ok(())
+    })?;
+    if rows < 2 {
+        return Err(Error::input(format!(
+            "{name}: needs at least 2 rows, got {rows}"
+        )));
+    }
+    let time_rate = ti.map(|_| (rows - 1) as f64 / (t_last - t_first));
+    if let Some(r) = meta_rate {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(Error::input(format!(
+                "{name}: rate_hz {r} Hz must be positive and finite"
+            )));
+        }
+        if let Some(t) = time_rate
+            && ((r - t) / r).abs() > 1e-3
+        {
+            return Err(Error::input(format!(
+                "{name}: rate_hz {r} Hz disagrees with the time column ({t} Hz from {rows} rows over {} s)",
+                t_last - t_first
+            )));
+        }
+    }
+    let rate_hz = time_rate.or(meta_rate).unwrap_or(f64::NAN);
+    Ok(Excitation { rate_hz, fm })
 }
 
 /// The NPY header: shape and order.

@@ -35,6 +35,7 @@ pub mod error;
 pub mod finite;
 pub mod fmu;
 pub mod mat;
+pub mod numcsv;
 pub mod output;
 pub mod plot;
 pub mod report;

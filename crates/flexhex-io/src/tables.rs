@@ -60,58 +60,49 @@ pub fn load_weights(path: &std::path::Path) -> Result<Weights> {
     })
 }
 
-fn parse_f(s: &str, what: &str, row: usize, col: usize) -> Result<f64> {
-    let v: f64 = s.trim().parse().map_err(|_| {
-        Error::input(format!(
-            "{what}: row {row}, column {col}: {s:?} is not a number"
-        ))
-    })?;
-    if !v.is_finite() {
-        return Err(Error::input(format!(
-            "{what}: row {row}, column {col}: {v} is not finite"
-        )));
-    }
-    Ok(v)
-}
-
 /// Read a numeric CSV with a header and exactly `ncols` columns, the first (time) strictly
-/// increasing.
+/// increasing, through the one CSV front end ([`crate::numcsv`]: BOM, quotes, comments,
+/// physical line numbers). A `# rate_hz` comment is refused: the time column gives the times.
 ///
 /// # Errors
-/// [`Error::Input`] naming the row and column of a malformed or non-finite cell.
+/// [`Error::Input`] naming the row, line and column of a malformed or non-finite cell.
 pub fn read_numeric_csv(path: &Path, ncols: usize) -> Result<Vec<Vec<f64>>> {
     let what = path.display().to_string();
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .from_path(path)
-        .map_err(|e| Error::input(format!("{what}: {e}")))?;
-    let mut out = Vec::new();
-    for (i, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| Error::input(format!("{what}: row {}: {e}", i + 1)))?;
-        if rec.len() != ncols {
+    let table = crate::numcsv::Table::open(path, what.clone())?;
+    if table.rate_hz.is_some() {
+        return Err(Error::input(format!(
+            "{what}: a rate_hz comment is not used here (the first column is the time): remove it"
+        )));
+    }
+    if table.names.len() != ncols {
+        return Err(Error::input(format!(
+            "{what}: line {} (header): expected {ncols} columns, got {}",
+            table.header_line,
+            table.names.len()
+        )));
+    }
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    table.for_each_row(&vec![true; ncols], 1, |r| {
+        if let Some((c, v)) = r.values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(Error::input(format!(
-                "{what}: row {}: expected {ncols} columns, got {}",
-                i + 1,
-                rec.len()
+                "{what}: row {} (line {}), column {}: {v} is not finite",
+                r.row,
+                r.line,
+                c + 1
             )));
         }
-        let row = rec
-            .iter()
-            .enumerate()
-            .map(|(c, s)| parse_f(s, &what, i + 1, c + 1))
-            .collect::<Result<Vec<f64>>>()?;
-        if let Some(prev) = out.last().map(|r: &Vec<f64>| r[0])
-            && row[0] <= prev
+        let t = r.values.first().copied().unwrap_or(f64::NAN);
+        if let Some(prev) = out.last().and_then(|p| p.first()).copied()
+            && t <= prev
         {
             return Err(Error::input(format!(
-                "{what}: row {}: time {} does not increase (previous {prev})",
-                i + 1,
-                row[0]
+                "{what}: row {} (line {}): time {t} does not increase (previous {prev})",
+                r.row, r.line
             )));
         }
-        out.push(row);
-    }
+        out.push(r.values.to_vec());
+        Ok(())
+    })?;
     if out.is_empty() {
         return Err(Error::input(format!("{what}: no data rows")));
     }

@@ -67,83 +67,19 @@ pub struct ExcitationFile {
     pub fm: Vec<Vec<f64>>,
 }
 
-/// Read an excitation CSV (header `time,fm1,..,fm6`; `#` comment lines skipped).
+/// Read an excitation CSV through the one CSV front end
+/// ([`flexhex_io::dataset::read_excitation`]: header with `time` (or a `# rate_hz` comment)
+/// and `fm1..fm6`; BOM, quotes and comments as for datasets).
 ///
 /// # Errors
-/// [`CliError::Input`] naming the file, line and column for missing columns, non-numeric or
-/// non-finite cells, ragged rows, too few rows or a non-increasing time.
+/// [`CliError::Input`] naming the file, row, line and column for missing columns, non-numeric
+/// or non-finite cells, ragged rows, too few rows or a non-increasing time.
 pub fn read_excitation(path: &Path) -> CliResult<ExcitationFile> {
-    let name = path.display();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("--excitation {name}: {e}")))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| CliError::input(format!("--excitation {name}: empty file")))?;
-    let cols: Vec<&str> = header.split(',').map(|c| c.trim()).collect();
-    let find = |c: &str| {
-        cols.iter().position(|h| *h == c).ok_or_else(|| {
-            CliError::input(format!(
-                "--excitation {name}: missing column {c:?} (header: {header})"
-            ))
-        })
-    };
-    let ti = find("time")?;
-    let fi: Vec<usize> = (1..=6)
-        .map(|i| find(&format!("fm{i}")))
-        .collect::<CliResult<_>>()?;
-    let mut t = Vec::new();
-    let mut fm = vec![Vec::new(); 6];
-    for (ln, line) in lines {
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != cols.len() {
-            return Err(CliError::input(format!(
-                "--excitation {name} line {}: {} cells, the header has {}",
-                ln + 1,
-                cells.len(),
-                cols.len()
-            )));
-        }
-        let num = |c: usize| -> CliResult<f64> {
-            let v: f64 = cells[c].trim().parse().map_err(|_| {
-                CliError::input(format!(
-                    "--excitation {name} line {} column {}: {:?} is not a number",
-                    ln + 1,
-                    cols[c],
-                    cells[c]
-                ))
-            })?;
-            if !v.is_finite() {
-                return Err(CliError::input(format!(
-                    "--excitation {name} line {} column {}: {v} is not finite",
-                    ln + 1,
-                    cols[c]
-                )));
-            }
-            Ok(v)
-        };
-        t.push(num(ti)?);
-        for (k, &c) in fi.iter().enumerate() {
-            fm[k].push(num(c)?);
-        }
-    }
-    if t.len() < 2 {
-        return Err(CliError::input(format!(
-            "--excitation {name}: needs at least 2 rows, got {}",
-            t.len()
-        )));
-    }
-    if let Some(k) = (1..t.len()).find(|&k| t[k] <= t[k - 1]) {
-        return Err(CliError::input(format!(
-            "--excitation {name}: time does not increase at row {}",
-            k + 1
-        )));
-    }
-    let rate_hz = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
-    Ok(ExcitationFile { rate_hz, fm })
+    let e = flexhex_io::dataset::read_excitation(path)?;
+    Ok(ExcitationFile {
+        rate_hz: e.rate_hz,
+        fm: e.fm,
+    })
 }
 
 /// Run `flexhex simulate`.

@@ -1,0 +1,708 @@
+//! The one CSV front end of flexhex: numeric tables with a header row (datasets, excitations,
+//! `mvs` profiles).
+//!
+//! Grammar, the same for every reader:
+//! - an optional UTF-8 byte-order mark at the very start of the file;
+//! - lines end in `\n` or `\r\n`; empty lines are skipped;
+//! - lines whose first byte is `#` are comments. Before the header a comment
+//!   `# rate_hz=5000` (also `rate_hz = 5000`, `rate_hz: 5000`) gives the sample rate; a
+//!   `rate_hz` comment that cannot be parsed, a second one that disagrees, or one after the
+//!   header is an error (never silently ignored);
+//! - the first other line is the header: comma-separated column names, trimmed, optionally
+//!   in double quotes;
+//! - every data line has as many comma-separated fields as the header; a field is trimmed,
+//!   may be in double quotes (`"1.5"`, no line break inside), and is parsed as Rust's
+//!   `f64::from_str` does (correctly rounded, so the same bits as before; the fast path is
+//!   `fast_float2`, which is also correctly rounded, and any field it does not take whole
+//!   goes through `f64::from_str`).
+//!
+//! Lines are counted physically (1-based: comments, empty lines and the header count), so
+//! "line 10" is the tenth line of the file in any editor; rows count data lines only.
+//!
+//! Reading streams in blocks of [`BLOCK`] bytes split at line ends: memory is constant in the
+//! record length. With more than one thread (the `RAYON_NUM_THREADS` variable, else the
+//! available parallelism, at most 4) blocks are parsed in parallel, round robin, and handed
+//! to the caller in file order, so the rows, their order and every error are those of a
+//! sequential read.
+
+use crate::error::{Error, Result};
+use std::fs::File;
+use std::io::Read;
+use std::path::Path;
+
+/// Bytes per block read and parsed at once (blocks end at a line end, so a block holds
+/// whole lines; a longer line grows its block).
+pub const BLOCK: usize = 1 << 20;
+
+const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// A CSV table opened past its header: metadata, column names, and the data to stream.
+pub struct Table {
+    /// Prefix of messages, e.g. `dataset FILE` or `--excitation FILE`.
+    what: String,
+    file: File,
+    /// Bytes read but not yet consumed (start of the data).
+    carry: Vec<u8>,
+    eof: bool,
+    /// Column names of the header row, trimmed and unquoted.
+    pub names: Vec<String>,
+    /// The `# rate_hz` metadata (Hz), if given before the header.
+    pub rate_hz: Option<f64>,
+    /// Physical line of the header (1-based).
+    pub header_line: u64,
+}
+
+/// One data row as the caller sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct Row<'a> {
+    /// Values, one per column; columns not asked for are 0.0.
+    pub values: &'a [f64],
+    /// Data row (1-based; header, comments and empty lines not counted).
+    pub row: u64,
+    /// Physical line of the file (1-based).
+    pub line: u64,
+}
+
+fn read_more(file: &mut File, buf: &mut Vec<u8>, want: usize, what: &str) -> Result<bool> {
+    let start = buf.len();
+    buf.resize(start + want, 0);
+    let mut filled = start;
+    let mut eof = false;
+    while filled < buf.len() {
+        match file.read(&mut buf[filled..]) {
+            Ok(0) => {
+                eof = true;
+                break;
+            }
+            Ok(n) => filled += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(Error::input(format!("{what}: cannot read: {e}"))),
+        }
+    }
+    buf.truncate(filled);
+    Ok(eof)
+}
+
+/// Split a line into fields at commas outside double quotes (the raw bytes of each field).
+fn split_fields(line: &[u8]) -> Vec<&[u8]> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    let mut quoted = false;
+    for (i, &b) in line.iter().enumerate() {
+        match b {
+            b'"' => quoted = !quoted,
+            b',' if !quoted => {
+                out.push(line.get(start..i).unwrap_or(&[]));
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(line.get(start..).unwrap_or(&[]));
+    out
+}
+
+/// A field's text: trimmed, outer double quotes removed (`""` inside is one `"`), trimmed
+/// again (as the csv crate's unquoting followed by a trim). `None` for an unterminated quote.
+fn field_text(raw: &str) -> Option<std::borrow::Cow<'_, str>> {
+    let t = raw.trim();
+    if let Some(inner) = t.strip_prefix('"') {
+        let inner = inner.strip_suffix('"')?;
+        if inner.contains('"') {
+            Some(std::borrow::Cow::Owned(
+                inner.replace("\"\"", "\"").trim().to_string(),
+            ))
+        } else {
+            Some(std::borrow::Cow::Borrowed(inner.trim()))
+        }
+    } else {
+        Some(std::borrow::Cow::Borrowed(t))
+    }
+}
+
+/// Parse the value of a `rate_hz` comment body (after `#`), if it is one.
+fn rate_comment(body: &str) -> Option<std::result::Result<f64, String>> {
+    let b = body.trim_start_matches('#').trim();
+    let rest = b
+        .get(..7)
+        .filter(|p| p.eq_ignore_ascii_case("rate_hz"))
+        .and_then(|_| b.get(7..))?;
+    let rest = rest.trim_start();
+    let value = rest
+        .strip_prefix('=')
+        .or_else(|| rest.strip_prefix(':'))
+        .map(str::trim);
+    Some(match value {
+        Some(v) => v
+            .parse::<f64>()
+            .map_err(|_| format!("cannot parse rate_hz value \"{v}\" as a number")),
+        None => Err(format!(
+            "cannot read \"{}\": write the rate as `# rate_hz=5000`",
+            b
+        )),
+    })
+}
+
+impl Table {
+    /// Open `path` and read up to and including the header row. `what` prefixes every
+    /// message (e.g. `"dataset FILE"`, `"--excitation FILE"`).
+    ///
+    /// # Errors
+    /// [`Error::Input`]: unreadable file, no header row, a header that is not UTF-8 or has an
+    /// unterminated quote, a bad or conflicting `rate_hz` comment (each naming the line).
+    pub fn open(path: &Path, what: String) -> Result<Table> {
+        let mut file =
+            File::open(path).map_err(|e| Error::input(format!("{what}: cannot open: {e}")))?;
+        let mut buf = Vec::new();
+        let mut eof = read_more(&mut file, &mut buf, 1 << 16, &what)?;
+        let mut pos = if buf.starts_with(BOM) { BOM.len() } else { 0 };
+        let mut line_no = 0u64;
+        let mut rate: Option<(f64, u64)> = None;
+        loop {
+            // one whole line in buf[pos..end]
+            let nl = loop {
+                if let Some(i) = memchr::memchr(b'\n', buf.get(pos..).unwrap_or(&[])) {
+                    break Some(pos + i);
+                }
+                if eof {
+                    break None;
+                }
+                eof = read_more(&mut file, &mut buf, 1 << 16, &what)?;
+            };
+            let end = nl.unwrap_or(buf.len());
+            if pos >= buf.len() && nl.is_none() {
+                return Err(Error::input(format!(
+                    "{what}: no header row (expected column names{})",
+                    if line_no == 0 {
+                        ": the file is empty"
+                    } else {
+                        " after the comments"
+                    }
+                )));
+            }
+            line_no += 1;
+            let raw = buf.get(pos..end).unwrap_or(&[]);
+            let line = raw.strip_suffix(b"\r").unwrap_or(raw);
+            let next = end + 1;
+            if line.is_empty() {
+                pos = next;
+                continue;
+            }
+            if line.first() == Some(&b'#') {
+                let body = String::from_utf8_lossy(line);
+                match rate_comment(&body) {
+                    Some(Ok(r)) => {
+                        if let Some((prev, at)) = rate
+                            && prev != r
+                        {
+                            return Err(Error::input(format!(
+                                "{what}: line {line_no}: rate_hz={r} disagrees with rate_hz={prev} on line {at}"
+                            )));
+                        }
+                        rate = Some((r, line_no));
+                    }
+                    Some(Err(m)) => {
+                        return Err(Error::input(format!("{what}: line {line_no}: {m}")));
+                    }
+                    None => {}
+                }
+                pos = next;
+                continue;
+            }
+            let text = std::str::from_utf8(line).map_err(|e| {
+                Error::input(format!(
+                    "{what}: line {line_no} (header): invalid UTF-8 at byte {}",
+                    e.valid_up_to() + 1
+                ))
+            })?;
+            let mut names = Vec::new();
+            for (c, f) in split_fields(text.as_bytes()).into_iter().enumerate() {
+                let s = std::str::from_utf8(f).unwrap_or_default();
+                let t = field_text(s).ok_or_else(|| {
+                    Error::input(format!(
+                        "{what}: line {line_no} (header), column {}: unterminated quote in {s:?}",
+                        c + 1
+                    ))
+                })?;
+                names.push(t.into_owned());
+            }
+            if names.iter().all(String::is_empty) {
+                return Err(Error::input(format!(
+                    "{what}: line {line_no}: empty header row (expected column names)"
+                )));
+            }
+            let carry = buf.split_off(next.min(buf.len()));
+            return Ok(Table {
+                what,
+                file,
+                carry,
+                eof: eof || nl.is_none(),
+                names,
+                rate_hz: rate.map(|r| r.0),
+                header_line: line_no,
+            });
+        }
+    }
+
+    /// Prefix of this table's messages (`what FILE`).
+    pub fn what(&self) -> &str {
+        &self.what
+    }
+
+    /// Stream the data rows through `f` in file order. `parse[c]` says whether column `c` is
+    /// parsed (others are only split; their values are 0.0). `threads` parse workers (1: all
+    /// on this thread). Returns the number of data rows.
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming row, physical line and column: a non-numeric cell, a ragged
+    /// row, invalid UTF-8, an unterminated quote, a `rate_hz` comment after the header; IO
+    /// errors; any error of `f`, unchanged (the rows before it were all passed to `f`).
+    pub fn for_each_row(
+        mut self,
+        parse: &[bool],
+        threads: usize,
+        mut f: impl FnMut(&Row) -> Result<()>,
+    ) -> Result<u64> {
+        let ncols = self.names.len();
+        let parse: Vec<bool> = (0..ncols)
+            .map(|c| parse.get(c).copied().unwrap_or(false))
+            .collect();
+        let what = self.what.clone();
+        let names = self.names.clone();
+        let mut consumer = Consumer {
+            rows: 0,
+            line: self.header_line,
+            what: &what,
+            names: &names,
+        };
+        if threads <= 1 {
+            let mut out = Parsed::default();
+            while let Some(block) = self.next_block(Vec::new())? {
+                parse_block(&block, &parse, &mut out);
+                consumer.consume(&out, ncols, &mut f)?;
+            }
+            return Ok(consumer.rows);
+        }
+        let workers = threads.min(4);
+        let parse = &parse;
+        std::thread::scope(|scope| {
+            let mut to_w = Vec::new();
+            let mut from_w = Vec::new();
+            for _ in 0..workers {
+                let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, Parsed)>(2);
+                let (rtx, rrx) = std::sync::mpsc::sync_channel::<(Vec<u8>, Parsed)>(2);
+                scope.spawn(move || {
+                    while let Ok((block, mut out)) = rx.recv() {
+                        parse_block(&block, parse, &mut out);
+                        if rtx.send((block, out)).is_err() {
+                            return;
+                        }
+                    }
+                });
+                to_w.push(tx);
+                from_w.push(rrx);
+            }
+            let mut spare: Vec<(Vec<u8>, Parsed)> = Vec::new();
+            let (mut sent, mut done) = (0usize, 0usize);
+            let mut finished = false;
+            let result = (|| {
+                loop {
+                    while !finished && sent - done < 2 * workers {
+                        let (buf, out) = spare.pop().unwrap_or_default();
+                        match self.next_block(buf)? {
+                            Some(block) => {
+                                let Some(tx) = to_w.get(sent % workers) else {
+                                    break;
+                                };
+                                if tx.send((block, out)).is_err() {
+                                    return Err(Error::input(format!(
+                                        "{what}: a parse worker stopped"
+                                    )));
+                                }
+                                sent += 1;
+                            }
+                            None => finished = true,
+                        }
+                    }
+                    if done == sent {
+                        return Ok(());
+                    }
+                    let Some(rx) = from_w.get(done % workers) else {
+                        break Ok(());
+                    };
+                    let Ok((block, out)) = rx.recv() else {
+                        return Err(Error::input(format!("{what}: a parse worker stopped")));
+                    };
+                    done += 1;
+                    consumer.consume(&out, ncols, &mut f)?;
+                    spare.push((block, out));
+                }
+            })();
+            drop(to_w);
+            drop(from_w);
+            result
+        })?;
+        Ok(consumer.rows)
+    }
+
+    /// The next block of whole lines (reusing `buf`), `None` at the end of the file.
+    fn next_block(&mut self, mut buf: Vec<u8>) -> Result<Option<Vec<u8>>> {
+        buf.clear();
+        std::mem::swap(&mut buf, &mut self.carry);
+        loop {
+            if !self.eof && buf.len() < BLOCK {
+                let want = BLOCK - buf.len();
+                self.eof = read_more(&mut self.file, &mut buf, want, &self.what)?;
+            }
+            if self.eof {
+                return Ok(if buf.is_empty() { None } else { Some(buf) });
+            }
+            if let Some(i) = memchr::memrchr(b'\n', &buf) {
+                self.carry
+                    .extend_from_slice(buf.get(i + 1..).unwrap_or(&[]));
+                buf.truncate(i + 1);
+                return Ok(Some(buf));
+            }
+            // a line longer than the block: read on
+            let want = buf.len().max(BLOCK);
+            self.eof = read_more(&mut self.file, &mut buf, want, &self.what)?;
+            if self.eof {
+                return Ok(Some(buf));
+            }
+        }
+    }
+}
+
+/// Why a block stopped early (offsets within the block).
+#[derive(Debug, Clone, PartialEq)]
+enum Stop {
+    /// Line `line` has `got` fields.
+    Ragged { line: u32, got: usize },
+    /// Column `col` of line `line` is not a number (its trimmed text).
+    Number { line: u32, col: usize, text: String },
+    /// Line `line` is not UTF-8 (1-based byte of the line).
+    Utf8 { line: u32, byte: usize },
+    /// Column `col` of line `line` opens a quote it does not close.
+    Quote { line: u32, col: usize },
+    /// A `rate_hz` comment on line `line`, after the header.
+    LateRate { line: u32 },
+}
+
+/// What a block parsed to: the rows' values (row-major), the line offset of each row, the
+/// number of lines of the block, and why it stopped early.
+#[derive(Debug, Default)]
+struct Parsed {
+    values: Vec<f64>,
+    lines: Vec<u32>,
+    nlines: u32,
+    stop: Option<Stop>,
+}
+
+/// Parse the whole lines of `block` into `out` (cleared first), stopping at the first bad
+/// line.
+fn parse_block(block: &[u8], parse: &[bool], out: &mut Parsed) {
+    out.values.clear();
+    out.lines.clear();
+    out.nlines = 0;
+    out.stop = None;
+    let ncols = parse.len();
+    let mut pos = 0usize;
+    let mut line_idx = 0u32;
+    while pos < block.len() {
+        let rest = block.get(pos..).unwrap_or(&[]);
+        let len = memchr::memchr(b'\n', rest).unwrap_or(rest.len());
+        let raw = rest.get(..len).unwrap_or(&[]);
+        pos += len + 1;
+        let this = line_idx;
+        line_idx += 1;
+        let line = raw.strip_suffix(b"\r").unwrap_or(raw);
+        if line.is_empty() {
+            continue;
+        }
+        if line.first() == Some(&b'#') {
+            if rate_comment(&String::from_utf8_lossy(line)).is_some() {
+                out.stop = Some(Stop::LateRate { line: this });
+                break;
+            }
+            continue;
+        }
+        if !line.is_ascii()
+            && let Err(e) = std::str::from_utf8(line)
+        {
+            out.stop = Some(Stop::Utf8 {
+                line: this,
+                byte: e.valid_up_to() + 1,
+            });
+            break;
+        }
+        let base = out.values.len();
+        match parse_line(line, parse, &mut out.values) {
+            Ok(()) => out.lines.push(this),
+            Err(stop) => {
+                out.values.truncate(base);
+                out.stop = Some(stop(this));
+                break;
+            }
+        }
+        debug_assert_eq!(out.values.len(), base + ncols);
+    }
+    out.nlines = line_idx;
+}
+
+type LineErr = Box<dyn FnOnce(u32) -> Stop>;
+
+/// Parse one line (UTF-8 checked, no line end) of `parse.len()` fields, pushing one value per
+/// column.
+#[inline]
+fn parse_line(
+    line: &[u8],
+    parse: &[bool],
+    values: &mut Vec<f64>,
+) -> std::result::Result<(), LineErr> {
+    let ncols = parse.len();
+    let mut p = 0usize;
+    for (c, &want) in parse.iter().enumerate() {
+        let last = c + 1 == ncols;
+        // fast path: optional spaces, a number fast_float2 takes, optional spaces, delimiter
+        if want && let Some(rest) = line.get(p..) {
+            let mut s = 0;
+            while matches!(rest.get(s), Some(b' ' | b'\t')) {
+                s += 1;
+            }
+            if let Some(num) = rest.get(s..)
+                && let Ok((v, n)) = fast_float2::parse_partial::<f64, _>(num)
+                && v.is_finite()
+            {
+                let mut e = s + n;
+                while matches!(rest.get(e), Some(b' ' | b'\t')) {
+                    e += 1;
+                }
+                match rest.get(e) {
+                    Some(b',') if !last => {
+                        values.push(v);
+                        p += e + 1;
+                        continue;
+                    }
+                    None if last => {
+                        values.push(v);
+                        p += e;
+                        continue;
+                    }
+                    _ => {}
+                }
+            }
+        }
+        // general path: the field up to the next comma outside quotes
+        let rest = line.get(p..).unwrap_or(&[]);
+        let mut quoted = false;
+        let mut end = rest.len();
+        for (i, &b) in rest.iter().enumerate() {
+            match b {
+                b'"' => quoted = !quoted,
+                b',' if !quoted => {
+                    end = i;
+                    break;
+                }
+                _ => {}
+            }
+        }
+        if quoted {
+            return Err(Box::new(move |l| Stop::Quote { line: l, col: c }));
+        }
+        let at_end = end == rest.len();
+        if at_end != last {
+            let got = split_fields(line).len();
+            return Err(Box::new(move |l| Stop::Ragged { line: l, got }));
+        }
+        let raw = rest.get(..end).unwrap_or(&[]);
+        p += end + 1;
+        if !want {
+            values.push(0.0);
+            continue;
+        }
+        // the line is UTF-8 and commas are ASCII, so the field is UTF-8
+        let s = std::str::from_utf8(raw).unwrap_or_default();
+        let text = field_text(s).unwrap_or_default();
+        match text.parse::<f64>() {
+            Ok(v) => values.push(v),
+            Err(_) => {
+                let t = text.into_owned();
+                return Err(Box::new(move |l| Stop::Number {
+                    line: l,
+                    col: c,
+                    text: t,
+                }));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Hands parsed blocks to the caller in order, keeping the row and line counts.
+struct Consumer<'a> {
+    rows: u64,
+    /// Physical line of the last line consumed.
+    line: u64,
+    what: &'a str,
+    names: &'a [String],
+}
+
+impl Consumer<'_> {
+    fn consume(
+        &mut self,
+        out: &Parsed,
+        ncols: usize,
+        f: &mut impl FnMut(&Row) -> Result<()>,
+    ) -> Result<()> {
+        let first = self.line + 1;
+        for (k, &l) in out.lines.iter().enumerate() {
+            self.rows += 1;
+            let values = out.values.get(k * ncols..(k + 1) * ncols).unwrap_or(&[]);
+            f(&Row {
+                values,
+                row: self.rows,
+                line: first + u64::from(l),
+            })?;
+        }
+        if let Some(stop) = &out.stop {
+            let what = self.what;
+            let row = self.rows + 1;
+            let name = |c: usize| self.names.get(c).map(String::as_str).unwrap_or("?");
+            let at = |l: u32| first + u64::from(l);
+            return Err(Error::input(match stop {
+                Stop::Ragged { line, got } => format!(
+                    "{what}: row {row} (line {}) has {got} fields, the header has {ncols} (ragged row)",
+                    at(*line)
+                ),
+                Stop::Number { line, col, text } => format!(
+                    "{what}: row {row} (line {}), column {} ({}): cannot parse \"{text}\" as a number",
+                    at(*line),
+                    col + 1,
+                    name(*col)
+                ),
+                Stop::Utf8 { line, byte } => format!(
+                    "{what}: row {row} (line {}): invalid UTF-8 at byte {byte} of the line",
+                    at(*line)
+                ),
+                Stop::Quote { line, col } => format!(
+                    "{what}: row {row} (line {}), column {} ({}): unterminated quote (a quoted field must end on its line)",
+                    at(*line),
+                    col + 1,
+                    name(*col)
+                ),
+                Stop::LateRate { line } => format!(
+                    "{what}: line {}: a rate_hz comment after the header row is not read: put it before the header",
+                    at(*line)
+                ),
+            }));
+        }
+        self.line += u64::from(out.nlines);
+        Ok(())
+    }
+}
+
+/// Parse workers for a read: `RAYON_NUM_THREADS` if set to a positive number, else the
+/// available parallelism; at most 4.
+pub fn threads() -> usize {
+    std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+        .min(4)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows_of(
+        text: &[u8],
+        parse: &[bool],
+        threads: usize,
+    ) -> Result<(Vec<String>, Option<f64>, Vec<(Vec<f64>, u64, u64)>)> {
+        let dir = tempfile::tempdir().map_err(|e| Error::input(e.to_string()))?;
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, text).map_err(|e| Error::input(e.to_string()))?;
+        let t = Table::open(&p, "t".to_string())?;
+        let names = t.names.clone();
+        let rate = t.rate_hz;
+        let mut out = Vec::new();
+        t.for_each_row(parse, threads, |r| {
+            out.push((r.values.to_vec(), r.row, r.line));
+            Ok(())
+        })?;
+        Ok((names, rate, out))
+    }
+
+    #[test]
+    fn bom_comments_quotes_and_physical_lines() {
+        let text =
+            b"\xEF\xBB\xBF# rate_hz=5000\n# note\n\"a\", b\r\n1,\"2.5\"\n\n# mid\n 3 , 4e-1 \n";
+        let (names, rate, rows) = rows_of(text, &[true, true], 1).unwrap();
+        assert_eq!(names, ["a", "b"]);
+        assert_eq!(rate, Some(5000.0));
+        assert_eq!(rows, vec![(vec![1.0, 2.5], 1, 4), (vec![3.0, 0.4], 2, 7)]);
+    }
+
+    #[test]
+    fn errors_name_physical_line() {
+        let mut text = b"# c\na,b\n1,2\n# c\n3,4\n".to_vec();
+        text.extend_from_slice(b"5,\xff\n");
+        let e = rows_of(&text, &[true, true], 1).unwrap_err().to_string();
+        assert!(e.contains("row 3 (line 6)") && e.contains("UTF-8"), "{e}");
+        let e = rows_of(b"a,b\n1,2\n1,2,3\n", &[true, true], 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("row 2 (line 3) has 3 fields"), "{e}");
+        let e = rows_of(b"a,b\n1,x2\n", &[true, true], 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("column 2 (b): cannot parse \"x2\""), "{e}");
+        let e = rows_of(b"a,b\n1,2\n# rate_hz=3\n", &[true, true], 1)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 3") && e.contains("after the header"),
+            "{e}"
+        );
+        let e = rows_of(b"# rate_hz=fast\na,b\n", &[true, true], 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 1") && e.contains("\"fast\""), "{e}");
+    }
+
+    #[test]
+    fn parsed_bits_equal_from_str_across_formats() {
+        let mut text = String::from("a\n");
+        let mut want = Vec::new();
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        for k in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = f64::from_bits(x);
+            let v = if v.is_finite() { v } else { k as f64 * 1.1e-7 };
+            let s = match k % 7 {
+                0 => format!("{v:e}"),
+                1 => format!("{:.6e}", v),
+                2 => format!("{:.9e}", v),
+                3 => format!("{:.16e}", v),
+                4 => format!("{}", (v.fract() * 1e6).trunc() / 1e3),
+                5 => format!("\"{:.16E}\"", v),
+                _ => format!("{:.3}", (k as f64).sqrt()),
+            };
+            let inner = s.trim_matches('"');
+            want.push(inner.parse::<f64>().unwrap());
+            text.push_str(&s);
+            text.push('\n');
+        }
+        for threads in [1, 2] {
+            let (_, _, rows) = rows_of(text.as_bytes(), &[true], threads).unwrap();
+            assert_eq!(rows.len(), want.len());
+            for ((v, _, _), w) in rows.iter().zip(&want) {
+                assert_eq!(v[0].to_bits(), w.to_bits(), "{w}");
+            }
+        }
+    }
+}
