@@ -11,6 +11,7 @@ mod foundation;
 mod golden;
 mod hardening;
 mod identify_cli;
+mod ingest_csv;
 mod lti_norm_cli;
 mod mat_io;
 mod mvs;
