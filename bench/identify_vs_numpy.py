@@ -4,8 +4,12 @@
 Times, on 262,144 x 12 data (the UW experiment size):
   1. library: flexhex SPDE (criterion bench `identify`, release) vs the same formula in numpy
      (Grams A^T A, B^T B, A^T B, then Chen 2001 eq. 3.11), both from data and from Grams;
-  2. end to end: `flexhex identify --data FILE.csv --json` vs a pandas+numpy script doing the
-     same (read CSV, Grams, SPDE, print JSON), each as a fresh process, best of --repeat.
+  2. end to end (issue 14 sec. 1), on a %.10g and a %.17g file of 262,144 rows each:
+     `flexhex identify --data FILE.csv --json` as a process on 2 threads and on 1
+     (RAYON_NUM_THREADS=1), against pandas in process (imported, warm: pd.read_csv + the two
+     Grams), pandas+numpy as a fresh process (read, Grams, SPDE, print JSON), numpy.loadtxt and
+     pyarrow.csv (if installed) in process; with the file's memcpy and page-cache read speed
+     and the load average before and after (the ratios are side by side in one run).
 
 Usage (one line; on a fresh machine it creates bench/.venv with numpy and pandas itself):
     python3 bench/identify_vs_numpy.py [--repeat 5] [--skip-cargo-bench]
@@ -28,7 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def ensure_deps():
-    benchvenv.ensure(['numpy', 'pandas'])
+    benchvenv.ensure(['numpy', 'pandas'])  # pyarrow is optional
 
 
 ensure_deps()
@@ -84,6 +88,75 @@ def cargo_bench():
     return res
 
 
+def grams_of(A, B):
+    return A.T @ A, B.T @ B
+
+
+def end_to_end(csv, exe, script, repeat):
+    """Time every reader of one CSV file; ratios are other / flexhex."""
+    import pandas as pd
+    size = csv.stat().st_size
+    mb = size / 1e6
+    raw = csv.read_bytes()
+    buf = np.frombuffer(raw, dtype=np.uint8)
+    dst = np.empty_like(buf)
+    t_memcpy = best(lambda: np.copyto(dst, buf), repeat, 5)
+    t_read = best(lambda: csv.read_bytes(), repeat)
+    acc = ["acc1", "acc2", "acc3", "acc4", "acc5", "acc6"]
+    fb = ["fb1", "fb2", "fb3", "fb4", "fb5", "fb6"]
+
+    def pandas_in_process():
+        df = pd.read_csv(csv, comment="#")
+        return grams_of(df[acc].to_numpy(), df[fb].to_numpy())
+
+    def run_flexhex(threads):
+        env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
+        subprocess.run([str(exe), "identify", "--data", str(csv), "--json"], check=True,
+                       capture_output=True, env=env)
+
+    def run_pandas_process():
+        subprocess.run([sys.executable, str(script), str(csv)], check=True, capture_output=True)
+
+    run_flexhex(2)
+    pandas_in_process()  # warm the page cache and pandas
+    r = {"csv_mb": mb, "memcpy_s": t_memcpy, "memcpy_mb_s": mb / t_memcpy,
+         "read_page_cache_s": t_read, "read_page_cache_mb_s": mb / t_read}
+    r["flexhex_process_2_threads_s"] = best(lambda: run_flexhex(2), repeat)
+    r["flexhex_process_1_thread_s"] = best(lambda: run_flexhex(1), repeat)
+    r["pandas_in_process_s"] = best(pandas_in_process, repeat)
+    r["pandas_process_s"] = best(run_pandas_process, repeat)
+    r["numpy_loadtxt_in_process_s"] = best(
+        lambda: np.loadtxt(csv, delimiter=",", skiprows=2), 1)
+    try:
+        import pyarrow.csv as pacsv
+
+        def pyarrow_in_process():
+            tab = pacsv.read_csv(csv, read_options=pacsv.ReadOptions(skip_rows=1))
+            return grams_of(np.column_stack([tab[c].to_numpy() for c in acc]),
+                            np.column_stack([tab[c].to_numpy() for c in fb]))
+        pyarrow_in_process()
+        r["pyarrow_in_process_s"] = best(pyarrow_in_process, repeat)
+    except ImportError:
+        pass
+    fx2 = r["flexhex_process_2_threads_s"]
+    fx1 = r["flexhex_process_1_thread_s"]
+    r["flexhex_mb_s_2_threads"] = mb / fx2
+    r["flexhex_mb_s_1_thread"] = mb / fx1
+    r["flexhex_2_threads_fraction_of_memcpy"] = t_memcpy / fx2
+    for k in ["pandas_in_process_s", "pandas_process_s", "numpy_loadtxt_in_process_s",
+              "pyarrow_in_process_s"]:
+        if k in r:
+            r["ratio_" + k[:-2] + "_over_flexhex_2_threads"] = r[k] / fx2
+            r["ratio_" + k[:-2] + "_over_flexhex_1_thread"] = r[k] / fx1
+    fx = json.loads(subprocess.run([str(exe), "identify", "--data", str(csv), "--json"],
+                                   check=True, capture_output=True, text=True).stdout)
+    pdj = json.loads(subprocess.run([sys.executable, str(script), str(csv)], check=True,
+                                    capture_output=True, text=True).stdout)
+    r["max_abs_estimate_difference"] = float(
+        np.max(np.abs(np.array(fx["estimate"]) - np.array(pdj["estimate"]))))
+    return r
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
@@ -122,42 +195,25 @@ def main():
                 "from_grams": t_np_grams / t_rs_grams,
             }
 
-    # end to end on a CSV file
+    # end to end on CSV files, %.10g (what loggers and np.savetxt-like writers give) and %.17g
     subprocess.run(["cargo", "build", "--release", "-p", "flexhex-cli"], cwd=ROOT, check=True,
                    capture_output=True)
     target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
     exe = target / "release" / "flexhex"
+    results["load_before"] = os.getloadavg()
+    results["end_to_end"] = {}
     with tempfile.TemporaryDirectory() as d:
-        csv = Path(d) / "uw.csv"
-        t = (np.arange(SAMPLES) / 5000.0)[:, None]
-        with open(csv, "w") as fh:
-            fh.write("# rate_hz=5000\n")
-            fh.write("time,fb1,fb2,fb3,fb4,fb5,fb6,acc1,acc2,acc3,acc4,acc5,acc6\n")
-            np.savetxt(fh, np.hstack([t, D]), delimiter=",", fmt="%.17g")
         script = Path(d) / "spde_pandas.py"
         script.write_text(SPDE_SCRIPT)
-        size_mb = csv.stat().st_size / 1e6
-
-        def run_flexhex():
-            subprocess.run([str(exe), "identify", "--data", str(csv), "--json"], check=True,
-                           capture_output=True)
-
-        def run_pandas():
-            subprocess.run([sys.executable, str(script), str(csv)], check=True, capture_output=True)
-
-        run_flexhex()
-        run_pandas()  # warm the page cache for both
-        t_fx = best(run_flexhex, args.repeat)
-        t_pd = best(run_pandas, args.repeat)
-        # agreement of the two estimates
-        fx = json.loads(subprocess.run([str(exe), "identify", "--data", str(csv), "--json"],
-                                       check=True, capture_output=True, text=True).stdout)
-        pdj = json.loads(subprocess.run([sys.executable, str(script), str(csv)], check=True,
-                                        capture_output=True, text=True).stdout)
-        diff = float(np.max(np.abs(np.array(fx["estimate"]) - np.array(pdj["estimate"]))))
-    results["end_to_end"] = {"csv_mb": size_mb, "flexhex_s": t_fx, "pandas_numpy_s": t_pd,
-                             "ratio_pandas_over_flexhex": t_pd / t_fx,
-                             "max_abs_estimate_difference": diff}
+        t = (np.arange(SAMPLES) / 5000.0)[:, None]
+        for fmt in ["%.10g", "%.17g"]:
+            csv = Path(d) / f"uw_{fmt[2:-1]}g.csv"
+            with open(csv, "w") as fh:
+                fh.write("# rate_hz=5000\n")
+                fh.write("time,fb1,fb2,fb3,fb4,fb5,fb6,acc1,acc2,acc3,acc4,acc5,acc6\n")
+                np.savetxt(fh, np.hstack([t, D]), delimiter=",", fmt=fmt)
+            results["end_to_end"][fmt] = end_to_end(csv, exe, script, args.repeat)
+    results["load_after"] = os.getloadavg()
     print(json.dumps(results, indent=2))
     (ROOT / "bench" / "identify_vs_numpy.json").write_text(json.dumps(results, indent=2) + "\n")
 

@@ -449,6 +449,93 @@ fn parse_block(block: &[u8], parse: &[bool], out: &mut Parsed) {
     out.nlines = line_idx;
 }
 
+/// Exact powers of ten, 1e0..=1e22 (each exactly representable in binary64).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Clinger's fast path (W. D. Clinger, "How to read floating point numbers accurately",
+/// PLDI 1990): a decimal `[sign] digits [. digits] [(e|E) [sign] digits]` at the start of `b`
+/// with at most 19 digits, a mantissa `w <= 2^53` and a decimal exponent `|q| <= 22` is
+/// `w * 10^q` (or `w / 10^-q`) in one correctly rounded IEEE operation on two exact operands,
+/// so the result is the correctly rounded value, the bits `f64::from_str` gives. Returns the
+/// value and the bytes consumed, or `None` when the number is not of this kind (the caller
+/// then uses a general correctly rounded parser).
+#[inline]
+fn parse_clinger(b: &[u8]) -> Option<(f64, usize)> {
+    let mut i = 0usize;
+    let neg = match b.first() {
+        Some(b'-') => {
+            i = 1;
+            true
+        }
+        Some(b'+') => {
+            i = 1;
+            false
+        }
+        _ => false,
+    };
+    let mut w: u64 = 0;
+    let int_start = i;
+    while let Some(d) = b.get(i).map(|c| c.wrapping_sub(b'0')).filter(|d| *d <= 9) {
+        w = w.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    let mut digits = i - int_start;
+    let mut frac = 0usize;
+    if b.get(i) == Some(&b'.') {
+        i += 1;
+        let frac_start = i;
+        while let Some(d) = b.get(i).map(|c| c.wrapping_sub(b'0')).filter(|d| *d <= 9) {
+            w = w.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        frac = i - frac_start;
+        digits += frac;
+    }
+    // 19 digits cannot overflow u64 (10^19 - 1 < 2^64)
+    if digits == 0 || digits > 19 || w > 1 << 53 {
+        return None;
+    }
+    let mut q = -(frac as i64);
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        let mut j = i + 1;
+        let eneg = match b.get(j) {
+            Some(b'-') => {
+                j += 1;
+                true
+            }
+            Some(b'+') => {
+                j += 1;
+                false
+            }
+            _ => false,
+        };
+        let exp_start = j;
+        let mut e: i64 = 0;
+        while let Some(d) = b.get(j).map(|c| c.wrapping_sub(b'0')).filter(|d| *d <= 9) {
+            if j - exp_start >= 4 {
+                return None;
+            }
+            e = e * 10 + i64::from(d);
+            j += 1;
+        }
+        if j == exp_start {
+            return None;
+        }
+        q += if eneg { -e } else { e };
+        i = j;
+    }
+    let v = w as f64;
+    let v = if q >= 0 {
+        v * *POW10.get(usize::try_from(q).ok()?)?
+    } else {
+        v / *POW10.get(usize::try_from(-q).ok()?)?
+    };
+    Some((if neg { -v } else { v }, i))
+}
+
 type LineErr = Box<dyn FnOnce(u32) -> Stop>;
 
 /// Parse one line (UTF-8 checked, no line end) of `parse.len()` fields, pushing one value per
@@ -470,7 +557,8 @@ fn parse_line(
                 s += 1;
             }
             if let Some(num) = rest.get(s..)
-                && let Ok((v, n)) = fast_float2::parse_partial::<f64, _>(num)
+                && let Some((v, n)) =
+                    parse_clinger(num).or_else(|| fast_float2::parse_partial::<f64, _>(num).ok())
                 && v.is_finite()
             {
                 let mut e = s + n;
@@ -689,6 +777,7 @@ mod tests {
                 2 => format!("{:.9e}", v),
                 3 => format!("{:.16e}", v),
                 4 => format!("{}", (v.fract() * 1e6).trunc() / 1e3),
+                6 if k % 2 == 0 => format!("{:.10}", v.fract()),
                 5 => format!("\"{:.16E}\"", v),
                 _ => format!("{:.3}", (k as f64).sqrt()),
             };
@@ -703,6 +792,71 @@ mod tests {
             for ((v, _, _), w) in rows.iter().zip(&want) {
                 assert_eq!(v[0].to_bits(), w.to_bits(), "{w}");
             }
+        }
+    }
+
+    /// Clinger's fast path gives the bits of `f64::from_str` wherever it answers, and
+    /// declines (None) outside its exact range.
+    #[test]
+    fn clinger_fast_path_matches_from_str() {
+        let fixed = [
+            "-0",
+            "0",
+            "+0.0",
+            "0e22",
+            "1e22",
+            "-1e-22",
+            "9007199254740992",
+            "123456789e-22",
+            "+.5",
+            "5.",
+            "0.1",
+            "0.3",
+            "2.2250738585072014e-308",
+            "1.7976931348623157e308",
+            "4.9e-324",
+            "1e23",
+            "9007199254740993",
+            "00000000000000000001",
+            "1e",
+            "1e+",
+            ".",
+            "-",
+            "",
+            "e5",
+            "1.5E+03",
+            "7.000000000e-05",
+            "-3.141592654",
+        ];
+        let mut x = 0x1234_5678_9ABC_DEF1u64;
+        let mut cases: Vec<String> = fixed.iter().map(|s| s.to_string()).collect();
+        for _ in 0..50_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let w = x >> (11 + (x % 40) as u32);
+            let q = (x >> 3) % 49;
+            cases.push(format!("{w}e{}", q as i64 - 24));
+            let digits = w.to_string();
+            let cut = (x % (digits.len() as u64 + 1)) as usize;
+            cases.push(format!("-{}.{}", &digits[..cut], &digits[cut..]));
+        }
+        let mut answered = 0;
+        for c in &cases {
+            if let Some((v, n)) = parse_clinger(c.as_bytes())
+                && n == c.len()
+            {
+                answered += 1;
+                let want: f64 = c.parse().unwrap();
+                assert_eq!(v.to_bits(), want.to_bits(), "{c}");
+            }
+        }
+        assert!(
+            answered > cases.len() / 3,
+            "fast path answered only {answered}"
+        );
+        for declined in ["1e23", "9007199254740993", "00000000000000000001", "", "."] {
+            assert!(parse_clinger(declined.as_bytes()).is_none(), "{declined}");
         }
     }
 }

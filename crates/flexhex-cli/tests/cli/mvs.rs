@@ -93,7 +93,7 @@ fn mvs_inverse_bad_trajectory_is_input_error() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 2);
-    assert!(err.contains("row 1, column 19"), "{err}");
+    assert!(err.contains("row 1 (line 2), column 19"), "{err}");
     assert!(!out.exists());
     std::fs::write(&traj, format!("{header}0,0,0,0\n")).unwrap();
     let (code, _, err) = flexhex(&[
@@ -105,7 +105,7 @@ fn mvs_inverse_bad_trajectory_is_input_error() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 2);
-    assert!(err.contains("expected 19 columns"), "{err}");
+    assert!(err.contains("has 4 fields, the header has 19"), "{err}");
 }
 
 #[test]
