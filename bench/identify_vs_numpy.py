@@ -88,6 +88,21 @@ def cargo_bench():
     return res
 
 
+def best_cpu(f, repeat):
+    """Least CPU seconds (user + system, this process's threads and its finished children) of
+    one call: on a loaded machine it shows the work done, which wall time hides."""
+    import resource
+    ts = []
+    for _ in range(repeat):
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        p0 = time.process_time()
+        f()
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        ts.append(time.process_time() - p0 + (c1.ru_utime - c0.ru_utime)
+                  + (c1.ru_stime - c0.ru_stime))
+    return min(ts)
+
+
 def grams_of(A, B):
     return A.T @ A, B.T @ B
 
@@ -138,6 +153,15 @@ def end_to_end(csv, exe, script, repeat):
         r["pyarrow_in_process_s"] = best(pyarrow_in_process, repeat)
     except ImportError:
         pass
+    # CPU seconds (load-independent work; 2 threads spend more CPU than 1 for less wall time)
+    r["cpu_flexhex_process_2_threads_s"] = best_cpu(lambda: run_flexhex(2), repeat)
+    r["cpu_flexhex_process_1_thread_s"] = best_cpu(lambda: run_flexhex(1), repeat)
+    r["cpu_pandas_in_process_s"] = best_cpu(pandas_in_process, repeat)
+    r["cpu_pandas_process_s"] = best_cpu(run_pandas_process, repeat)
+    r["cpu_ratio_pandas_in_process_over_flexhex_1_thread"] = (
+        r["cpu_pandas_in_process_s"] / r["cpu_flexhex_process_1_thread_s"])
+    r["cpu_ratio_pandas_in_process_over_flexhex_2_threads"] = (
+        r["cpu_pandas_in_process_s"] / r["cpu_flexhex_process_2_threads_s"])
     fx2 = r["flexhex_process_2_threads_s"]
     fx1 = r["flexhex_process_1_thread_s"]
     r["flexhex_mb_s_2_threads"] = mb / fx2
