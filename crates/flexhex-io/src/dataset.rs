@@ -10,9 +10,10 @@
 //!
 //! Other columns are ignored. Struts are numbered 1..6.
 //!
-//! **CSV**: comma separated, one header row naming the columns, one row per sample.
-//! Leading lines starting with `#` are comments; a comment `# rate_hz=5000` gives the sample
-//! rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
+//! **CSV**: comma separated, one header row naming the columns, one row per sample, read
+//! through the one CSV front end [`crate::numcsv`] (shared with excitations and `mvs`
+//! tables): optional UTF-8 BOM, `#` comment lines, quoted numbers, `\r\n` line ends; a
+//! comment `# rate_hz=5000` before the header gives the sample rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
 //! the column names and rate come from a sidecar `FILE.npy.json`
 //! (`{"columns": ["time", "fb1", ...], "rate_hz": 5000}`) or from the `--columns` flag.
 //! **MAT** (`.mat`, or a file starting with `MATLAB`): level 5 / v7, read whole; the
@@ -24,9 +25,11 @@
 //! is present it must increase strictly and agree with a given rate to 0.1 %. Identification
 //! does not need the rate; [`Summary::rate_hz`] is `None` when none is given.
 //!
-//! Reading streams ([`for_each_sample`]): one row in memory at a time, so a recording of any
-//! length is processed in constant memory. Every error names the file, the data row (1-based,
-//! header and comments not counted), the file line for CSV, and the column: non-numeric cells,
+//! Reading streams ([`for_each_sample`]): one row (NPY) or a few 1 MB blocks of lines (CSV,
+//! parsed on up to 4 threads and handed over in file order) in memory at a time, so a
+//! recording of any length is processed in constant memory. Every error names the file, the data row (1-based,
+//! header and comments not counted), the physical file line for CSV (1-based, every line
+//! counted), and the column: non-numeric cells,
 //! NaN/Inf, ragged rows, missing channels, no rows, constant (dead) channels. Writing
 //! ([`write_csv`], [`write_npy`]) is atomic.
 
@@ -298,7 +301,7 @@ fn open(path: &Path) -> Result<File> {
 }
 
 /// Stream the samples of a CSV or NPY dataset (by extension: `.npy` is NPY, anything else
-/// CSV) through `f`, one row in memory at a time.
+/// CSV) through `f`, in file order, in constant memory (see the module doc).
 ///
 /// # Errors
 /// [`Error::Input`] naming file, row, column and value for bad data (see the module

@@ -108,3 +108,28 @@ pub fn read_numeric_csv(path: &Path, ncols: usize) -> Result<Vec<Vec<f64>>> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numeric_csv_takes_bom_quotes_comments_and_refuses_a_rate_comment() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, "\u{feff}# profile\nt,x\n0,\"1.5\"\n# mid\n0.5, 2\n").unwrap();
+        assert_eq!(
+            read_numeric_csv(&p, 2).unwrap(),
+            vec![vec![0.0, 1.5], vec![0.5, 2.0]]
+        );
+        std::fs::write(&p, "t,x\n0,1\n0,2\n").unwrap();
+        let e = read_numeric_csv(&p, 2).unwrap_err().to_string();
+        assert!(
+            e.contains("row 2 (line 3)") && e.contains("does not increase"),
+            "{e}"
+        );
+        std::fs::write(&p, "# rate_hz=10\nt,x\n0,1\n").unwrap();
+        let e = read_numeric_csv(&p, 2).unwrap_err().to_string();
+        assert!(e.contains("rate_hz"), "{e}");
+    }
+}
