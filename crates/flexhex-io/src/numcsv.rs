@@ -704,11 +704,10 @@ pub fn threads() -> usize {
 mod tests {
     use super::*;
 
-    fn rows_of(
-        text: &[u8],
-        parse: &[bool],
-        threads: usize,
-    ) -> Result<(Vec<String>, Option<f64>, Vec<(Vec<f64>, u64, u64)>)> {
+    /// Names, rate, and (values, row, line) of each row.
+    type TableRead = (Vec<String>, Option<f64>, Vec<(Vec<f64>, u64, u64)>);
+
+    fn rows_of(text: &[u8], parse: &[bool], threads: usize) -> Result<TableRead> {
         let dir = tempfile::tempdir().map_err(|e| Error::input(e.to_string()))?;
         let p = dir.path().join("t.csv");
         std::fs::write(&p, text).map_err(|e| Error::input(e.to_string()))?;
