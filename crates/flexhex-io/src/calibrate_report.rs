@@ -1,12 +1,14 @@
 //! The calibration report shared by `flexhex calibrate` and `flexhex reproduce
 //! chen2002-decoupling`: `summary.json` (and the same as `summary.mat`), one Bode/coherence
 //! SVG per decoupler and `report.html`, from a [`Calibration`] of the library.
+//! [`render_report`] builds all of it in memory (the Python package shows the HTML in a
+//! notebook); [`write_report`] writes those same bytes into a directory.
 
-use crate::error::{Error, Result};
-use flexhex::scenario::calibrate::{Calibration, Validation};
+use crate::error::Result;
 use crate::output::{rows, write_atomic, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
+use crate::plot::{Panel, Series, Style, render_svg};
 use crate::report::{Block, render};
+use flexhex::scenario::calibrate::{Calibration, Validation};
 use serde_json::json;
 use std::path::Path;
 
@@ -64,8 +66,9 @@ pub fn title(name: &str) -> &'static str {
     }
 }
 
-/// Write the Bode magnitude + coherence figure of column `channel` of a validation.
-fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Result<()> {
+/// The Bode magnitude + coherence figure (SVG text) of column `channel` of a validation;
+/// `name` labels error messages.
+fn figure(name: &str, v: &Validation, channel: usize, band: (f64, f64)) -> Result<String> {
     let f = &v.frf.freq_hz;
     let keep: Vec<usize> = (0..f.len())
         .filter(|&k| f[k] >= 1.0 && f[k] <= 400.0)
@@ -124,14 +127,26 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Resu
             series: cohs,
         },
     ];
-    write_svg(path, &panels, 900, 380)
+    render_svg(name, &panels, 900, 380)
 }
 
-/// Write the report directory: summary.json, one SVG per decoupler, report.html.
+/// The calibration report rendered in memory: what [`write_report`] writes, byte for byte.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderedReport {
+    /// The summary (`summary.json`, and `summary.mat` as a MAT file).
+    pub summary: serde_json::Value,
+    /// One Bode/coherence figure per decoupler: (file name `NAME.svg`, SVG text).
+    pub figures: Vec<(String, String)>,
+    /// `report.html`, with the figures inlined as SVG.
+    pub html: String,
+}
+
+/// Render the report (summary, one SVG per decoupler, the HTML with the SVGs inlined)
+/// without writing files.
 ///
 /// # Errors
-/// IO failures ([`Error::Runtime`]).
-pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> Result<serde_json::Value> {
+/// A figure that cannot be drawn ([`crate::error::Error::Runtime`]).
+pub fn render_report(cal: &Calibration, source: &str) -> Result<RenderedReport> {
     let s = summary(cal, source);
     let mut blocks = vec![
         Block::Text(format!(
@@ -184,22 +199,37 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> Result<serde
             ],
         },
     ];
+    let mut figures = Vec::new();
     for v in &cal.validations {
-        let path = dir.join(format!("{}.svg", v.name));
-        figure(&path, v, cal.channel, cal.band_hz)?;
-        let svg = std::fs::read_to_string(&path)
-            .map_err(|e| Error::runtime(format!("cannot read back {}: {e}", path.display())))?;
+        let name = format!("{}.svg", v.name);
+        let svg = figure(&name, v, cal.channel, cal.band_hz)?;
         blocks.push(Block::Heading(title(v.name).into()));
         blocks.push(Block::Figure {
-            svg,
+            svg: svg.clone(),
             caption: format!("Bode magnitude and coherence from u{} to all six outputs; the channel's own output is drawn with crosses.", cal.channel + 1),
         });
+        figures.push((name, svg));
     }
-    write_json(&dir.join("summary.json"), &s)?;
-    crate::output::write_doc(&dir.join("summary.mat"), &s)?;
-    write_atomic(
-        &dir.join("report.html"),
-        render("flexhex calibration report", &blocks).as_bytes(),
-    )?;
-    Ok(s)
+    let html = render("flexhex calibration report", &blocks);
+    Ok(RenderedReport {
+        summary: s,
+        figures,
+        html,
+    })
+}
+
+/// Write the report directory: summary.json, one SVG per decoupler, report.html (the
+/// bytes of [`render_report`]).
+///
+/// # Errors
+/// IO failures ([`crate::error::Error::Runtime`]).
+pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> Result<serde_json::Value> {
+    let r = render_report(cal, source)?;
+    for (name, svg) in &r.figures {
+        write_atomic(&dir.join(name), svg.as_bytes())?;
+    }
+    write_json(&dir.join("summary.json"), &r.summary)?;
+    crate::output::write_doc(&dir.join("summary.mat"), &r.summary)?;
+    write_atomic(&dir.join("report.html"), r.html.as_bytes())?;
+    Ok(r.summary)
 }

@@ -150,6 +150,20 @@ fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl FnOnce(E) -> Error + '_ {
 /// [`Error::Input`] when a series has x and y of different lengths; [`Error::Runtime`]
 /// when drawing or writing fails.
 pub fn write_svg(path: &Path, panels: &[Panel], width: u32, panel_height: u32) -> Result<()> {
+    let svg = render(path, panels, width, panel_height)?;
+    crate::output::write_atomic(path, svg.as_bytes())
+}
+
+/// The SVG text of the figure [`write_svg`] writes (the same bytes), without writing a
+/// file; `name` only labels error messages.
+///
+/// # Errors
+/// As [`write_svg`], less the IO.
+pub fn render_svg(name: &str, panels: &[Panel], width: u32, panel_height: u32) -> Result<String> {
+    render(Path::new(name), panels, width, panel_height)
+}
+
+fn render(path: &Path, panels: &[Panel], width: u32, panel_height: u32) -> Result<String> {
     for p in panels {
         for s in &p.series {
             if s.x.len() != s.y.len() {
@@ -194,7 +208,7 @@ pub fn write_svg(path: &Path, panels: &[Panel], width: u32, panel_height: u32) -
         }
         root.present().map_err(draw_err(path))?;
     }
-    crate::output::write_atomic(path, svg.as_bytes())
+    Ok(svg)
 }
 
 fn draw_panel<X, Y>(

@@ -6,9 +6,12 @@
 //! eq. 1.12). Every call that may take more than a few milliseconds releases the GIL
 //! (`Python::detach`).
 //!
-//! The TOML config parser is the CLI's own `config.rs`, compiled into this crate with
-//! `#[path]` (with the CLI's small `error.rs`), so `Hexapod.from_toml` accepts exactly what
-//! `flexhex --config` accepts, with the same messages, and the CLI is unchanged.
+//! Hexapod TOML files, datasets and the calibration report come from `flexhex-io`, the
+//! crate the CLI uses too, so `Hexapod.from_toml` accepts exactly what `flexhex --config`
+//! accepts (same messages) and `calibrate(...).summary` is the CLI's `summary.json`.
+
+mod experiments;
+mod fastgram;
 
 use flexhex::Matrix6;
 use flexhex::geometry::{Hexapod as LibHexapod, RigidBody, Strut};
@@ -353,14 +356,30 @@ impl PyHexapod {
     /// eq. 1.12), Mp (eq. 1.10), K, B, natural frequencies and Cartesian stiffness.
     #[pyo3(signature = (about=None))]
     fn model(&self, about: Option<Vec<f64>>) -> PyResult<Model> {
-        if about.is_none() {
-            if let Some(m) = self.model_cache.get() {
-                return Ok(m.clone());
+        // The joint-space part (Mp, K, B, Ms, modes) does not depend on `about`: it is
+        // computed once per (immutable) hexapod; only J and the Cartesian stiffness are
+        // recomputed for another reference point.
+        let base = match self.model_cache.get() {
+            Some(m) => m,
+            None => {
+                let m = self.compute_model()?;
+                self.model_cache.get_or_init(|| m)
             }
-            let m = self.compute_model(None)?;
-            return Ok(self.model_cache.get_or_init(|| m).clone());
-        }
-        self.compute_model(about)
+        };
+        let Some(v) = about else {
+            return Ok(base.clone());
+        };
+        let o = point3("about", &v)?;
+        let hex = &self.inner;
+        let jacobian =
+            flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &o).map_err(num_err)?;
+        let cartesian_stiffness = cartesian_stiffness_about(hex, &o).map_err(num_err)?;
+        Ok(Model {
+            about: [o.x, o.y, o.z],
+            jacobian,
+            cartesian_stiffness,
+            ..base.clone()
+        })
     }
     /// The hexapod as a TOML config with explicit joints (as `flexhex model --save-config`).
     fn to_toml(&self) -> String {
@@ -396,20 +415,17 @@ impl PyHexapod {
 }
 
 impl PyHexapod {
-    fn compute_model(&self, about: Option<Vec<f64>>) -> PyResult<Model> {
+    /// The model about the centre of mass.
+    fn compute_model(&self) -> PyResult<Model> {
         let hex = &self.inner;
-
-        let about = match about {
-            Some(v) => point3("about", &v)?,
-            None => Point3::origin(),
-        };
+        let about = Point3::origin();
         let model = JointSpaceModel::new(hex).map_err(num_err)?;
         let jac =
             flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about).map_err(num_err)?;
         let kc = cartesian_stiffness_about(hex, &about).map_err(num_err)?;
         let modes = model.modes().map_err(num_err)?;
         Ok(Model {
-            about: [about.x, about.y, about.z],
+            about: [0.0; 3],
             jacobian: jac,
             mass_matrix: model.mp,
             stiffness: model.k,
@@ -603,7 +619,9 @@ impl Identification {
         dmat_to_py(py, &self.estimate)
     }
     /// Entry-wise standard errors of X (OLS only: `sqrt(s_j^2 [(A^T A)^-1]_ii)` with the
-    /// residual variance `s_j^2` of column j); None for `spde` and `procrustes`.
+    /// residual variance `s_j^2` of column j). None for `spde` and `procrustes`: the library
+    /// offers no covariance of those estimators (their spread is studied by Monte Carlo,
+    /// `reproduce("chen2001-fig3.2")`).
     #[getter]
     fn standard_error<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.standard_error.as_ref().map(|m| dmat_to_py(py, m))
@@ -738,7 +756,9 @@ fn check_rows(acc: &PyReadonlyArray2<'_, f64>, fb: &PyReadonlyArray2<'_, f64>) -
 /// `method`: `"spde"` (symmetric positive definite estimate, the geometric mean `P^-1 # Q`
 /// of `P = A^T A` and `Q = B^T B`, Chen 2001 eq. 3.11), `"ols"` (`(A^T A)^-1 A^T B`, with
 /// standard errors) or `"procrustes"` (symmetric least squares, Chen 2001 Sec. 3.4). The Gram
-/// sums are accumulated on all cores with the GIL released.
+/// sums (Chen 2001 eq. 3.1) are read straight from C-contiguous float64 arrays (other
+/// layouts are copied once) and accumulated in register blocks with the GIL released: on one
+/// thread below 2^20 rows, else on every core (`FLEXHEX_THREADS=k` overrides).
 #[pyfunction]
 #[pyo3(name = "identify", signature = (acc, fb, method="spde"))]
 fn identify_py(
@@ -753,39 +773,24 @@ fn identify_py(
     let (a, b): (&[f64], &[f64]) = (&a, &b);
     let method = method.to_string();
     py.detach(move || {
-        use flexhex::identify::Gram as G;
-        let rows = a.len() / n;
-        let threads = rayon_threads().max(1);
-        let chunk_rows = rows.div_ceil(threads).max(4096);
-        let parts: Vec<PyResult<G>> = {
-            let mut out = Vec::new();
-            std::thread::scope(|s| {
-                let handles: Vec<_> = a
-                    .chunks(chunk_rows * n)
-                    .zip(b.chunks(chunk_rows * n))
-                    .map(|(ca, cb)| {
-                        s.spawn(move || {
-                            let mut g = G::new(n).map_err(identify_err)?;
-                            push_rows(&mut g, ca, cb, n).map_err(identify_err)?;
-                            Ok(g)
-                        })
-                    })
-                    .collect();
-                for h in handles {
-                    out.push(h.join().unwrap_or_else(|_| {
-                        Err(NumericalError::new_err("identify: a worker thread failed"))
-                    }));
-                }
-            });
-            out
-        };
-        let mut total = G::new(n).map_err(identify_err)?;
-        for p in parts {
-            let p = p?;
-            total.merge(&p).map_err(identify_err)?;
-        }
-        estimate_from_gram(&total, &method)
+        let threads = identify_threads(a.len() / n);
+        let g = fastgram::gram_rows(a, b, n, threads).map_err(identify_err)?;
+        estimate_from_gram(&g, &method)
     })
+}
+
+/// Threads of `identify`'s Gram: `FLEXHEX_THREADS` if set, else one below 2^20 rows (one
+/// core reads 262,144 x 6 x 2 float64 in a few ms; on a loaded machine a second thread
+/// waits for a core and makes the call slower), else every core.
+fn identify_threads(rows: usize) -> usize {
+    match std::env::var("FLEXHEX_THREADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        Some(t) => t,
+        None if rows < 1 << 20 => 1,
+        None => rayon_threads(),
+    }
 }
 
 fn rayon_threads() -> usize {
@@ -1086,5 +1091,6 @@ fn _flexhex(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(frf, m)?)?;
     m.add_function(wrap_pyfunction!(lti_norm, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    experiments::register(m)?;
     Ok(())
 }

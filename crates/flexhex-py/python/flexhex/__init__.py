@@ -19,12 +19,17 @@ from ._flexhex import (
     frf,
     identify,
     lti_norm,
+    merge,
+    simulate,
     version,
 )
+from ._experiments import Calibration, Decoupling, calibrate, decouple, reproduce
 
 __version__ = version()
 
 __all__ = [
+    "Calibration",
+    "Decoupling",
     "ConfigError",
     "DataError",
     "FlexhexError",
@@ -34,7 +39,12 @@ __all__ = [
     "Identification",
     "Model",
     "NumericalError",
+    "calibrate",
+    "decouple",
     "frf",
     "identify",
     "lti_norm",
+    "merge",
+    "reproduce",
+    "simulate",
 ]
