@@ -1,7 +1,7 @@
 """Type stubs of the compiled module flexhex._flexhex (units in the docstrings)."""
 
 from os import PathLike
-from typing import Optional, Sequence, Union
+from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -86,7 +86,10 @@ class Identification:
     def samples(self) -> int: ...
 
 def identify(acc: _F64, fb: _F64, method: str = "spde") -> Identification:
-    """X in acc X ~ fb (N x n each); spde = P^-1 # Q (Chen 2001 eq. 3.11)."""
+    """X in acc X ~ fb (N x n each; acc m/s^2, fb N -> X kg); spde = P^-1 # Q (Chen 2001
+    eq. 3.11), ols = (A^T A)^-1 A^T B (with standard errors), procrustes = symmetric LS
+    (Sec. 3.4). Reads C-contiguous float64 arrays without a copy; GIL released; one thread
+    below 2^20 rows (FLEXHEX_THREADS=k overrides)."""
 
 class Gram:
     def __init__(self) -> None: ...
@@ -112,3 +115,43 @@ def lti_norm(a: _F64, b: _F64, c: _F64, d: _F64) -> dict[str, object]:
     """{'hinf', 'peak_frequency_hz', 'h2', 'stable'} of a continuous-time system."""
 
 def version() -> str: ...
+
+def simulate(
+    hexapod: Hexapod,
+    fm: _F64,
+    rate_hz: float,
+    plant: str = "nonlinear",
+    seed: int = 1,
+    truth: bool = False,
+) -> dict[str, Any]:
+    """Run a plant ("nonlinear" rigid body, or "linear" joint-space model, Chen 2001 eq. 1.10)
+    on N x 6 motor forces fm (N) at rate_hz (Hz) through the UW measurement chain (seeded
+    sensor noise, 16-bit converters), as `flexhex simulate`. Returns {"t": (N,) s, "fm":
+    (N, 6) N applied, "fb": (N, 6) N base forces, "acc": (N, 6) m/s^2 strut-axis
+    accelerations, "saturation": clip counts}; with truth=True also the noise-free
+    "truth_fb", "truth_acc", "truth_extension" (m). GIL released."""
+
+def _decouple_doc(
+    hexapod: Hexapod,
+    method: str,
+    problem: str = "dirty",
+    about: Optional[Sequence[float]] = None,
+    band_hz: Tuple[float, float] = (30.0, 100.0),
+    svd_freq_hz: float = 60.0,
+) -> dict[str, Any]: ...
+def _calibrate(
+    hexapod: Optional[Hexapod] = None,
+    seed: int = 1,
+    plant: str = "nonlinear",
+    samples: int = 262144,
+    nperseg: int = 8192,
+    data: Optional[Union[str, PathLike[str]]] = None,
+    rate_hz: Optional[float] = None,
+) -> tuple[dict[str, Any], str]: ...
+def _reproduce(
+    name: str, options: dict[str, Any], shard: Optional[Tuple[int, int]] = None
+) -> dict[str, Any]: ...
+def merge(shards: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Merge the partials of reproduce(..., shard=(k, n)) (or the CLI's partial-K-of-N.json,
+    parsed) into the single run's document, bit for bit. DataError names a missing,
+    duplicate or mismatched shard."""
