@@ -96,6 +96,28 @@ fn to_dmat(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<DMatrix<f64>> 
     Ok(m)
 }
 
+/// `numpy.ascontiguousarray(x, dtype=float64)` as a 2-D array (`x` itself when it already
+/// is one, else numpy's one copy: faster than a copy here, numpy's allocator asks for huge
+/// pages), naming the argument when `x` is not a 2-D numeric array.
+fn c_f64<'py>(name: &str, x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray2<'py, f64>> {
+    let py = x.py();
+    let kw = PyDict::new(py);
+    kw.set_item("dtype", "float64")?;
+    let c = py
+        .import("numpy")?
+        .call_method("ascontiguousarray", (x,), Some(&kw))
+        .map_err(|e| DataError::new_err(format!("{name}: not a numeric array: {e}")))?;
+    c.extract::<PyReadonlyArray2<'py, f64>>().map_err(|_| {
+        let shape: Vec<usize> = c
+            .getattr("shape")
+            .and_then(|s| s.extract())
+            .unwrap_or_default();
+        DataError::new_err(format!(
+            "{name}: expected an N x n array, got shape {shape:?}"
+        ))
+    })
+}
+
 /// The rows of an N x n array as one row-major buffer (borrowed when C-contiguous).
 fn rows_of<'a>(
     name: &str,
@@ -756,17 +778,18 @@ fn check_rows(acc: &PyReadonlyArray2<'_, f64>, fb: &PyReadonlyArray2<'_, f64>) -
 /// `method`: `"spde"` (symmetric positive definite estimate, the geometric mean `P^-1 # Q`
 /// of `P = A^T A` and `Q = B^T B`, Chen 2001 eq. 3.11), `"ols"` (`(A^T A)^-1 A^T B`, with
 /// standard errors) or `"procrustes"` (symmetric least squares, Chen 2001 Sec. 3.4). The Gram
-/// sums (Chen 2001 eq. 3.1) are read straight from C-contiguous float64 arrays (other
-/// layouts are copied once) and accumulated in register blocks with the GIL released: on one
+/// sums (Chen 2001 eq. 3.1) are read straight from C-contiguous float64 arrays (anything
+/// else goes through one `numpy.ascontiguousarray`) and accumulated in register blocks with the GIL released: on one
 /// thread below 2^20 rows, else on every core (`FLEXHEX_THREADS=k` overrides).
 #[pyfunction]
 #[pyo3(name = "identify", signature = (acc, fb, method="spde"))]
-fn identify_py(
-    py: Python<'_>,
-    acc: PyReadonlyArray2<'_, f64>,
-    fb: PyReadonlyArray2<'_, f64>,
+fn identify_py<'py>(
+    py: Python<'py>,
+    acc: &Bound<'py, PyAny>,
+    fb: &Bound<'py, PyAny>,
     method: &str,
 ) -> PyResult<Identification> {
+    let (acc, fb) = (c_f64("acc", acc)?, c_f64("fb", fb)?);
     let n = check_rows(&acc, &fb)?;
     let a = rows_of("acc", &acc, n)?;
     let b = rows_of("fb", &fb, n)?;
@@ -824,12 +847,13 @@ impl PyGram {
     }
 
     /// Add the rows of `acc` and `fb` (N x n each; n fixed by the first call).
-    fn add(
+    fn add<'py>(
         &mut self,
-        py: Python<'_>,
-        acc: PyReadonlyArray2<'_, f64>,
-        fb: PyReadonlyArray2<'_, f64>,
+        py: Python<'py>,
+        acc: &Bound<'py, PyAny>,
+        fb: &Bound<'py, PyAny>,
     ) -> PyResult<()> {
+        let (acc, fb) = (c_f64("acc", acc)?, c_f64("fb", fb)?);
         let n = check_rows(&acc, &fb)?;
         let g = match self.inner.take() {
             Some(g) => g,

@@ -87,11 +87,15 @@ def test_decouple_equals_cli_json(method, problem):
     assert pickle.loads(pickle.dumps(d)) == d
 
 
-def test_decouple_congruence_normalizes_mp_chen2001_sec2_2(uw):
-    """C^T Mp C = I for the congruence transform (Chen 2001 Sec. 2.2)."""
+def test_decouple_congruence_diagonalizes_mp_and_k_chen2001_eq2_15(uw):
+    """T_u = C^-T with C^T Mp C = I and C^T K C diagonal (Chen 2001 eqs. 2.15-2.23)."""
     d = flexhex.decouple(uw, "congruence", "quiet")
-    c = d.input_transform
-    np.testing.assert_allclose(c.T @ uw.model().mass_matrix @ c, np.eye(6), atol=1e-9)
+    c = np.linalg.inv(d.input_transform).T
+    m = uw.model()
+    np.testing.assert_allclose(c.T @ m.mass_matrix @ c, np.eye(6), atol=1e-9)
+    ck = c.T @ m.stiffness @ c
+    np.testing.assert_allclose(ck - np.diag(np.diag(ck)), 0.0, atol=1e-9 * np.abs(ck).max())
+    np.testing.assert_allclose(d.output_transform, np.linalg.inv(c), rtol=1e-12)
 
 
 def test_decouple_about_moves_only_the_jacobian_methods(uw):
