@@ -121,17 +121,36 @@ fn hinf_core(
     }
     let mut ws = FreqRespWorkspace::new_balanced(sys);
     let mut g = DMatrix::zeros(p, m);
-    let mut eval = |w: f64, g: &mut DMatrix<Complex64>| -> Result<f64, LtiError> {
+    let eval = |ws: &mut FreqRespWorkspace<Continuous>,
+                w: f64,
+                g: &mut DMatrix<Complex64>|
+     -> Result<f64, LtiError> {
         ws.eval_at(Complex64::new(0.0, w), g)?;
         sigma_max(g)
+    };
+    // sigma_max(G(j w)) only when it can exceed `floor`: the Frobenius norm bounds it from
+    // above, so a point with ||G||_F (1 + 1e-12) <= floor is skipped (None) without its SVD.
+    // Every caller only uses values above its floor, so results are unchanged.
+    let eval_above = |ws: &mut FreqRespWorkspace<Continuous>,
+                      w: f64,
+                      floor: f64,
+                      g: &mut DMatrix<Complex64>|
+     -> Result<Option<f64>, LtiError> {
+        ws.eval_at(Complex64::new(0.0, w), g)?;
+        let frob = g.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        if frob * (1.0 + 1e-12) <= floor {
+            return Ok(None);
+        }
+        sigma_max(g).map(Some)
     };
     let mut try_freq = |w: f64,
                         best: &mut f64,
                         peak: &mut f64,
                         g: &mut DMatrix<Complex64>|
      -> Result<(), LtiError> {
-        let s = eval(w, g)?;
-        if s > *best {
+        if let Some(s) = eval_above(&mut ws, w, *best, g)?
+            && s > *best
+        {
             *best = s;
             *peak = w;
         }
@@ -178,7 +197,8 @@ fn hinf_core(
         let lo = (peak - 3.0 * width).max(0.0);
         let hi = peak + 3.0 * width;
         let xtol = 0.1 * tol.sqrt() * width;
-        let (w, s) = brent_max(&mut eval, &mut g, lo, peak, best, hi, xtol)?;
+        let mut f = |w: f64, g: &mut DMatrix<Complex64>| eval(&mut ws, w, g);
+        let (w, s) = brent_max(&mut f, &mut g, lo, peak, best, hi, xtol)?;
         if s > best {
             best = s;
             peak = w;
@@ -250,7 +270,9 @@ fn hinf_core(
         near.sort_by(f64::total_cmp);
         near.dedup_by(|b, a| (*b - *a).abs() <= 1e-12 * b.abs());
         for &w in &near {
-            let s = eval(w, &mut g)?;
+            let Some(s) = eval_above(&mut ws, w, best, &mut g)? else {
+                continue;
+            };
             if s > round_best {
                 round_best = s;
                 round_peak = w;
@@ -266,7 +288,9 @@ fn hinf_core(
         for k in 0..omegas.len() - 1 {
             let (lo, hi) = (omegas[k], omegas[k + 1]);
             let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
-            let s = eval(mid, &mut g)?;
+            let Some(s) = eval_above(&mut ws, mid, best, &mut g)? else {
+                continue;
+            };
             if s > round_best {
                 round_best = s;
                 round_peak = mid;
