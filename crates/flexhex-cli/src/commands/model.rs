@@ -1,14 +1,14 @@
 //! `flexhex model`: geometry summary, Jacobian, Mp, K, B, modes, Cartesian stiffness and
 //! compliance, and the precondition checks of the decoupling methods.
 
-use crate::config::HexapodArgs;
+use crate::args::HexapodArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{rows, to_json};
 use flexhex::Matrix6;
 use flexhex::decouple::check_proportional;
 use flexhex::model::{
     JointSpaceModel, cartesian_compliance_about, cartesian_stiffness_about, sorted_eigen,
 };
+use flexhex_io::output::{rows, to_json};
 use nalgebra::Point3;
 use serde_json::json;
 
@@ -39,24 +39,6 @@ pub struct Args {
     /// Also write the hexapod as a TOML config (explicit joints) to FILE.
     #[arg(long, value_name = "FILE")]
     save_config: Option<std::path::PathBuf>,
-}
-
-/// Parse `X,Y,Z` (metres).
-///
-/// # Errors
-/// [`CliError::Input`] naming the flag and value.
-pub fn parse_point(flag: &str, s: &str) -> CliResult<Point3<f64>> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| CliError::input(format!("{flag}: {s:?} is not three numbers X,Y,Z")))?;
-    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-        return Err(CliError::input(format!(
-            "{flag}: {s:?} must be three finite numbers X,Y,Z (m)"
-        )));
-    }
-    Ok(Point3::new(v[0], v[1], v[2]))
 }
 
 fn offdiag_rel(m: &Matrix6) -> f64 {
@@ -128,7 +110,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let hex = &loaded.hexapod;
     let model = JointSpaceModel::new(hex).map_err(|e| CliError::input(format!("model: {e}")))?;
     let about = match &args.about {
-        Some(s) => parse_point("--about", s)?,
+        Some(s) => crate::args::parse_point("--about", s)?,
         None => Point3::origin(),
     };
     let jac = flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about)
@@ -163,10 +145,10 @@ pub fn run(args: Args) -> CliResult<()> {
     });
     let lengths = hex.home_lengths();
     if let Some(path) = &args.csv {
-        crate::output::write_atomic(path, response_csv(&model)?.as_bytes())?;
+        flexhex_io::output::write_atomic(path, response_csv(&model)?.as_bytes())?;
     }
     if let Some(path) = &args.save_config {
-        crate::output::write_atomic(path, crate::config::to_toml(hex).as_bytes())?;
+        flexhex_io::output::write_atomic(path, flexhex_io::config::to_toml(hex).as_bytes())?;
     }
     if args.json || args.out.is_some() {
         let v = json!({
@@ -191,7 +173,7 @@ pub fn run(args: Args) -> CliResult<()> {
             "warnings": loaded.warnings,
         });
         if let Some(out) = &args.out {
-            crate::output::write_doc(out, &v)?;
+            flexhex_io::output::write_doc(out, &v)?;
         }
         if args.json {
             println!("{}", to_json(&v)?);

@@ -11,3 +11,4 @@ mod scipy_butter_sosfilt;
 mod scipy_welch_csd_coherence;
 mod sim_reference_rigid_body;
 mod sim_zoh_scipy;
+mod tolerance_numpy;

@@ -10,9 +10,10 @@
 //!
 //! Other columns are ignored. Struts are numbered 1..6.
 //!
-//! **CSV**: comma separated, one header row naming the columns, one row per sample.
-//! Leading lines starting with `#` are comments; a comment `# rate_hz=5000` gives the sample
-//! rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
+//! **CSV**: comma separated, one header row naming the columns, one row per sample, read
+//! through the one CSV front end [`crate::numcsv`] (shared with excitations and `mvs`
+//! tables): optional UTF-8 BOM, `#` comment lines, quoted numbers, `\r\n` line ends; a
+//! comment `# rate_hz=5000` before the header gives the sample rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
 //! the column names and rate come from a sidecar `FILE.npy.json`
 //! (`{"columns": ["time", "fb1", ...], "rate_hz": 5000}`) or from the `--columns` flag.
 //! **MAT** (`.mat`, or a file starting with `MATLAB`): level 5 / v7, read whole; the
@@ -24,17 +25,19 @@
 //! is present it must increase strictly and agree with a given rate to 0.1 %. Identification
 //! does not need the rate; [`Summary::rate_hz`] is `None` when none is given.
 //!
-//! Reading streams ([`for_each_sample`]): one row in memory at a time, so a recording of any
-//! length is processed in constant memory. Every error names the file, the data row (1-based,
-//! header and comments not counted), the file line for CSV, and the column: non-numeric cells,
+//! Reading streams ([`for_each_sample`]): one row (NPY) or a few 1 MB blocks of lines (CSV,
+//! parsed on up to 4 threads and handed over in file order) in memory at a time, so a
+//! recording of any length is processed in constant memory. Every error names the file, the data row (1-based,
+//! header and comments not counted), the physical file line for CSV (1-based, every line
+//! counted), and the column: non-numeric cells,
 //! NaN/Inf, ragged rows, missing channels, no rows, constant (dead) channels. Writing
 //! ([`write_csv`], [`write_npy`]) is atomic.
 
-use crate::error::{CliError, CliResult};
+use crate::error::{Error, Result};
 use crate::output::{write_atomic, write_json};
 use flexhex::data::{Record, Sample};
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
+use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 /// Names of the base-force channels.
@@ -90,11 +93,13 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(file: &Path, names: Vec<String>) -> CliResult<Self> {
+    fn new(file: &Path, names: Vec<String>) -> Result<Self> {
         let mut slots = Vec::with_capacity(names.len());
+        let mut seen: std::collections::HashMap<&str, usize> =
+            std::collections::HashMap::with_capacity(names.len());
         for (c, name) in names.iter().enumerate() {
-            if let Some(prev) = names.iter().take(c).position(|n| n == name) {
-                return Err(CliError::input(format!(
+            if let Some(prev) = seen.insert(name.as_str(), c) {
+                return Err(Error::input(format!(
                     "dataset {}: column {} \"{name}\" duplicates column {}",
                     file.display(),
                     c + 1,
@@ -121,7 +126,7 @@ impl Layout {
             .chain((0..6).filter(|&i| !present(Slot::Acc(i))).map(|i| ACC[i]))
             .collect();
         if !missing.is_empty() {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {}: missing channel(s) {} (columns found: {})",
                 file.display(),
                 missing.join(", "),
@@ -134,7 +139,7 @@ impl Layout {
                 .filter(|&i| !present(Slot::Fm(i)))
                 .map(|i| FM[i])
                 .collect();
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {}: motor forces are all six or none: missing channel(s) {}",
                 file.display(),
                 absent.join(", ")
@@ -175,9 +180,9 @@ impl Tracker {
     fn fill(
         &mut self,
         layout: &Layout,
-        values: impl Iterator<Item = CliResult<f64>>,
+        values: impl Iterator<Item = Result<f64>>,
         where_: &dyn Fn() -> String,
-    ) -> CliResult<Sample> {
+    ) -> Result<Sample> {
         let mut s = Sample::default();
         let mut fm = [0.0; 6];
         for (c, v) in values.enumerate() {
@@ -187,7 +192,7 @@ impl Tracker {
                 continue;
             }
             if !v.is_finite() {
-                return Err(CliError::input(format!(
+                return Err(Error::input(format!(
                     "dataset {}: {}, column {} ({}): value {v} is not finite",
                     self.file.display(),
                     where_(),
@@ -202,7 +207,7 @@ impl Tracker {
             match slot {
                 Slot::Time => {
                     if self.rows > 0 && v <= self.t_last {
-                        return Err(CliError::input(format!(
+                        return Err(Error::input(format!(
                             "dataset {}: {}, column {} (time): time {v} s does not increase (previous row {} s)",
                             self.file.display(),
                             where_(),
@@ -230,10 +235,10 @@ impl Tracker {
     }
 
     /// End-of-pass checks and the summary.
-    fn finish(self, layout: &Layout, meta_rate: Option<f64>) -> CliResult<Summary> {
+    fn finish(self, layout: &Layout, meta_rate: Option<f64>) -> Result<Summary> {
         let file = self.file.display();
         if self.rows == 0 {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: too few samples: the file has no data rows"
             )));
         }
@@ -245,7 +250,7 @@ impl Tracker {
                 if let (Some(lo), Some(hi)) = (self.min.get(c), self.max.get(c))
                     && lo == hi
                 {
-                    return Err(CliError::input(format!(
+                    return Err(Error::input(format!(
                         "dataset {file}: channel {} (column {}) is constant ({lo}) over all {} rows: dead sensor or disconnected channel",
                         layout.names.get(c).map(String::as_str).unwrap_or("?"),
                         c + 1,
@@ -262,14 +267,14 @@ impl Tracker {
         if let Some(r) = meta_rate
             && !(r.is_finite() && r > 0.0)
         {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: sample rate {r} Hz must be positive and finite"
             )));
         }
         if let (Some(r), Some(t)) = (meta_rate, time_rate)
             && ((r - t) / r).abs() > 1e-3
         {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: sample rate {r} Hz disagrees with the time column ({t} Hz from {} rows over {} s)",
                 self.rows,
                 self.t_last - self.t_first
@@ -290,22 +295,22 @@ fn is_npy(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
 }
 
-fn open(path: &Path) -> CliResult<File> {
+fn open(path: &Path) -> Result<File> {
     File::open(path)
-        .map_err(|e| CliError::input(format!("dataset {}: cannot open: {e}", path.display())))
+        .map_err(|e| Error::input(format!("dataset {}: cannot open: {e}", path.display())))
 }
 
 /// Stream the samples of a CSV or NPY dataset (by extension: `.npy` is NPY, anything else
-/// CSV) through `f`, one row in memory at a time.
+/// CSV) through `f`, in file order, in constant memory (see the module doc).
 ///
 /// # Errors
-/// [`CliError::Input`] naming file, row, column and value for bad data (see the module
+/// [`Error::Input`] naming file, row, column and value for bad data (see the module
 /// doc); any error `f` returns, unchanged.
 pub fn for_each_sample(
     path: &Path,
     opts: &ReadOptions,
-    f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
+    f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
     if is_npy(path) {
         read_npy(path, opts, f)
     } else if crate::mat::is_mat(path) {
@@ -321,8 +326,8 @@ pub fn for_each_sample(
 /// `fm` is `None`; the clip counts of a file are unknown (`clips: None`).
 ///
 /// # Errors
-/// As [`for_each_sample`]; [`CliError::Input`] if no sample rate is given.
-pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Record> {
+/// As [`for_each_sample`]; [`Error::Input`] if no sample rate is given.
+pub fn read(path: &Path, opts: &ReadOptions) -> Result<Record> {
     let mut d = Record::default();
     let mut fm: [Vec<f64>; 6] = Default::default();
     let summary = for_each_sample(path, opts, |s| {
@@ -341,7 +346,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> CliResult<Record> {
         Ok(())
     })?;
     d.rate_hz = summary.rate_hz.ok_or_else(|| {
-        CliError::input(format!(
+        Error::input(format!(
             "dataset {}: no sample rate: give --rate, a `# rate_hz=...` comment (CSV), \"rate_hz\" in the sidecar (NPY), or a time column",
             path.display()
         ))
@@ -361,8 +366,8 @@ fn read_columns(
     names: Vec<String>,
     data: &[Vec<f64>],
     meta_rate: Option<f64>,
-    mut f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
+    mut f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
     let layout = Layout::new(path, names)?;
     let mut tracker = Tracker::new(path, data.len());
     for row in 0..data.first().map_or(0, Vec::len) {
@@ -375,159 +380,130 @@ fn read_columns(
     tracker.finish(&layout, meta_rate)
 }
 
-/// Records per batch handed from the CSV tokenizer thread to the parser.
-const RECORD_BATCH: usize = 512;
-/// Batches in circulation between the two threads.
-const CSV_BATCHES: usize = 4;
-
 fn read_csv(
     path: &Path,
     opts: &ReadOptions,
-    mut f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
-    let file = path.display().to_string();
-    let mut reader = BufReader::with_capacity(1 << 16, open(path)?);
-    // Leading comment lines: metadata.
-    let mut meta_rate = None;
-    let mut comment_lines = 0u64;
-    loop {
-        let buf = reader
-            .fill_buf()
-            .map_err(|e| CliError::input(format!("dataset {file}: cannot read: {e}")))?;
-        if buf.first() != Some(&b'#') {
-            break;
-        }
-        let mut line = String::new();
-        reader.read_line(&mut line).map_err(|e| {
-            CliError::input(format!(
-                "dataset {file}: cannot read line {}: {e}",
-                comment_lines + 1
-            ))
-        })?;
-        comment_lines += 1;
-        let body = line.trim_start_matches('#').trim();
-        if let Some(v) = body
-            .strip_prefix("rate_hz=")
-            .or_else(|| body.strip_prefix("rate_hz ="))
-        {
-            let r: f64 = v.trim().parse().map_err(|_| {
-                CliError::input(format!(
-                    "dataset {file}: line {comment_lines}: cannot parse rate_hz value \"{}\" as a number",
-                    v.trim()
-                ))
-            })?;
-            meta_rate = Some(r);
-        }
-    }
-    let mut csv = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        // fields are trimmed where they are parsed: csv's Trim::All rebuilds every record
-        // (an allocation per row)
-        .comment(Some(b'#'))
-        .from_reader(reader);
-    let header: Vec<String> = csv
-        .headers()
-        .map_err(|e| CliError::input(format!("dataset {file}: cannot read the header row: {e}")))?
-        .iter()
-        .map(|h| h.trim().to_string())
-        .collect();
-    if header.iter().all(|h| h.is_empty()) {
-        return Err(CliError::input(format!(
-            "dataset {file}: no header row (expected column names such as fb1..fb6, acc1..acc6)"
-        )));
-    }
-    let layout = Layout::new(path, header)?;
-    let ncols = layout.names.len();
-    let mut tracker = Tracker::new(path, ncols);
-    // Two stages: a worker thread tokenizes records (csv, with one UTF-8 check per record)
-    // into batches of RECORD_BATCH, this thread parses them in order. The batches circulate
-    // (CSV_BATCHES of them), so memory stays constant and nothing is allocated per row once
-    // the records have grown to the line length; results and error order are those of a
-    // sequential read.
-    let (full_tx, full_rx) =
-        std::sync::mpsc::sync_channel::<CliResult<(Vec<csv::StringRecord>, usize)>>(CSV_BATCHES);
-    let (empty_tx, empty_rx) = std::sync::mpsc::channel::<Vec<csv::StringRecord>>();
-    for _ in 0..CSV_BATCHES {
-        // the receiver is alive: cannot fail
-        let _ = empty_tx.send(vec![csv::StringRecord::new(); RECORD_BATCH]);
-    }
-    let worker_file = file.clone();
-    std::thread::scope(|scope| {
-        scope.spawn(move || {
-            let mut rows = 0u64;
-            while let Ok(mut batch) = empty_rx.recv() {
-                let mut n = 0;
-                while n < batch.len() {
-                    let Some(rec) = batch.get_mut(n) else { break };
-                    match csv.read_record(rec) {
-                        Ok(true) => {
-                            n += 1;
-                            rows += 1;
-                        }
-                        Ok(false) => break,
-                        Err(e) => {
-                            let _ = full_tx.send(Err(CliError::input(format!(
-                                "dataset {worker_file}: row {}: {e}",
-                                rows + 1
-                            ))));
-                            return;
-                        }
-                    }
-                }
-                let last = n < batch.len();
-                if full_tx.send(Ok((batch, n))).is_err() || last {
-                    return;
-                }
-            }
-        });
-        let result = (|| {
-            while let Ok(msg) = full_rx.recv() {
-                let (batch, n) = msg?;
-                for rec in batch.iter().take(n) {
-                    let row = tracker.rows + 1;
-                    let line = rec
-                        .position()
-                        .map(|p| p.line() + comment_lines)
-                        .unwrap_or(0);
-                    let where_ = || format!("row {row} (line {line})");
-                    if rec.len() != ncols {
-                        return Err(CliError::input(format!(
-                            "dataset {file}: {} has {} fields, the header has {ncols} (ragged row)",
-                            where_(),
-                            rec.len()
-                        )));
-                    }
-                    let names = &layout.names;
-                    let values = rec.iter().enumerate().map(|(c, field)| {
-                        if layout.slots.get(c) == Some(&Slot::Ignore) {
-                            return Ok(0.0);
-                        }
-                        let field = field.trim();
-                        field.parse::<f64>().ok().ok_or_else(|| {
-                            CliError::input(format!(
-                                "dataset {file}: {}, column {} ({}): cannot parse \"{}\" as a number",
-                                where_(),
-                                c + 1,
-                                names.get(c).map(String::as_str).unwrap_or("?"),
-                                field
-                            ))
-                        })
-                    });
-                    let s = tracker.fill(&layout, values, &where_)?;
-                    f(&s)?;
-                }
-                // the worker may have finished: then the batch is simply dropped
-                let _ = empty_tx.send(batch);
-            }
-            Ok(())
-        })();
-        // unblock the worker before the scope joins it
-        drop(empty_tx);
-        drop(full_rx);
-        result
+    mut f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
+    let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
+    let meta_rate = table.rate_hz;
+    let layout = Layout::new(path, table.names.clone())?;
+    let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
+    let mut tracker = Tracker::new(path, layout.names.len());
+    table.for_each_row(&parse, crate::numcsv::threads(), |r| {
+        let where_ = || format!("row {} (line {})", r.row, r.line);
+        let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
+        f(&s)
     })?;
     tracker.finish(&layout, opts.rate_hz.or(meta_rate))
+}
+
+/// A six-channel excitation: the sample rate and the motor force commands `fm1..fm6`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excitation {
+    /// Sample rate (Hz): from the `time` column, `(rows - 1) / (t_last - t_first)`, or the
+    /// `# rate_hz` comment when there is no time column.
+    pub rate_hz: f64,
+    /// Motor force commands, six channels of equal length (N).
+    pub fm: Vec<Vec<f64>>,
+}
+
+/// Read an excitation CSV (columns `fm1..fm6` and `time`, or `fm1..fm6` and a
+/// `# rate_hz=...` comment; other columns ignored) through the one CSV front end
+/// ([`crate::numcsv`]). With both a time column and a `rate_hz` comment they must agree
+/// to 0.1 %; the rate is then the time column's.
+///
+/// # Errors
+/// [`Error::Input`] naming the file, row, line and column: missing columns, non-numeric or
+/// non-finite cells, ragged rows, fewer than 2 rows, a time that does not increase, no rate.
+pub fn read_excitation(path: &Path) -> Result<Excitation> {
+    let name = format!("--excitation {}", path.display());
+    let table = crate::numcsv::Table::open(path, name.clone())?;
+    let names = table.names.clone();
+    let find = |c: &str| names.iter().position(|h| h == c);
+    let ti = find(TIME);
+    let fi: Vec<usize> = FM
+        .iter()
+        .map(|c| {
+            find(c).ok_or_else(|| {
+                Error::input(format!(
+                    "{name}: missing column {c:?} (header: {})",
+                    names.join(",")
+                ))
+            })
+        })
+        .collect::<Result<_>>()?;
+    let meta_rate = table.rate_hz;
+    if ti.is_none() && meta_rate.is_none() {
+        return Err(Error::input(format!(
+            "{name}: missing column \"time\" (or a `# rate_hz=...` comment before the header; header: {})",
+            names.join(",")
+        )));
+    }
+    let mut parse = vec![false; names.len()];
+    for &c in fi.iter().chain(ti.iter()) {
+        if let Some(p) = parse.get_mut(c) {
+            *p = true;
+        }
+    }
+    let mut fm = vec![Vec::new(); 6];
+    let (mut t_first, mut t_last) = (f64::NAN, f64::NAN);
+    let rows = table.for_each_row(&parse, crate::numcsv::threads(), |r| {
+        for &c in fi.iter().chain(ti.iter()) {
+            let v = r.values.get(c).copied().unwrap_or(f64::NAN);
+            if !v.is_finite() {
+                return Err(Error::input(format!(
+                    "{name}: row {} (line {}), column {} ({}): {v} is not finite",
+                    r.row,
+                    r.line,
+                    c + 1,
+                    names.get(c).map(String::as_str).unwrap_or("?")
+                )));
+            }
+        }
+        if let Some(c) = ti {
+            let t = r.values.get(c).copied().unwrap_or(f64::NAN);
+            if r.row > 1 && t <= t_last {
+                return Err(Error::input(format!(
+                    "{name}: row {} (line {}): time {t} s does not increase (previous row {t_last} s)",
+                    r.row, r.line
+                )));
+            }
+            if r.row == 1 {
+                t_first = t;
+            }
+            t_last = t;
+        }
+        for (k, &c) in fi.iter().enumerate() {
+            if let Some(ch) = fm.get_mut(k) {
+                ch.push(r.values.get(c).copied().unwrap_or(f64::NAN));
+            }
+        }
+        Ok(())
+    })?;
+    if rows < 2 {
+        return Err(Error::input(format!(
+            "{name}: needs at least 2 rows, got {rows}"
+        )));
+    }
+    let time_rate = ti.map(|_| (rows - 1) as f64 / (t_last - t_first));
+    if let Some(r) = meta_rate {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(Error::input(format!(
+                "{name}: rate_hz {r} Hz must be positive and finite"
+            )));
+        }
+        if let Some(t) = time_rate
+            && ((r - t) / r).abs() > 1e-3
+        {
+            return Err(Error::input(format!(
+                "{name}: rate_hz {r} Hz disagrees with the time column ({t} Hz from {rows} rows over {} s)",
+                t_last - t_first
+            )));
+        }
+    }
+    let rate_hz = time_rate.or(meta_rate).unwrap_or(f64::NAN);
+    Ok(Excitation { rate_hz, fm })
 }
 
 /// The NPY header: shape and order.
@@ -538,10 +514,10 @@ struct NpyHeader {
     data_offset: u64,
 }
 
-fn parse_npy_header(path: &Path, r: &mut impl Read) -> CliResult<NpyHeader> {
+fn parse_npy_header(path: &Path, r: &mut impl Read) -> Result<NpyHeader> {
     let file = path.display();
     let bad = |what: &str| {
-        CliError::input(format!(
+        Error::input(format!(
             "dataset {file}: not a 2-D float64 NPY file: {what}"
         ))
     };
@@ -618,18 +594,17 @@ struct Sidecar {
 fn read_npy(
     path: &Path,
     opts: &ReadOptions,
-    mut f: impl FnMut(&Sample) -> CliResult<()>,
-) -> CliResult<Summary> {
+    mut f: impl FnMut(&Sample) -> Result<()>,
+) -> Result<Summary> {
     let file = path.display().to_string();
     let mut first = BufReader::with_capacity(1 << 16, open(path)?);
     let hdr = parse_npy_header(path, &mut first)?;
     let side = sidecar_path(path);
     let sidecar: Option<Sidecar> = if side.exists() {
-        let text = std::fs::read_to_string(&side).map_err(|e| {
-            CliError::input(format!("dataset {}: cannot read: {e}", side.display()))
-        })?;
+        let text = std::fs::read_to_string(&side)
+            .map_err(|e| Error::input(format!("dataset {}: cannot read: {e}", side.display())))?;
         Some(serde_json::from_str(&text).map_err(|e| {
-            CliError::input(format!(
+            Error::input(format!(
                 "dataset {}: bad sidecar (expected {{\"columns\": [...], \"rate_hz\": ...}}): {e}",
                 side.display()
             ))
@@ -641,14 +616,14 @@ fn read_npy(
         (Some(c), _) => c.clone(),
         (None, Some(s)) => s.columns.clone(),
         (None, None) => {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "dataset {file}: NPY column names unknown: write {} ({{\"columns\": [\"fb1\", ...]}}) or pass --columns",
                 side.display()
             )));
         }
     };
     if names.len() != hdr.cols {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset {file}: {} column names given, the array has {} columns",
             names.len(),
             hdr.cols
@@ -661,20 +636,20 @@ fn read_npy(
         .and_then(|n| n.checked_mul(8))
         .and_then(|n| n.checked_add(hdr.data_offset));
     let Some(need) = need else {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset {file}: NPY shape ({}, {}) overflows a 64-bit byte count",
             hdr.rows, hdr.cols
         )));
     };
     if len < need {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset {file}: truncated NPY: {len} bytes, the header promises {need}"
         )));
     }
     let layout = Layout::new(path, names)?;
     let mut tracker = Tracker::new(path, hdr.cols);
     let mut row_buf = vec![0.0f64; hdr.cols];
-    let io = |e: std::io::Error| CliError::input(format!("dataset {file}: read error: {e}"));
+    let io = |e: std::io::Error| Error::input(format!("dataset {file}: read error: {e}"));
     // C order: rows are contiguous. Fortran order: one buffered reader per column.
     let mut col_readers: Vec<BufReader<File>> = Vec::new();
     if hdr.fortran {
@@ -709,7 +684,7 @@ fn read_npy(
 
 /// Column names and data in file order: time, fb1..fb6, acc1..acc6, fm1..fm6 (time when
 /// the record has times, fm when it has motor forces).
-fn columns(d: &Record) -> CliResult<Vec<(&'static str, &[f64])>> {
+fn columns(d: &Record) -> Result<Vec<(&'static str, &[f64])>> {
     let mut cols: Vec<(&'static str, &[f64])> = Vec::new();
     if !d.t.is_empty() {
         cols.push((TIME, &d.t));
@@ -727,7 +702,7 @@ fn columns(d: &Record) -> CliResult<Vec<(&'static str, &[f64])>> {
     }
     let n = d.len();
     if let Some((name, c)) = cols.iter().find(|(_, c)| c.len() != n) {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "dataset: channel {name} has {} samples, fb1 has {n}",
             c.len()
         )));
@@ -739,8 +714,8 @@ fn columns(d: &Record) -> CliResult<Vec<(&'static str, &[f64])>> {
 /// in shortest round-trip form), atomically.
 ///
 /// # Errors
-/// [`CliError::Input`] if channel lengths differ; [`CliError::Runtime`] on IO failure.
-pub fn write_csv(path: &Path, d: &Record) -> CliResult<()> {
+/// [`Error::Input`] if channel lengths differ; [`Error::Runtime`] on IO failure.
+pub fn write_csv(path: &Path, d: &Record) -> Result<()> {
     use std::fmt::Write as _;
     let cols = columns(d)?;
     let mut s = String::with_capacity(d.len() * cols.len() * 20 + 200);
@@ -765,7 +740,7 @@ pub fn write_csv(path: &Path, d: &Record) -> CliResult<()> {
 ///
 /// # Errors
 /// As [`write_csv`].
-pub fn write_npy(path: &Path, d: &Record) -> CliResult<()> {
+pub fn write_npy(path: &Path, d: &Record) -> Result<()> {
     let cols = columns(d)?;
     let n = d.len();
     let mut header = format!(
