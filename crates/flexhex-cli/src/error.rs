@@ -5,3 +5,11 @@
 //! reason (IO writing output) is [`CliError::Runtime`] and exits with 1.
 
 pub use flexhex_io::error::{Error as CliError, Result as CliResult, input_err};
+
+/// Write one line to standard error, ignoring a closed or broken stderr: a message that
+/// cannot be shown must not turn the run's exit status (2 for bad input, 0 for a complete
+/// result) into a SIGPIPE death (141).
+pub fn eprint_line(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{line}");
+}

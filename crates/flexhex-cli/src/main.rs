@@ -97,7 +97,7 @@ fn main() {
     if let Some(gb) = cli.max_memory
         && let Err(e) = budget::set_max_memory_gb(gb)
     {
-        eprintln!("flexhex: error: {e}");
+        error::eprint_line(&format!("flexhex: error: {e}"));
         std::process::exit(e.exit_code());
     }
     let result = match cli.command {
@@ -121,7 +121,7 @@ fn main() {
         Command::Stroke(a) => commands::stroke::run(a),
     };
     if let Err(e) = result {
-        eprintln!("flexhex: error: {e}");
+        error::eprint_line(&format!("flexhex: error: {e}"));
         std::process::exit(e.exit_code());
     }
 }

@@ -11,6 +11,12 @@
 //!
 //! Every problem is reported with the key path (`payload.inertia[1][2]`) and the value, exit
 //! status 2.
+//!
+//! **Range.** Every number must be finite and at most [`MAX_MAGNITUDE`] (1e30) in magnitude, in
+//! SI units (m, kg, kg m^2, N/m, N s/m, N m/rad, s, degrees): the model multiplies them
+//! (`J^T K J` ~ length^2 x stiffness, `Mp w^2`, a Gram of squares), and a value near the top of
+//! the double range (1e308) would overflow there into NaN or infinity, reported far from its
+//! cause. Values are printed in short form (`1e300`, not 301 digits).
 
 use crate::error::{Error, Result};
 use flexhex::geometry::{CubicDesign, Hexapod, RigidBody, Strut, cubic_hexapod};
@@ -100,11 +106,31 @@ struct StrutTable {
     joint_torsion_stiffness: Option<PerStrut>,
 }
 
-fn finite(key: &str, v: f64) -> Result<f64> {
-    if v.is_finite() {
-        Ok(v)
+/// The largest magnitude a hexapod parameter may have (SI units; see the module doc).
+pub const MAX_MAGNITUDE: f64 = 1e30;
+
+/// A number in short form: plain when moderate (`-5`, `0.4706`), else scientific (`1e300`),
+/// never the 300-digit decimal `{}` gives for a huge float.
+pub fn short(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{v}")
     } else {
+        format!("{v:e}")
+    }
+}
+
+fn finite(key: &str, v: f64) -> Result<f64> {
+    if !v.is_finite() {
         Err(Error::input(format!("{key} must be finite, got {v}")))
+    } else if v.abs() > MAX_MAGNITUDE {
+        Err(Error::input(format!(
+            "{key} = {} is out of range: |value| must be at most {MAX_MAGNITUDE:e} (SI units; \
+             larger values overflow the model's products)",
+            short(v)
+        )))
+    } else {
+        Ok(v)
     }
 }
 
@@ -158,9 +184,10 @@ fn nonneg(key: &str, vals: &[f64; 6], strict: bool) -> Result<()> {
     for (i, &x) in vals.iter().enumerate() {
         if (strict && x <= 0.0) || x < 0.0 {
             return Err(Error::input(format!(
-                "{key}[{i}] (strut {}) must be {}, got {x}",
+                "{key}[{i}] (strut {}) must be {}, got {}",
                 i + 1,
-                if strict { "positive" } else { "non-negative" }
+                if strict { "positive" } else { "non-negative" },
+                short(x)
             )));
         }
     }
@@ -178,7 +205,8 @@ pub fn parse(text: &str, origin: &str) -> Result<Loaded> {
     let mass = finite("payload.mass", p.mass)?;
     if mass <= 0.0 {
         return Err(Error::input(format!(
-            "payload.mass must be positive, got {mass}"
+            "payload.mass must be positive, got {}",
+            short(mass)
         )));
     }
     if p.inertia.len() != 3 || p.inertia.iter().any(|r| r.len() != 3) {
@@ -417,6 +445,14 @@ mod tests {
                     "inertia = [[0.26484, 0.0, inf]",
                 ),
                 "payload.inertia[0][2] must be finite, got inf",
+            ),
+            (
+                good.replace("moving_mass = [0.4706, ", "moving_mass = [1e300, "),
+                "struts.moving_mass[0] = 1e300 is out of range",
+            ),
+            (
+                good.replace("stiffness = [100000.0, ", "stiffness = [-1e300, "),
+                "struts.stiffness[0] = -1e300 is out of range",
             ),
         ];
         for (text, want) in cases {

@@ -259,6 +259,15 @@ impl Tracker {
         } else {
             None
         };
+        if let Some(t) = time_rate
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(Error::input(format!(
+                "dataset {file}: the time column spans {:e} s over {} rows: its step is too small (or not positive) for a finite sample rate",
+                self.t_last - self.t_first,
+                self.rows
+            )));
+        }
         if let Some(r) = meta_rate
             && !(r.is_finite() && r > 0.0)
         {

@@ -9,14 +9,25 @@ use std::path::{Path, PathBuf};
 
 /// Write `bytes` to `path` atomically (temp file in the same directory, then rename).
 ///
+/// **Missing directories** (`--out no/such/dir/f`) are created, so that `--out
+/// results/run1/x.json` works, and said so: a note `flexhex: note: created directory D for
+/// P` goes to standard error, so a typo in a directory name does not pass unnoticed.
+///
 /// # Errors
 /// [`Error::Runtime`] naming the path when the directory or file cannot be written.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
+        && !dir.is_dir()
     {
         std::fs::create_dir_all(dir)
             .map_err(|e| Error::runtime(format!("cannot create {}: {e}", dir.display())))?;
+        let _ = writeln!(
+            std::io::stderr(),
+            "flexhex: note: created directory {} for {}",
+            dir.display(),
+            path.display()
+        );
     }
     let tmp = temp_path(path);
     let res = (|| -> std::io::Result<()> {

@@ -38,8 +38,9 @@ pub struct Args {
     /// u_i (1..6), in the order (output, input).
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<PathBuf>,
-    /// Also plot the Bode magnitude and coherence from input `--input` to all outputs.
-    #[arg(long)]
+    /// Also plot the Bode magnitude and coherence from input `--input` to all outputs, as SVG
+    /// (the name must end in `.svg`).
+    #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     /// Input channel (1..6) of the plot.
     #[arg(long, default_value_t = 1)]
@@ -90,6 +91,17 @@ pub fn run(args: Args) -> CliResult<()> {
             "--input must be 1..6, got {}",
             args.input
         )));
+    }
+    // The plot is SVG: refuse a name that promises another format rather than write SVG
+    // bytes into it (a `.png` that no viewer opens).
+    if let Some(p) = &args.plot {
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !ext.eq_ignore_ascii_case("svg") {
+            return Err(CliError::input(format!(
+                "--plot {}: the plot is written as SVG; give a file name ending in .svg",
+                p.display()
+            )));
+        }
     }
     let d = flexhex_io::dataset::read(
         &args.data,

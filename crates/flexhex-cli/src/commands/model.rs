@@ -131,12 +131,15 @@ pub fn run(args: Args) -> CliResult<()> {
         Some(s) => parse_point("--about", s)?,
         None => Point3::origin(),
     };
-    let jac = flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about)
-        .map_err(|e| CliError::input(format!("--about: {e}")))?;
-    let kc = cartesian_stiffness_about(hex, &about)
-        .map_err(|e| CliError::input(format!("--about: {e}")))?;
-    let cc = cartesian_compliance_about(hex, &about)
-        .map_err(|e| CliError::input(format!("--about: {e}")))?;
+    // Blame --about only when it was given; else the hexapod's own parameters failed.
+    let blame = |e: &dyn std::fmt::Display| match &args.about {
+        Some(s) => CliError::input(format!("--about {s}: {e}")),
+        None => CliError::input(format!("model: {e}")),
+    };
+    let jac =
+        flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about).map_err(|e| blame(&e))?;
+    let kc = cartesian_stiffness_about(hex, &about).map_err(|e| blame(&e))?;
+    let cc = cartesian_compliance_about(hex, &about).map_err(|e| blame(&e))?;
     let modes = model
         .modes()
         .map_err(|e| CliError::input(format!("modes: {e}")))?;

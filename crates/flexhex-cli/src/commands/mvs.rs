@@ -268,7 +268,7 @@ fn run_modes(a: ModesArgs) -> CliResult<()> {
         println!("{}", to_json(&j)?);
     } else {
         for s in &c.warnings {
-            eprintln!("warning: {s}");
+            crate::error::eprint_line(&format!("warning: {s}"));
         }
         print_modes(&c);
     }

@@ -28,8 +28,8 @@ pub fn requested(spec: Option<&str>) -> CliResult<Option<Shard>> {
     let var = |name: &str| std::env::var(name).ok();
     let Some(spec) = spec else {
         if var("SLURM_ARRAY_TASK_ID").is_some() {
-            eprintln!(
-                "flexhex: note: SLURM_ARRAY_TASK_ID is set but --shard is not: running the whole study (use --shard slurm to run this array task's shard)"
+            crate::error::eprint_line(
+                "flexhex: note: SLURM_ARRAY_TASK_ID is set but --shard is not: running the whole study (use --shard slurm to run this array task's shard)",
             );
         }
         return Ok(None);

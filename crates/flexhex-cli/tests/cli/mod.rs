@@ -10,6 +10,7 @@ mod fmu_export;
 mod foundation;
 mod golden;
 mod hardening;
+mod hardening_defects;
 mod identify_cli;
 mod lti_norm_cli;
 mod mat_io;

@@ -365,6 +365,21 @@ pub fn decouple(
             }
             let g = model.frequency_response(problem, &[freq_hz])?;
             let g0 = g[0].map(|z| z.re);
+            if !g0.iter().all(|x| x.is_finite()) {
+                return Err(DecoupleError::Model(ModelError::NotFinite {
+                    quantity: "plant G(jw_c)",
+                    detail: format!("at --svd-freq {freq_hz:e} Hz"),
+                }));
+            }
+            // The singular vectors do not depend on the scale of G: bring its largest entry
+            // near 1 by an exact power of two when it is far out (tiny entries at a high
+            // frequency would otherwise reach subnormals, where the SVD iteration stalls).
+            let big = g0.amax();
+            let g0 = if big > 0.0 && !(2f64.powi(-100)..=2f64.powi(100)).contains(&big) {
+                g0 * 2f64.powi(-(big.log2().round() as i32))
+            } else {
+                g0
+            };
             let svd = g0.svd(true, true);
             let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
                 return Err(DecoupleError::Model(ModelError::Eigen("SVD of G(jw_c)")));

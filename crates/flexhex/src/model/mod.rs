@@ -79,6 +79,34 @@ pub enum ModelError {
     /// A frequency is not finite or negative.
     #[error("frequency must be finite and non-negative, got {0} Hz")]
     BadFrequency(f64),
+    /// A result left the double range (an entry overflowed to infinity or became NaN): the
+    /// inputs are too large (or the frequency too high) for this computation.
+    #[error(
+        "{quantity} is not finite ({detail}): the inputs are out of the range this computation can represent"
+    )]
+    NotFinite {
+        /// Which result.
+        quantity: &'static str,
+        /// Where: the frequency, reference point or entry.
+        detail: String,
+    },
+}
+
+/// `Ok(m)` when every entry of `m` is finite, else [`ModelError::NotFinite`] naming
+/// `quantity` and (lazily) `detail`.
+fn finite_or(
+    quantity: &'static str,
+    detail: impl FnOnce() -> String,
+    m: Matrix6,
+) -> Result<Matrix6, ModelError> {
+    if m.iter().all(|x| x.is_finite()) {
+        Ok(m)
+    } else {
+        Err(ModelError::NotFinite {
+            quantity,
+            detail: detail(),
+        })
+    }
 }
 
 /// The joint-space model at one pose (usually home).
@@ -340,7 +368,8 @@ impl JointSpaceModel {
     /// # Errors
     /// [`ModelError::BadFrequency`] for a negative or non-finite frequency;
     /// [`ModelError::NotSpd`] when the dynamic stiffness is singular (undamped resonance
-    /// hit exactly, or `J` singular).
+    /// hit exactly, or `J` singular); [`ModelError::NotFinite`] when `Mp s^2 + B s + K`
+    /// overflows (a frequency or parameter far out of range).
     pub fn frequency_response(
         &self,
         problem: Problem,
@@ -362,6 +391,12 @@ impl JointSpaceModel {
             }
             let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
             let z = mp * (s * s) + b * s + k;
+            if !z.iter().all(|x| x.re.is_finite() && x.im.is_finite()) {
+                return Err(ModelError::NotFinite {
+                    quantity: "dynamic stiffness Mp s^2 + B s + K",
+                    detail: format!("at {f:e} Hz"),
+                });
+            }
             let h = z.try_inverse().ok_or(ModelError::NotSpd {
                 matrix: "Mp s^2 + B s + K",
                 detail: format!("singular at {f} Hz"),
@@ -384,16 +419,23 @@ impl JointSpaceModel {
 /// design is diagonal only about the cube centre.
 ///
 /// # Errors
-/// A singular Jacobian.
+/// A singular Jacobian; [`ModelError::NotFinite`] when an entry overflows (a reference point
+/// or stiffness far out of range).
 pub fn cartesian_stiffness_about(hex: &Hexapod, o_p: &Point3<f64>) -> Result<Matrix6, ModelError> {
     let j = kinematics::jacobian_about(hex, &hex.home_bp, o_p)?;
     let ks = j.transpose() * hex.k() * j;
-    if hex.struts.iter().all(|s| s.joints.is_zero()) {
-        return Ok(symmetrize(&ks));
-    }
-    let x = crate::spatial::motion_transform(&(hex.home_bp.rotation * (-o_p.coords)));
-    let kj = joint_cartesian_stiffness(hex, &hex.home_bp)?;
-    Ok(symmetrize(&(ks + x.transpose() * kj * x)))
+    let kc = if hex.struts.iter().all(|s| s.joints.is_zero()) {
+        symmetrize(&ks)
+    } else {
+        let x = crate::spatial::motion_transform(&(hex.home_bp.rotation * (-o_p.coords)));
+        let kj = joint_cartesian_stiffness(hex, &hex.home_bp)?;
+        symmetrize(&(ks + x.transpose() * kj * x))
+    };
+    finite_or(
+        "Cartesian stiffness J^T K J",
+        || format!("about [{:e}, {:e}, {:e}] m", o_p.x, o_p.y, o_p.z),
+        kc,
+    )
 }
 
 /// The Cartesian stiffness of the flexure joints about the payload centre of mass at pose
@@ -457,10 +499,16 @@ pub fn joint_cartesian_stiffness(hex: &Hexapod, x_bp: &Pose) -> Result<Matrix6, 
 /// Cartesian compliance (inverse of [`cartesian_stiffness_about`]).
 ///
 /// # Errors
-/// A singular Jacobian or stiffness.
+/// A singular Jacobian or stiffness; [`ModelError::NotFinite`] as for
+/// [`cartesian_stiffness_about`].
 pub fn cartesian_compliance_about(hex: &Hexapod, o_p: &Point3<f64>) -> Result<Matrix6, ModelError> {
     let s = cartesian_stiffness_about(hex, o_p)?;
-    Ok(symmetrize(&inv("Cartesian stiffness", &s)?))
+    let c = symmetrize(&inv("Cartesian stiffness", &s)?);
+    finite_or(
+        "Cartesian compliance (J^T K J)^-1",
+        || format!("about [{:e}, {:e}, {:e}] m", o_p.x, o_p.y, o_p.z),
+        c,
+    )
 }
 
 fn symmetrize(m: &Matrix6) -> Matrix6 {
