@@ -4,12 +4,13 @@
 //! The H-infinity norm bounds the robust stability tests of Chen 2001 eqs. (4.24)-(4.27)
 //! (`||W2 T_o W1||_inf <= gamma`, ...).
 //!
-//! **Scaling.** A system with an entry of magnitude above `2^100` (about 1e30) is first
-//! scaled by exact powers of two so that the kernels (Hamiltonian eigenvalues, SVD,
-//! Lyapunov) neither overflow nor lose accuracy: time `A' = A 2^-a`, `B' = B 2^-a` with `a`
-//! even (so `G(s) = G'(s 2^-a)`: the same peak value at `w = 2^a w'`), then a gain
-//! `G = 2^g G'` split between `B`, `C` and `D`. Hence `||G||_inf = 2^g ||G'||_inf` and
-//! `||G||_2 = 2^(g + a/2) ||G'||_2`, both exact. Systems with all entries below `2^100`
+//! **Scaling.** A system with an entry of magnitude above `2^100` (about 1e30), or whose
+//! `A`, `B` or `C` has all entries below `2^-100` (about 1e-30), is first scaled by exact
+//! powers of two so that the kernels (Hamiltonian eigenvalues, SVD, Lyapunov) neither
+//! overflow nor lose accuracy: time `A' = A 2^-a`, `B' = B 2^-a` with `a` even (so
+//! `G(s) = G'(s 2^-a)`: the same peak value at `w = 2^a w'`), then a gain `G = 2^g G'` split
+//! between `B`, `C` and `D`. Hence `||G||_inf = 2^g ||G'||_inf` and
+//! `||G||_2 = 2^(g + a/2) ||G'||_2`, both exact. Systems with entries within `2^-100..2^100`
 //! are computed unscaled (unchanged results). A result that is still not finite is
 //! [`LtiError::NonFiniteValue`], never `0`, NaN or infinity.
 
@@ -385,8 +386,8 @@ where
     Ok((x, if fx.is_finite() { 1.0 / fx.sqrt() } else { 0.0 }))
 }
 
-/// Entries above `2^SCALE_TRIGGER` in magnitude switch on the power-of-two scaling (see the
-/// module doc).
+/// Entries above `2^SCALE_TRIGGER` in magnitude, or an `A`, `B` or `C` whose largest entry
+/// is below `2^-SCALE_TRIGGER`, switch on the power-of-two scaling (see the module doc).
 const SCALE_TRIGGER: i32 = 100;
 
 /// `round(log2 max |m_ij|)` over the nonzero entries, `None` for a zero matrix.
@@ -422,13 +423,17 @@ struct Scaling {
 }
 
 /// The scaled system and its exponents, or `None` when no entry exceeds
-/// `2^SCALE_TRIGGER` (module doc). `time_scale` allows scaling `A` (continuous only).
+/// `2^SCALE_TRIGGER` and none of `A`, `B`, `C` is below `2^-SCALE_TRIGGER` (module doc). `time_scale` allows scaling `A` (continuous only).
 fn scaled<T: TimeDomain>(sys: &StateSpace<T>, time_scale: bool) -> Option<(StateSpace<T>, Scaling)>
 where
     StateSpace<T>: Clone,
 {
     let ex = [&sys.a, &sys.b, &sys.c, &sys.d].map(exp2_of);
-    if !ex.iter().flatten().any(|e| *e > SCALE_TRIGGER) {
+    // Large entries anywhere, or an `A`, `B` or `C` whose largest entry is tiny (a system on
+    // a time scale of 1e-100 s, or a gain of 1e-100): an absolute test inside the kernels
+    // (boundary poles, Hamiltonian imaginary axis) would misjudge it unscaled.
+    let tiny = ex[..3].iter().flatten().any(|e| *e < -SCALE_TRIGGER);
+    if !tiny && !ex.iter().flatten().any(|e| *e > SCALE_TRIGGER) {
         return None;
     }
     let mut s = sys.clone();
