@@ -8,10 +8,10 @@
 
 use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
-use flexhex_io::calibrate_report::{title, write_report};
 use crate::progress::Bar;
 use flexhex::frf::WelchConfig;
 use flexhex::scenario::calibrate::{self, CHEN2002_COUNTERWEIGHT, MeasuredOptions};
+use flexhex_io::calibrate_report::{title, write_report};
 use flexhex_io::output::to_json;
 use std::path::PathBuf;
 
@@ -57,6 +57,16 @@ pub struct Args {
 /// and base forces, accelerations: 19 f64) and the simulator's per-sample state and
 /// validation copies, rounded up to 400 B.
 const CALIBRATE_BYTES_PER_SAMPLE: u64 = 400;
+
+/// Whether a file name belongs to a calibration report directory (summary.json/.mat,
+/// report.html, the SVGs, and temporaries of an earlier run), so the directory may be
+/// replaced whole.
+fn report_file(name: &str) -> bool {
+    [".svg", ".json", ".mat", ".html"]
+        .iter()
+        .any(|e| name.ends_with(e))
+        || name.contains(".tmp-")
+}
 
 /// Run `flexhex calibrate`.
 ///
@@ -138,7 +148,11 @@ pub fn run(args: Args) -> CliResult<()> {
             )
         }
     };
-    let s = write_report(&args.out, &cal, &source)?;
+    // The report directory is all or nothing: built whole in `OUT.tmp-PID`, then swapped in
+    // (a kill never leaves new SVGs beside an old summary).
+    let s = flexhex_io::output::write_dir_atomic(&args.out, &report_file, |tmp| {
+        write_report(tmp, &cal, &source)
+    })?;
     if args.json {
         println!("{}", to_json(&s)?);
         return Ok(());

@@ -92,6 +92,21 @@ pub fn run(args: Args) -> CliResult<()> {
             args.input
         )));
     }
+    {
+        let mut inputs = vec![("--data", args.data.as_path())];
+        for (f, p) in [("--map", &args.map), ("--decoupler", &args.decoupler)] {
+            if let Some(p) = p {
+                inputs.push((f, p.as_path()));
+            }
+        }
+        let mut outputs = vec![("--out", args.out.as_path())];
+        for (f, p) in [("--csv", &args.csv), ("--plot", &args.plot)] {
+            if let Some(p) = p {
+                outputs.push((f, p.as_path()));
+            }
+        }
+        flexhex_io::output::refuse_same_path(&inputs, &outputs)?;
+    }
     // The plot is SVG: refuse a name that promises another format rather than write SVG
     // bytes into it (a `.png` that no viewer opens).
     if let Some(p) = &args.plot {
@@ -144,8 +159,10 @@ pub fn run(args: Args) -> CliResult<()> {
     let coherence: Vec<Vec<Vec<f64>>> = (0..6)
         .map(|o| (0..6).map(|i| frf.ordinary_coherence(o, i)).collect())
         .collect();
+    // JSON, CSV and plot are one set: staged, renamed together only when all are written.
+    let mut set = flexhex_io::output::Staged::new();
     write_doc(
-        &args.out,
+        &set.path(&args.out)?,
         &json!({
             "freq_hz": frf.freq_hz,
             "magnitude_db": mag,
@@ -164,7 +181,7 @@ pub fn run(args: Args) -> CliResult<()> {
                 ("coherence", &coherence),
             ],
         );
-        flexhex_io::output::write_atomic(p, t.as_bytes())?;
+        flexhex_io::output::write_atomic(&set.path(p)?, t.as_bytes())?;
     }
     if let Some(p) = &args.plot {
         let j = args.input - 1;
@@ -183,7 +200,7 @@ pub fn run(args: Args) -> CliResult<()> {
                 .collect()
         };
         write_svg(
-            p,
+            &set.path(p)?,
             &[
                 Panel {
                     title: format!("H1 from u{} to y", args.input),
@@ -206,6 +223,7 @@ pub fn run(args: Args) -> CliResult<()> {
             380,
         )?;
     }
+    set.commit()?;
     println!(
         "{} segments, {} frequencies -> {}",
         frf.segments(),

@@ -91,6 +91,13 @@ struct Report {
 /// Run `flexhex identify`.
 pub fn run(args: Args) -> CliResult<()> {
     let path = &args.data;
+    if let Some(out) = &args.out {
+        let mut inputs = vec![("--data", path.as_path())];
+        if let Some(m) = &args.map {
+            inputs.push(("--map", m.as_path()));
+        }
+        flexhex_io::output::refuse_same_path(&inputs, &[("--out", out.as_path())])?;
+    }
     let opts = ReadOptions {
         rate_hz: args.rate,
         columns: args.columns.clone(),

@@ -87,6 +87,11 @@ fn unit_tag(unit: &str, kind: &str) -> String {
 /// # Errors
 /// Bad data or arguments: [`CliError::Input`]; IO: [`CliError::Runtime`].
 pub fn run(args: Args) -> CliResult<()> {
+    let mut inputs = vec![("--data", args.data.as_path())];
+    if let Some(m) = &args.map {
+        inputs.push(("--map", m.as_path()));
+    }
+    flexhex_io::output::refuse_same_path(&inputs, &[("--out", args.out.as_path())])?;
     let d = flexhex_io::dataset::read(
         &args.data,
         &ReadOptions {

@@ -151,6 +151,10 @@ pub fn read_excitation(path: &Path) -> CliResult<ExcitationFile> {
 /// # Errors
 /// Bad arguments or files: [`CliError::Input`]; IO: [`CliError::Runtime`].
 pub fn run(args: Args) -> CliResult<()> {
+    flexhex_io::output::refuse_same_path(
+        &[("--excitation", args.excitation.as_path())],
+        &[("--out", args.out.as_path())],
+    )?;
     let hex = args.hexapod.load()?.hexapod;
     let ext = args.out.extension().and_then(|e| e.to_str()).unwrap_or("");
     if ext != "csv" && ext != "npy" {
