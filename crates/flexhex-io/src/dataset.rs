@@ -92,8 +92,12 @@ struct Layout {
 impl Layout {
     fn new(file: &Path, names: Vec<String>) -> Result<Self> {
         let mut slots = Vec::with_capacity(names.len());
+        // first column of each name: the duplicate check is linear (50,000 columns: was
+        // quadratic, seconds of CPU)
+        let mut first: std::collections::HashMap<&str, usize> =
+            std::collections::HashMap::with_capacity(names.len());
         for (c, name) in names.iter().enumerate() {
-            if let Some(prev) = names.iter().take(c).position(|n| n == name) {
+            if let Some(&prev) = first.get(name.as_str()) {
                 return Err(Error::input(format!(
                     "dataset {}: column {} \"{name}\" duplicates column {}",
                     file.display(),
@@ -101,6 +105,7 @@ impl Layout {
                     prev + 1
                 )));
             }
+            first.insert(name.as_str(), c);
             let find = |set: &[&str; 6]| set.iter().position(|s| s == name);
             slots.push(if name == TIME {
                 Slot::Time
@@ -683,29 +688,50 @@ fn read_npy(
     let mut tracker = Tracker::new(path, hdr.cols);
     let mut row_buf = vec![0.0f64; hdr.cols];
     let io = |e: std::io::Error| Error::input(format!("dataset {file}: read error: {e}"));
-    // C order: rows are contiguous. Fortran order: one buffered reader per column.
-    let mut col_readers: Vec<BufReader<File>> = Vec::new();
-    if hdr.fortran {
-        for c in 0..hdr.cols {
-            let mut fh = open(path)?;
-            fh.seek(SeekFrom::Start(hdr.data_offset + c as u64 * hdr.rows * 8))
-                .map_err(io)?;
-            col_readers.push(BufReader::with_capacity(1 << 14, fh));
-        }
-    }
+    // C order: rows are contiguous. Fortran order: blocks of rows, each column's part of a
+    // block read through one file handle (a handle per column ran out of file descriptors
+    // at 100,000 columns); a block holds at most 2^17 values (1 MiB).
+    let block_rows = if hdr.fortran {
+        ((1usize << 17) / hdr.cols.max(1)).max(1) as u64
+    } else {
+        1
+    };
+    let mut block: Vec<f64> = Vec::new();
+    let (mut block_start, mut block_len) = (0u64, 0u64);
     let mut b = [0u8; 8];
     for row in 1..=hdr.rows {
-        for (c, slot) in row_buf.iter_mut().enumerate() {
-            let r: &mut dyn Read = if hdr.fortran {
-                match col_readers.get_mut(c) {
-                    Some(r) => r,
-                    None => return Err(io(std::io::ErrorKind::UnexpectedEof.into())),
+        if hdr.fortran {
+            let r0 = row - 1;
+            if r0 >= block_start + block_len {
+                block_start = r0;
+                block_len = block_rows.min(hdr.rows - r0);
+                let n = block_len as usize;
+                block.clear();
+                block.resize(n * hdr.cols, 0.0);
+                let fh = first.get_mut();
+                let mut bytes = vec![0u8; n * 8];
+                for c in 0..hdr.cols {
+                    fh.seek(SeekFrom::Start(
+                        hdr.data_offset + (c as u64 * hdr.rows + r0) * 8,
+                    ))
+                    .map_err(io)?;
+                    fh.read_exact(&mut bytes).map_err(io)?;
+                    for (k, v) in bytes.chunks_exact(8).enumerate() {
+                        let mut a = [0u8; 8];
+                        a.copy_from_slice(v);
+                        block[c * n + k] = f64::from_le_bytes(a);
+                    }
                 }
-            } else {
-                &mut first
-            };
-            r.read_exact(&mut b).map_err(io)?;
-            *slot = f64::from_le_bytes(b);
+            }
+            let (n, k) = (block_len as usize, (r0 - block_start) as usize);
+            for (c, slot) in row_buf.iter_mut().enumerate() {
+                *slot = block[c * n + k];
+            }
+        } else {
+            for slot in row_buf.iter_mut() {
+                first.read_exact(&mut b).map_err(io)?;
+                *slot = f64::from_le_bytes(b);
+            }
         }
         let where_ = || format!("row {row}");
         let s = tracker.fill(&layout, row_buf.iter().map(|&v| Ok(v)), &where_)?;

@@ -13,6 +13,7 @@ mod golden;
 mod hardening;
 mod hardening_defects;
 mod hardening_outputs;
+mod hardening_wide_datasets;
 mod identify_cli;
 mod lti_norm_cli;
 mod mat_io;
