@@ -38,8 +38,9 @@ pub struct Args {
     /// u_i (1..6), in the order (output, input).
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<PathBuf>,
-    /// Also plot the Bode magnitude and coherence from input `--input` to all outputs.
-    #[arg(long)]
+    /// Also plot the Bode magnitude and coherence from input `--input` to all outputs, as SVG
+    /// (the name must end in `.svg`).
+    #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     /// Input channel (1..6) of the plot.
     #[arg(long, default_value_t = 1)]
@@ -91,6 +92,32 @@ pub fn run(args: Args) -> CliResult<()> {
             args.input
         )));
     }
+    {
+        let mut inputs = vec![("--data", args.data.as_path())];
+        for (f, p) in [("--map", &args.map), ("--decoupler", &args.decoupler)] {
+            if let Some(p) = p {
+                inputs.push((f, p.as_path()));
+            }
+        }
+        let mut outputs = vec![("--out", args.out.as_path())];
+        for (f, p) in [("--csv", &args.csv), ("--plot", &args.plot)] {
+            if let Some(p) = p {
+                outputs.push((f, p.as_path()));
+            }
+        }
+        flexhex_io::output::refuse_same_path(&inputs, &outputs)?;
+    }
+    // The plot is SVG: refuse a name that promises another format rather than write SVG
+    // bytes into it (a `.png` that no viewer opens).
+    if let Some(p) = &args.plot {
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !ext.eq_ignore_ascii_case("svg") {
+            return Err(CliError::input(format!(
+                "--plot {}: the plot is written as SVG; give a file name ending in .svg",
+                p.display()
+            )));
+        }
+    }
     let d = flexhex_io::dataset::read(
         &args.data,
         &flexhex_io::dataset::ReadOptions {
@@ -132,8 +159,10 @@ pub fn run(args: Args) -> CliResult<()> {
     let coherence: Vec<Vec<Vec<f64>>> = (0..6)
         .map(|o| (0..6).map(|i| frf.ordinary_coherence(o, i)).collect())
         .collect();
+    // JSON, CSV and plot are one set: staged, renamed together only when all are written.
+    let mut set = flexhex_io::output::Staged::new();
     write_doc(
-        &args.out,
+        &set.path(&args.out)?,
         &json!({
             "freq_hz": frf.freq_hz,
             "magnitude_db": mag,
@@ -152,7 +181,7 @@ pub fn run(args: Args) -> CliResult<()> {
                 ("coherence", &coherence),
             ],
         );
-        flexhex_io::output::write_atomic(p, t.as_bytes())?;
+        flexhex_io::output::write_atomic(&set.path(p)?, t.as_bytes())?;
     }
     if let Some(p) = &args.plot {
         let j = args.input - 1;
@@ -171,7 +200,7 @@ pub fn run(args: Args) -> CliResult<()> {
                 .collect()
         };
         write_svg(
-            p,
+            &set.path(p)?,
             &[
                 Panel {
                     title: format!("H1 from u{} to y", args.input),
@@ -194,6 +223,7 @@ pub fn run(args: Args) -> CliResult<()> {
             380,
         )?;
     }
+    set.commit()?;
     println!(
         "{} segments, {} frequencies -> {}",
         frf.segments(),
