@@ -3,10 +3,10 @@
 //! SVG per decoupler and `report.html`, from a [`Calibration`] of the library.
 
 use crate::error::{Error, Result};
-use flexhex::scenario::calibrate::{Calibration, Validation};
 use crate::output::{rows, write_atomic, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
 use crate::report::{Block, render};
+use flexhex::scenario::calibrate::{Calibration, Validation};
 use serde_json::json;
 use std::path::Path;
 
@@ -114,6 +114,7 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Resu
             log_x: true,
             log_y: false,
             series: mags,
+            bands: Vec::new(),
         },
         Panel {
             title: "coherence".into(),
@@ -122,6 +123,7 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Resu
             log_x: true,
             log_y: false,
             series: cohs,
+            bands: Vec::new(),
         },
     ];
     write_svg(path, &panels, 900, 380)

@@ -8,10 +8,10 @@
 
 use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
-use flexhex_io::calibrate_report::{title, write_report};
 use crate::progress::Bar;
 use flexhex::frf::WelchConfig;
 use flexhex::scenario::calibrate::{self, CHEN2002_COUNTERWEIGHT, MeasuredOptions};
+use flexhex_io::calibrate_report::{title, write_report};
 use flexhex_io::output::to_json;
 use std::path::PathBuf;
 

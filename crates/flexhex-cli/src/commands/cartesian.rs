@@ -323,6 +323,7 @@ fn run_verb(args: Args, verb: Verb) -> CliResult<()> {
                 log_x: true,
                 log_y: true,
                 series: norms,
+                bands: Vec::new(),
             },
             Panel {
                 title: format!("{name}: diagonal entries"),
@@ -331,6 +332,7 @@ fn run_verb(args: Args, verb: Verb) -> CliResult<()> {
                 log_x: true,
                 log_y: true,
                 series: diag,
+                bands: Vec::new(),
             },
         ],
         900,

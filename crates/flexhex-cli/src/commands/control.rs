@@ -39,11 +39,11 @@
 //! Errors name the TOML key and exit with status 2.
 
 use crate::error::{CliError, CliResult};
+use flexhex::Vector6;
 use flexhex::control::design::closed_loop_poles;
 use flexhex::control::{
     AntiWindup, ControllerOptions, DecoupledController, DiscreteCompensator, Margins, margins,
 };
-use flexhex::Vector6;
 use flexhex_io::csource::MAX_SECTIONS;
 use flexhex_io::design_file::{ChannelTable, DesignFile, channel_compensator};
 use flexhex_io::output::{rows, to_json};
@@ -435,6 +435,7 @@ fn robustness(
                     style: flexhex_io::plot::Style::Dashed,
                 },
             ],
+            bands: Vec::new(),
         };
         let mut alpha = vec![Series::line("multi-loop", f.clone(), multi.alpha.clone())];
         for (i, c) in single.iter().enumerate() {
@@ -458,6 +459,7 @@ fn robustness(
                     log_x: true,
                     log_y: true,
                     series: alpha,
+                    bands: Vec::new(),
                 },
             ],
             900,

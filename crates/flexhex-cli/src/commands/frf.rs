@@ -180,6 +180,7 @@ pub fn run(args: Args) -> CliResult<()> {
                     log_x: true,
                     log_y: false,
                     series: series(&|o, k| mag[o][j][k]),
+                    bands: Vec::new(),
                 },
                 Panel {
                     title: "coherence".into(),
@@ -188,6 +189,7 @@ pub fn run(args: Args) -> CliResult<()> {
                     log_x: true,
                     log_y: false,
                     series: series(&|o, k| coherence[o][j][k]),
+                    bands: Vec::new(),
                 },
             ],
             900,

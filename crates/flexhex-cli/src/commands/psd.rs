@@ -190,6 +190,7 @@ pub fn run(args: Args) -> CliResult<()> {
                     Series::line(c.name, x, y)
                 })
                 .collect(),
+            bands: Vec::new(),
         };
     write_svg(
         &args.out.join("psd.svg"),

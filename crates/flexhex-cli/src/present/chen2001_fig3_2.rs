@@ -73,6 +73,7 @@ fn panels(r: &Outcome, main_snr_db: f64) -> Vec<Panel> {
                 series("LS (symmetric Procrustes)", |e| &e.ls),
                 series("SPDE", |e| &e.spde),
             ],
+            bands: Vec::new(),
         });
     }
     let sweep =
@@ -93,6 +94,7 @@ fn panels(r: &Outcome, main_snr_db: f64) -> Vec<Panel> {
                         .collect(),
                     style: Style::Line,
                 }],
+                bands: Vec::new(),
             }
         };
     panels.push(sweep(

@@ -75,6 +75,7 @@ fn panels(r: &Outcome) -> Vec<Panel> {
                     series("LS (symmetric Procrustes)", |l| &l.sp, Style::Dashed),
                     series("SPDE", |l| &l.spde, Style::Line),
                 ],
+                bands: Vec::new(),
             });
         }
     }

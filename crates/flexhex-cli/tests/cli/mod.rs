@@ -14,6 +14,7 @@ mod identify_cli;
 mod lti_norm_cli;
 mod mat_io;
 mod mvs;
+mod plot_legends;
 mod prioritize;
 mod reproduce_chen2001_ch4_export_lti_norm;
 mod reproduce_chen2001_fig3_2;

@@ -85,7 +85,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             ("L_i", &s.sigma_l_i, Style::Line),
             ("L_o", &s.sigma_l_o, Style::Dashed),
         ] {
-            let label = format!("{label}: sigma_max {what}");
+            let label = format!("{label} {what}");
             series.push(Series {
                 label,
                 x: hz.clone(),
@@ -109,6 +109,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         log_x: true,
         log_y: true,
         series,
+        bands: Vec::new(),
     };
     write_svg(&args.out.join("ch4_loops.svg"), &[panel], 900, 450)?;
     write_json(&args.out.join("ch4.json"), &table)?;

@@ -52,6 +52,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             log_x: true,
             log_y: false,
             series: series(&|o, k| 20.0 * frf.h[k][(o, 0)].norm().log10()),
+            bands: Vec::new(),
         });
         panels.push(Panel {
             title: "coherence".into(),
@@ -60,6 +61,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             log_x: true,
             log_y: false,
             series: series(&|o, k| coh[o][k]),
+            bands: Vec::new(),
         });
     }
     let doc = json!({ "separation": table, "paper": "about 20 dB between the two channels over 1-20 Hz for the new method (Fig. 2.5); strong coupling with the J columns (Fig. 2.4)", "mp_identified_samples": res.identification_samples });

@@ -5,9 +5,9 @@
 
 use super::Args;
 use crate::error::{CliError, CliResult};
-use flexhex_io::calibrate_report::write_report;
 use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2002_decoupling::{Options, PAPER_CLAIMS, run as reproduce};
+use flexhex_io::calibrate_report::write_report;
 use flexhex_io::output::{to_json, write_json};
 
 /// Run the reproduction.

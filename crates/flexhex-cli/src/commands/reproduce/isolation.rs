@@ -59,6 +59,7 @@ fn panel(title: &str, y_label: &str, closed_label: &str, c: &SigmaCurves) -> Pan
         log_x: true,
         log_y: true,
         series,
+        bands: Vec::new(),
     }
 }
 
