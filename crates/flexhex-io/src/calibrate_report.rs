@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::output::{rows, write_atomic, write_json};
-use crate::plot::{Panel, Series, Style, write_svg};
+use crate::plot::{Band, Panel, Series, Style, write_svg};
 use crate::report::{Block, render};
 use flexhex::scenario::calibrate::{Calibration, Validation};
 use serde_json::json;
@@ -64,41 +64,220 @@ pub fn title(name: &str) -> &'static str {
     }
 }
 
+/// Coherence below which an off-diagonal estimate is drawn faint (not trusted as data).
+pub const LOW_COHERENCE: f64 = 0.2;
+
+/// What the report says about how the data were made: rows of (parameter, value), and the
+/// design hexapod for the 3-D view (`None`: no view).
+#[derive(Debug, Clone, Default)]
+pub struct ReportContext {
+    /// Experiment parameters (sample rate, excitation, record length, averages, window,
+    /// scenario), as (name, value with unit).
+    pub experiment: Vec<(String, String)>,
+    /// The design hexapod, drawn in 3-D with its modes.
+    pub hexapod: Option<flexhex::geometry::Hexapod>,
+}
+
+/// Welch averages of a record of `n` samples with segments of `nperseg` and the default
+/// half overlap.
+pub fn welch_averages(n: usize, nperseg: usize) -> usize {
+    let step = (nperseg - nperseg / 2).max(1);
+    if n < nperseg {
+        0
+    } else {
+        (n - nperseg) / step + 1
+    }
+}
+
+/// The experiment rows of a simulated calibration ([`flexhex::scenario::calibrate::Options`]).
+pub fn experiment_rows(o: &flexhex::scenario::calibrate::Options) -> Vec<(String, String)> {
+    let e = &o.excitation;
+    let n = o.welch.nperseg;
+    vec![
+        ("scenario".into(), "simulated calibration (Chen & McInroy 2002 Sec. IV): identification experiment, SPDE, three decouplers, one validation experiment each".into()),
+        ("plant".into(), format!("{:?}", o.plant)),
+        ("sample rate".into(), format!("{} Hz", e.rate_hz)),
+        ("excitation".into(), format!("six independent noise signals through order-{} Butterworth low-pass filters at {} Hz ({:?}) into the voice coils", e.order, e.cutoff_hz, e.amplitude)),
+        ("identification record".into(), format!("{} samples = {:.2} s", e.samples, e.samples as f64 / e.rate_hz)),
+        ("validation records".into(), format!("{} samples = {:.2} s each, {} N RMS on the largest motor force", o.validation_samples, o.validation_samples as f64 / e.rate_hz, o.validation_rms_n)),
+        ("FRF estimate".into(), format!("H1 (Welch), Hann window, {} samples per segment ({:.3} Hz resolution), {} overlap, {} averages per validation record", n, e.rate_hz / n as f64, o.welch.overlap.map_or("half".to_string(), |v| v.to_string()), welch_averages(o.validation_samples, n))),
+        ("metric band, channel".into(), format!("{}-{} Hz, channel {}", o.band_hz.0, o.band_hz.1, o.channel + 1)),
+        ("seeds".into(), format!("plant {}, excitation and noise {}", o.plant_seed, o.seed)),
+    ]
+}
+
+fn matrix_table(m: &nalgebra::Matrix6<f64>) -> Block {
+    Block::Table {
+        header: std::iter::once("row".to_string())
+            .chain((1..=6).map(|j| format!("col {j}")))
+            .collect(),
+        rows: (0..6)
+            .map(|i| {
+                std::iter::once(format!("{}", i + 1))
+                    .chain((0..6).map(|j| format!("{:.5}", m[(i, j)])))
+                    .collect()
+            })
+            .collect(),
+    }
+}
+
+/// Short name of a decoupler for legends.
+fn short(name: &str) -> &'static str {
+    match name {
+        "jacobian_transpose" => "J^T",
+        "design_similarity" => "design V",
+        _ => "identified V",
+    }
+}
+
+fn freq_keep(v: &Validation) -> Vec<usize> {
+    let f = &v.frf.freq_hz;
+    (0..f.len())
+        .filter(|&k| f[k] >= 1.0 && f[k] <= 400.0)
+        .collect()
+}
+
+/// The output other than `channel` with the largest mean magnitude over the band.
+fn largest_offdiag(v: &Validation, channel: usize, band: (f64, f64)) -> usize {
+    let f = &v.frf.freq_hz;
+    let mut best = (f64::NEG_INFINITY, if channel == 0 { 1 } else { 0 });
+    for out in (0..6).filter(|&o| o != channel) {
+        let db = v.frf.magnitude_db(out, channel);
+        let (mut s, mut n) = (0.0, 0usize);
+        for k in 0..f.len() {
+            if f[k] >= band.0 && f[k] <= band.1 && db[k].is_finite() {
+                s += db[k];
+                n += 1;
+            }
+        }
+        let m = if n > 0 {
+            s / n as f64
+        } else {
+            f64::NEG_INFINITY
+        };
+        if m > best.0 {
+            best = (m, out);
+        }
+    }
+    best.1
+}
+
+fn metric_band(band: (f64, f64)) -> Band {
+    Band {
+        x0: band.0,
+        x1: band.1,
+        label: format!("metric band {}-{} Hz", band.0, band.1),
+        masked: false,
+    }
+}
+
+const MAG_LABEL: &str = "magnitude |y_i / u_c| (dB re 1 N/N)";
+
+/// The paper's comparison figure (Chen & McInroy Figs. 2-4 on one set of axes): the studied
+/// channel and its largest off-diagonal output under each decoupler.
+fn comparison(path: &Path, cal: &Calibration) -> Result<()> {
+    let c = cal.channel;
+    let mut series = Vec::new();
+    for v in &cal.validations {
+        let keep = freq_keep(v);
+        let x: Vec<f64> = keep.iter().map(|&k| v.frf.freq_hz[k]).collect();
+        let own = v.frf.magnitude_db(c, c);
+        let j = largest_offdiag(v, c, cal.band_hz);
+        let off = v.frf.magnitude_db(j, c);
+        series.push(Series::line(
+            format!("{}: y{} (channel)", short(v.name), c + 1),
+            x.clone(),
+            keep.iter().map(|&k| own[k]).collect(),
+        ));
+        series.push(Series {
+            label: format!("{}: y{} (largest other)", short(v.name), j + 1),
+            x,
+            y: keep.iter().map(|&k| off[k]).collect(),
+            style: Style::Dashed,
+        });
+    }
+    let panel = Panel {
+        title: format!(
+            "u{} to y{} and its largest off-diagonal output under the three decouplers",
+            c + 1,
+            c + 1
+        ),
+        x_label: "frequency (Hz)".into(),
+        y_label: MAG_LABEL.replace("u_c", &format!("u_{}", c + 1)),
+        log_x: true,
+        log_y: false,
+        series,
+        bands: vec![metric_band(cal.band_hz)],
+    };
+    write_svg(path, &[panel], 900, 480)
+}
+
 /// Write the Bode magnitude + coherence figure of column `channel` of a validation.
 fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Result<()> {
     let f = &v.frf.freq_hz;
-    let keep: Vec<usize> = (0..f.len())
-        .filter(|&k| f[k] >= 1.0 && f[k] <= 400.0)
-        .collect();
+    let keep = freq_keep(v);
     let x: Vec<f64> = keep.iter().map(|&k| f[k]).collect();
     let mut mags = Vec::new();
+    let mut faint = Vec::new();
     let mut cohs = Vec::new();
     for out in 0..6 {
         let db = v.frf.magnitude_db(out, channel);
         let coh = v.frf.ordinary_coherence(out, channel);
-        let style = if out == channel {
-            Style::Markers
+        if out == channel {
+            mags.push(Series {
+                label: format!("y{} (channel)", out + 1),
+                x: x.clone(),
+                y: keep.iter().map(|&k| db[k]).collect(),
+                style: Style::Markers,
+            });
         } else {
-            Style::Line
-        };
-        let label = if out == channel {
-            format!("y{} (channel)", out + 1)
-        } else {
-            format!("y{}", out + 1)
-        };
-        mags.push(Series {
-            label: label.clone(),
-            x: x.clone(),
-            y: keep.iter().map(|&k| db[k]).collect(),
-            style,
-        });
+            let ok = |k: usize| coh[k] >= LOW_COHERENCE;
+            mags.push(Series::line(
+                format!("y{}", out + 1),
+                x.clone(),
+                keep.iter()
+                    .map(|&k| if ok(k) { db[k] } else { f64::NAN })
+                    .collect(),
+            ));
+            faint.push(Series {
+                label: if faint.is_empty() {
+                    format!("coherence < {LOW_COHERENCE} (not trusted)")
+                } else {
+                    String::new()
+                },
+                x: x.clone(),
+                y: keep
+                    .iter()
+                    .map(|&k| if ok(k) { f64::NAN } else { db[k] })
+                    .collect(),
+                style: Style::Faint,
+            });
+        }
         cohs.push(Series {
-            label,
+            label: if out == channel {
+                format!("y{} (channel)", out + 1)
+            } else {
+                format!("y{}", out + 1)
+            },
             x: x.clone(),
             y: keep.iter().map(|&k| coh[k]).collect(),
-            style,
+            style: if out == channel {
+                Style::Markers
+            } else {
+                Style::Line
+            },
         });
     }
+    mags.extend(faint);
+    cohs.push(Series {
+        label: format!("threshold {LOW_COHERENCE}"),
+        x: vec![
+            x.first().copied().unwrap_or(1.0),
+            x.last().copied().unwrap_or(400.0),
+        ],
+        y: vec![LOW_COHERENCE; 2],
+        style: Style::Faint,
+    });
     let panels = [
         Panel {
             title: format!(
@@ -110,23 +289,28 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Resu
                 band.1
             ),
             x_label: "frequency (Hz)".into(),
-            y_label: "magnitude (dB)".into(),
+            y_label: MAG_LABEL.replace("u_c", &format!("u_{}", channel + 1)),
             log_x: true,
             log_y: false,
             series: mags,
-            bands: Vec::new(),
+            bands: vec![metric_band(band)],
         },
         Panel {
-            title: "coherence".into(),
+            title: "ordinary coherence".into(),
             x_label: "frequency (Hz)".into(),
-            y_label: "coherence".into(),
+            y_label: "coherence (1)".into(),
             log_x: true,
             log_y: false,
             series: cohs,
-            bands: Vec::new(),
+            bands: vec![metric_band(band)],
         },
     ];
     write_svg(path, &panels, 900, 380)
+}
+
+fn read_back(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path)
+        .map_err(|e| Error::runtime(format!("cannot read back {}: {e}", path.display())))
 }
 
 /// Write the report directory: summary.json, one SVG per decoupler, report.html.
@@ -134,14 +318,89 @@ fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Resu
 /// # Errors
 /// IO failures ([`Error::Runtime`]).
 pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> Result<serde_json::Value> {
+    write_report_with(dir, cal, source, &ReportContext::default())
+}
+
+/// [`write_report`] with the experiment's parameters and the design hexapod (3-D view).
+///
+/// # Errors
+/// IO failures ([`Error::Runtime`]).
+pub fn write_report_with(
+    dir: &Path,
+    cal: &Calibration,
+    source: &str,
+    ctx: &ReportContext,
+) -> Result<serde_json::Value> {
     let s = summary(cal, source);
-    let mut blocks = vec![
-        Block::Text(format!(
-            "Source: {source}. Channel {} separation (|G_55| over the largest other output of column 5, dB, mean over {}-{} Hz) and RGA number (unit-free, 0 = perfectly decoupled) of three static decouplers of the dirty box (u -> y = T_y f_b).",
-            cal.channel + 1,
+    let ch = cal.channel + 1;
+    let sep = |n: &str| {
+        cal.validations
+            .iter()
+            .find(|v| v.name == n)
+            .map(|v| v.separation_db)
+    };
+    let verdict = match (
+        sep("jacobian_transpose"),
+        sep("design_similarity"),
+        sep("identified_similarity"),
+    ) {
+        (Some(j), Some(d), Some(i)) => format!(
+            "Verdict: channel {ch} stands {i:.1} dB above the largest other output with the identified V, {d:.1} dB with the design V and {j:.1} dB with J^T (mean over {}-{} Hz); the identified Mp gains {:.1} dB over the design model{}. {}",
             cal.band_hz.0,
-            cal.band_hz.1
+            cal.band_hz.1,
+            i - d,
+            cal.mp_relative_error.map_or(String::new(), |e| format!(
+                " and is within {:.2} % of the true Mp (the design model: {})",
+                100.0 * e,
+                cal.design_relative_error
+                    .map_or("n/a".into(), |d| format!("{:.2} %", 100.0 * d))
+            )),
+            if i > d && d > j {
+                "Same order as Chen & McInroy 2002 (Figs. 2-4: J^T barely separates channel 5, the design V about 10 dB, the identified V about 20 dB): identified V > design V > J^T."
+            } else if i > d && i > j {
+                "The identified V separates best, as in Chen & McInroy 2002 (Figs. 2-4), but the design V does not beat J^T here as it does in the paper."
+            } else {
+                "Unlike Chen & McInroy 2002 (Figs. 2-4), the identified V is not the best decoupler here."
+            }
+        ),
+        _ => "Verdict: not all three decouplers were validated.".into(),
+    };
+    let mut experiment = vec![
+        vec!["data source".to_string(), source.to_string()],
+        vec![
+            "samples used for identification".into(),
+            cal.samples.to_string(),
+        ],
+    ];
+    experiment.extend(
+        ctx.experiment
+            .iter()
+            .map(|(k, v)| vec![k.clone(), v.clone()]),
+    );
+    let mut blocks = vec![
+        Block::Html(format!("<p class=\"verdict\">{}</p>\n", esc(&verdict))),
+        Block::Heading("What was done".into()),
+        Block::Text(format!(
+            "Excite the six voice coils, record base forces f_b and payload strut-axis accelerations, identify the joint-space mass-inertia matrix Mp by SPDE, build three static decouplers from it, then measure the decoupled dirty box from u to y for each and report how well channel {ch} stands out."
         )),
+        Block::Table {
+            header: vec!["parameter".into(), "value".into()],
+            rows: experiment,
+        },
+        Block::Heading("Definitions".into()),
+        Block::Table {
+            header: vec!["term".into(), "meaning".into()],
+            rows: vec![
+                vec!["dirty box".into(), "the hexapod with its base free to move, seen from the motor forces f_m to the base (strut) forces f_b: f_b = Mp s^2 (Mp s^2 + B s + K)^-1 f_m (Chen & McInroy eq. 10 with q_s = 0, F_e = 0). The decoupled plant is u -> y with f_m = T_u u, y = T_y f_b.".into()],
+                vec!["decouplers".into(), "J^T: u = J^T f_m, y = J^T f_b (eqs. 17-18). V: u = V^T f_m, y = V^T f_b (eqs. 11-12) with V from the eigenvectors of Mp (eq. 5), Mp either the design model's or the identified one; with V, eq. (13) is diagonal: y'' + Lambda y' + Lambda y / alpha = u.".into()],
+                vec!["SPDE".into(), "Mp_hat = U Sigma_1^-1 V Sigma_2 V^T Sigma_1^-1 U^T (Chen & McInroy eq. 16), the SPD solution of X P X = Q with P = A^T A (accelerations), Q = B^T B (base forces), from f_b = Mp p_u'' (eq. 15).".into()],
+                vec!["separation".into(), format!("20 log10(|G_cc| / max_(i != c) |G_ic|) in dB for input channel c = {ch}, averaged over the metric band: how far the channel's own output stands above the largest other output. 20 dB = 10 times.")],
+                vec!["RGA number".into(), "|| RGA(G) - I ||_sum with RGA(G) = G .* G^-T, averaged over the band: 0 for a diagonal plant, independent of input and output scaling (unlike the separation).".into()],
+                vec!["Mp error".into(), "||Mp_hat - Mp_true||_F / ||Mp_true||_F (relative Frobenius error; only for simulated data, where Mp_true is known).".into()],
+                vec!["coherence".into(), format!("ordinary coherence |S_uy|^2 / (S_uu S_yy) of one input with one output (1 = linear, noise-free). All six inputs are excited at once, so the other five inputs count as noise in it: an off-diagonal output that is small relative to what the other inputs put into it has low coherence. Off-diagonal estimates with coherence below {LOW_COHERENCE} are drawn faint grey: they are not trusted as data.")],
+            ],
+        },
+        Block::Heading("Results".into()),
         Block::Table {
             header: vec![
                 "decoupler".into(),
@@ -183,19 +442,59 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> Result<serde
                     cal.coriolis
                         .map_or("n/a".into(), |c| format!("{:.3e}", c.coriolis_total)),
                 ],
+                vec![
+                    "SPDE condition numbers of A, B".into(),
+                    format!("{:.3e}, {:.3e}", cal.spde.diagnostics.condition_a, cal.spde.diagnostics.condition_b),
+                ],
             ],
         },
     ];
+    let cmp = dir.join("comparison.svg");
+    comparison(&cmp, cal)?;
+    blocks.push(Block::Heading(format!(
+        "Channel {ch} under the three decouplers (Chen & McInroy Figs. 2-4 on one set of axes)"
+    )));
+    blocks.push(Block::Figure {
+        svg: read_back(&cmp)?,
+        caption: format!("Solid: |y{ch}/u{ch}|, the channel; dashed: the other output with the largest mean magnitude over the metric band (shaded), for each decoupler. The gap between a solid line and its dashed line is the separation. Also written as comparison.svg."),
+    });
+    blocks.push(Block::Heading(
+        "Mass-inertia matrices (joint space, kg)".into(),
+    ));
+    blocks.push(Block::Text(
+        "Design Mp (from the design parameters, eq. 1.10 of Chen 2001):".into(),
+    ));
+    blocks.push(matrix_table(&cal.mp_design));
+    blocks.push(Block::Text("Identified Mp (SPDE, eq. 16). Standard errors are not available from one record: SPDE gives a point estimate (see reproduce chen2001-fig3.3 for its spread over experiments).".into()));
+    blocks.push(matrix_table(&nalgebra::Matrix6::from_fn(|i, j| {
+        cal.spde.x[(i, j)]
+    })));
+    if let Some(t) = &cal.mp_true {
+        blocks.push(Block::Text("True Mp of the simulated plant:".into()));
+        blocks.push(matrix_table(t));
+    }
     for v in &cal.validations {
         let path = dir.join(format!("{}.svg", v.name));
         figure(&path, v, cal.channel, cal.band_hz)?;
-        let svg = std::fs::read_to_string(&path)
-            .map_err(|e| Error::runtime(format!("cannot read back {}: {e}", path.display())))?;
         blocks.push(Block::Heading(title(v.name).into()));
         blocks.push(Block::Figure {
-            svg,
-            caption: format!("Bode magnitude and coherence from u{} to all six outputs; the channel's own output is drawn with crosses.", cal.channel + 1),
+            svg: read_back(&path)?,
+            caption: format!("Bode magnitude and ordinary coherence from u{ch} to all six outputs; the channel's own output is drawn with crosses, the metric band is shaded, off-diagonal estimates with coherence below {LOW_COHERENCE} are faint grey."),
         });
+    }
+    blocks.push(Block::Note(format!(
+        "Why the channel's own coherence dips near 20-30 Hz: there the suspension modes put the largest response of the other five inputs (all excited at once) into y{ch}; with ordinary (single-input) coherence that response counts as noise, so the coherence of the channel falls although the estimate of G_{ch}{ch} is not worse for it. The dip lies below the metric band. Above about 150 Hz the off-diagonal outputs are far below the channel and the other inputs' contribution dominates them, so their coherence drops below {LOW_COHERENCE}: those traces are the noise floor of the estimate, not coupling."
+    )));
+    if let Some(hex) = &ctx.hexapod {
+        match flexhex::model::scene::scene(hex) {
+            Ok(sc) => {
+                blocks.push(Block::Heading(
+                    "The design hexapod in 3-D and its modes".into(),
+                ));
+                blocks.push(Block::Html(crate::view3d::fragment("view3d", &sc)));
+            }
+            Err(e) => blocks.push(Block::Note(format!("No 3-D view: {e}"))),
+        }
     }
     write_json(&dir.join("summary.json"), &s)?;
     crate::output::write_doc(&dir.join("summary.mat"), &s)?;
@@ -204,4 +503,10 @@ pub fn write_report(dir: &Path, cal: &Calibration, source: &str) -> Result<serde
         render("flexhex calibration report", &blocks).as_bytes(),
     )?;
     Ok(s)
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }

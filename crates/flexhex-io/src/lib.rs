@@ -15,6 +15,7 @@
 //! | [`calibrate_report`] | | the calibration's `summary.json` and HTML report |
 //! | [`plot`], [`report`] | | SVG figures, self-contained HTML reports |
 //! | [`tables`] | prioritize weights (TOML), mvs profiles (CSV) | |
+//! | [`view3d`] | | the 3-D hexapod view with animated mode shapes (HTML) |
 //!
 //! Every error is an [`error::Error`]: `Input` (the user's file or value is wrong; the
 //! message names the field, the row or key, and the value; exit status 2 in the CLI) or
@@ -39,3 +40,4 @@ pub mod output;
 pub mod plot;
 pub mod report;
 pub mod tables;
+pub mod view3d;

@@ -316,6 +316,26 @@ struct Drawn {
     color: RGBColor,
     members: usize,
     pts: Vec<(f64, f64)>,
+    /// Runs of consecutive drawable points (a non-finite sample breaks a line).
+    runs: Vec<Vec<(f64, f64)>>,
+}
+
+/// Runs of consecutive drawable points of a series (non-finite or, on log axes, non-positive
+/// samples break the line).
+fn runs_of(s: &Series, log_x: bool, log_y: bool) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for (x, y) in s.x.iter().zip(&s.y) {
+        let ok = x.is_finite() && y.is_finite() && (!log_x || *x > 0.0) && (!log_y || *y > 0.0);
+        if ok {
+            if let Some(r) = runs.last_mut() {
+                r.push((*x, *y));
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
 }
 
 /// Finite points of a series (positive on log axes).
@@ -399,6 +419,7 @@ fn drawn_series(panel: &Panel, y_range: (f64, f64)) -> Vec<Drawn> {
             color,
             members: group.len(),
             pts: pts[i].clone(),
+            runs: runs_of(s, panel.log_x, panel.log_y),
         });
     }
     out
@@ -862,24 +883,25 @@ where
         .map_err(draw_err(path))?;
     for d in drawn {
         let color = d.color;
-        let pts = d.pts.clone();
-        match d.style {
-            Style::Line => chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(draw_err(path))?,
-            Style::Faint => chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(1)))
-                .map_err(draw_err(path))?,
-            Style::Dashed => chart
-                .draw_series(DashedLineSeries::new(pts, 6, 4, color.stroke_width(2)))
-                .map_err(draw_err(path))?,
-            Style::Markers => chart
-                .draw_series(
-                    pts.into_iter()
-                        .map(|p| Cross::new(p, 3, color.stroke_width(1))),
-                )
-                .map_err(draw_err(path))?,
-        };
+        for pts in d.runs.iter().cloned() {
+            match d.style {
+                Style::Line => chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                    .map_err(draw_err(path))?,
+                Style::Faint => chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(1)))
+                    .map_err(draw_err(path))?,
+                Style::Dashed => chart
+                    .draw_series(DashedLineSeries::new(pts, 6, 4, color.stroke_width(2)))
+                    .map_err(draw_err(path))?,
+                Style::Markers => chart
+                    .draw_series(
+                        pts.into_iter()
+                            .map(|p| Cross::new(p, 3, color.stroke_width(1))),
+                    )
+                    .map_err(draw_err(path))?,
+            };
+        }
     }
     Ok(())
 }

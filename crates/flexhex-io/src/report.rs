@@ -21,6 +21,10 @@ pub enum Block {
         /// Caption below the figure.
         caption: String,
     },
+    /// Raw HTML written as is (the caller escapes it), e.g. a [`crate::view3d::fragment`].
+    Html(String),
+    /// A note in a grey box (plain text).
+    Note(String),
 }
 
 fn escape(s: &str) -> String {
@@ -32,17 +36,20 @@ fn escape(s: &str) -> String {
 /// Render a report as one HTML page.
 pub fn render(title: &str, blocks: &[Block]) -> String {
     let mut h = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>\
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>{hook}\n<style>\
          body{{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}}\
          table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:4px 10px;text-align:right}}\
          th{{background:#eee}}td:first-child{{text-align:left}}figure{{margin:1em 0}}figcaption{{color:#555;font-size:90%}}\
-         svg{{max-width:100%;height:auto}}</style></head><body>\n<h1>{t}</h1>\n",
-        t = escape(title)
+         svg{{max-width:100%;height:auto}}.note{{background:#f4f4f4;border-left:4px solid #999;padding:6px 12px}}.verdict{{font-weight:bold}}</style></head><body>\n<h1>{t}</h1>\n",
+        t = escape(title),
+        hook = crate::view3d::ERROR_HOOK
     );
     for b in blocks {
         match b {
             Block::Heading(s) => h.push_str(&format!("<h2>{}</h2>\n", escape(s))),
             Block::Text(s) => h.push_str(&format!("<p>{}</p>\n", escape(s))),
+            Block::Html(s) => h.push_str(s),
+            Block::Note(s) => h.push_str(&format!("<p class=\"note\">{}</p>\n", escape(s))),
             Block::Table { header, rows } => {
                 h.push_str("<table><tr>");
                 for c in header {

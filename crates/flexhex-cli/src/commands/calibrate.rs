@@ -11,7 +11,9 @@ use crate::error::{CliError, CliResult};
 use crate::progress::Bar;
 use flexhex::frf::WelchConfig;
 use flexhex::scenario::calibrate::{self, CHEN2002_COUNTERWEIGHT, MeasuredOptions};
-use flexhex_io::calibrate_report::{title, write_report};
+use flexhex_io::calibrate_report::{
+    ReportContext, experiment_rows, title, welch_averages, write_report_with,
+};
 use flexhex_io::output::to_json;
 use std::path::PathBuf;
 
@@ -73,7 +75,7 @@ pub fn run(args: Args) -> CliResult<()> {
     }
     let t0 = std::time::Instant::now();
     let bar = Bar::new(args.json);
-    let (cal, source) = match &args.data {
+    let (cal, source, experiment) = match &args.data {
         Some(path) => {
             let rec = flexhex_io::dataset::read(
                 path,
@@ -95,7 +97,15 @@ pub fn run(args: Args) -> CliResult<()> {
             };
             let cal = calibrate::run_measured(&opts, &rec)
                 .map_err(|e| CliError::input(format!("--data {}: {e}", path.display())))?;
-            (cal, format!("measured dataset {}", path.display()))
+            let n = rec.t.len();
+            let rows = vec![
+                ("scenario".to_string(), "measured record: SPDE on the whole record, the three decouplers applied to the same record (no separate validation experiments)".to_string()),
+                ("sample rate".into(), format!("{} Hz", rec.rate_hz)),
+                ("excitation".into(), "as recorded (the motor forces fm1..fm6 of the file)".into()),
+                ("record length".into(), format!("{n} samples = {:.2} s", n as f64 / rec.rate_hz)),
+                ("FRF estimate".into(), format!("H1 (Welch), Hann window, {} samples per segment, half overlap, {} averages", args.nperseg, welch_averages(n, args.nperseg))),
+            ];
+            (cal, format!("measured dataset {}", path.display()), rows)
         }
         None => {
             let min = args.nperseg.checked_mul(4).ok_or_else(|| {
@@ -123,6 +133,7 @@ pub fn run(args: Args) -> CliResult<()> {
             sc.welch = WelchConfig::new(args.nperseg);
             let cal = calibrate::run(&sc, &bar)
                 .map_err(|e| CliError::input(format!("calibrate: {e}")))?;
+            let rows = experiment_rows(&sc);
             (
                 cal,
                 format!(
@@ -135,10 +146,15 @@ pub fn run(args: Args) -> CliResult<()> {
                     CHEN2002_COUNTERWEIGHT.position_p.z,
                     args.seed
                 ),
+                rows,
             )
         }
     };
-    let s = write_report(&args.out, &cal, &source)?;
+    let ctx = ReportContext {
+        experiment,
+        hexapod: Some(design.clone()),
+    };
+    let s = write_report_with(&args.out, &cal, &source, &ctx)?;
     if args.json {
         println!("{}", to_json(&s)?);
         return Ok(());

@@ -36,6 +36,10 @@ pub struct Args {
     /// log-spaced frequencies from a tenth of the lowest mode to ten times the highest.
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<std::path::PathBuf>,
+    /// Also write DIR/index.html: the hexapod in 3-D (drag to orbit) with an animation of
+    /// each natural mode and its frequency; a self-contained page (no network).
+    #[arg(long, value_name = "DIR")]
+    report: Option<std::path::PathBuf>,
     /// Also write the hexapod as a TOML config (explicit joints) to FILE.
     #[arg(long, value_name = "FILE")]
     save_config: Option<std::path::PathBuf>,
@@ -122,6 +126,14 @@ pub fn run(args: Args) -> CliResult<()> {
     let modes = model
         .modes()
         .map_err(|e| CliError::input(format!("modes: {e}")))?;
+    if let Some(dir) = &args.report {
+        let sc = flexhex::model::scene::scene(hex)
+            .map_err(|e| CliError::input(format!("--report: {e}")))?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::Runtime(format!("--report {}: {e}", dir.display())))?;
+        let page = flexhex_io::view3d::page(&format!("flexhex model: {} in 3-D", hex.name), &sc);
+        flexhex_io::output::write_atomic(&dir.join("index.html"), page.as_bytes())?;
+    }
     let (mp_eig, _) =
         sorted_eigen("Mp", &model.mp).map_err(|e| CliError::input(format!("Mp: {e}")))?;
     let (alpha, spread) = model.damping_ratio_spread();

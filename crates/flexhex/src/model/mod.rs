@@ -43,6 +43,8 @@
 //! the joint torques do not pass through it. With ideal joints `K_jl = 0` and every result is
 //! the one of Chen 2001.
 
+pub mod scene;
+
 use crate::Matrix6;
 use crate::geometry::{FlexureJoints, GeometryError, Hexapod};
 use crate::kinematics::{self, KinematicsError};

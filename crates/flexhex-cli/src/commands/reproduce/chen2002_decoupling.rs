@@ -7,7 +7,7 @@ use super::Args;
 use crate::error::{CliError, CliResult};
 use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2002_decoupling::{Options, PAPER_CLAIMS, run as reproduce};
-use flexhex_io::calibrate_report::write_report;
+use flexhex_io::calibrate_report::{ReportContext, experiment_rows, write_report_with};
 use flexhex_io::output::{to_json, write_json};
 
 /// Run the reproduction.
@@ -18,7 +18,12 @@ pub fn run(args: &Args) -> CliResult<()> {
     let cal = reproduce(&Options { seed: args.seed }, &NoProgress)
         .map_err(|e| CliError::input(format!("chen2002-decoupling: {e}")))?
         .calibration;
-    let mut s = write_report(&args.out, &cal, "reproduce chen2002-decoupling")?;
+    let sc = flexhex::scenario::calibrate::Options::chen2002(args.seed);
+    let ctx = ReportContext {
+        experiment: experiment_rows(&sc),
+        hexapod: Some(sc.design.clone()),
+    };
+    let mut s = write_report_with(&args.out, &cal, "reproduce chen2002-decoupling", &ctx)?;
     s["paper"] = PAPER_CLAIMS
         .iter()
         .map(|c| (c.decoupler.to_string(), serde_json::Value::from(c.claim)))
