@@ -81,6 +81,45 @@ pub fn render(title: &str, blocks: &[Block]) -> String {
     h
 }
 
+/// One file of a run, for [`index_page`].
+#[derive(Debug, Clone)]
+pub struct IndexEntry {
+    /// File name relative to the index page.
+    pub file: String,
+    /// `figure`, `table` or `page`.
+    pub kind: String,
+    /// The paper's claim this file bears on.
+    pub claim: String,
+    /// Our verdict (what the numbers say about the claim).
+    pub verdict: String,
+}
+
+/// An index page of a run's outputs: each figure (shown as an image) or table (linked) with
+/// the paper's claim and our verdict beside it.
+pub fn index_page(title: &str, about: &str, entries: &[IndexEntry]) -> String {
+    let mut h = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>{hook}\n<style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}}table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:6px 10px;vertical-align:top;text-align:left}}th{{background:#eee}}img{{max-width:420px;height:auto;border:1px solid #ddd}}</style></head><body>\n<h1>{t}</h1>\n<p>{a}</p>\n<table><tr><th>output</th><th>the paper's claim</th><th>our verdict</th></tr>\n",
+        t = escape(title),
+        a = escape(about),
+        hook = crate::view3d::ERROR_HOOK
+    );
+    for e in entries {
+        let f = escape(&e.file);
+        let cell = if e.kind == "figure" {
+            format!("<a href=\"{f}\"><img src=\"{f}\" alt=\"{f}\"></a><br>{f}")
+        } else {
+            format!("<a href=\"{f}\">{f}</a> ({})", escape(&e.kind))
+        };
+        h.push_str(&format!(
+            "<tr><td>{cell}</td><td>{}</td><td>{}</td></tr>\n",
+            escape(&e.claim),
+            escape(&e.verdict)
+        ));
+    }
+    h.push_str("</table>\n</body></html>\n");
+    h
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

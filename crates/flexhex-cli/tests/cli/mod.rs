@@ -1,6 +1,7 @@
 //! The `flexhex` binary: flags, exit codes, files written, messages.
 
 mod analysis;
+mod browser;
 mod calibrate;
 mod control;
 mod control_c_step;
