@@ -435,6 +435,7 @@ fn robustness(
                     style: flexhex_io::plot::Style::Dashed,
                 },
             ],
+            bands: Vec::new(),
         };
         let mut alpha = vec![Series::line("multi-loop", f.clone(), multi.alpha.clone())];
         for (i, c) in single.iter().enumerate() {
@@ -458,6 +459,7 @@ fn robustness(
                     log_x: true,
                     log_y: true,
                     series: alpha,
+                    bands: Vec::new(),
                 },
             ],
             900,

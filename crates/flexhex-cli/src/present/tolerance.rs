@@ -94,6 +94,7 @@ fn panels(r: &Outcome) -> Vec<Panel> {
             y_label: y_label.into(),
             log_x: false,
             log_y: false,
+            bands: Vec::new(),
             series: vec![
                 Series {
                     label: "5 %".into(),

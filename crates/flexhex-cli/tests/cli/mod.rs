@@ -1,6 +1,7 @@
 //! The `flexhex` binary: flags, exit codes, files written, messages.
 
 mod analysis;
+mod browser;
 mod calibrate;
 mod control;
 mod control_c_step;
@@ -19,6 +20,7 @@ mod ingest_csv;
 mod lti_norm_cli;
 mod mat_io;
 mod mvs;
+mod plot_legends;
 mod prioritize;
 mod reproduce_chen2001_ch4_export_lti_norm;
 mod reproduce_chen2001_fig3_2;

@@ -2,5 +2,6 @@
 
 mod foundation;
 mod lti_norm_scaling;
+mod model_scene;
 mod prioritized;
 mod spde;
