@@ -1,7 +1,8 @@
 //! Arguments shared by the verbs: `--preset/--config` and `--plant`.
 
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
 use flexhex_io::config::{Loaded, load_file, preset};
+use nalgebra::Point3;
 use std::path::PathBuf;
 
 /// `--preset NAME | --config FILE` (exactly one; default `uw`).
@@ -10,7 +11,8 @@ pub struct HexapodArgs {
     /// Built-in hexapod: uw (default), cubic.
     #[arg(long, conflicts_with = "config")]
     pub preset: Option<String>,
-    /// A TOML file describing the hexapod (see examples/uw.toml).
+    /// A TOML file describing the hexapod: every key, unit and frame in
+    /// docs/hexapod-toml.md; `flexhex init` writes a commented template.
     #[arg(long)]
     pub config: Option<PathBuf>,
 }
@@ -46,4 +48,22 @@ impl HexapodArgs {
             (None, None) => preset("uw"),
         }
     }
+}
+
+/// Parse a point flag `X,Y,Z` (m).
+///
+/// # Errors
+/// [`CliError::Input`] naming `flag` unless three finite numbers.
+pub fn parse_point(flag: &str, s: &str) -> CliResult<Point3<f64>> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| CliError::input(format!("{flag}: {s:?} is not three numbers X,Y,Z")))?;
+    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+        return Err(CliError::input(format!(
+            "{flag}: {s:?} must be three finite numbers X,Y,Z (m)"
+        )));
+    }
+    Ok(Point3::new(v[0], v[1], v[2]))
 }

@@ -31,6 +31,8 @@ struct Cli {
 }
 
 /// The verbs.
+// Parsed once per run: the size of `calibrate`'s many options does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Geometry, Jacobian, Mp, modes, precondition checks.
@@ -70,6 +72,8 @@ enum Command {
     /// Strut stroke for a mobility box (Jacobian and exact IK), reachable mobility, joint
     /// angles and a conditioning map.
     Stroke(commands::stroke::Args),
+    /// Write a commented hexapod TOML template (keys: docs/hexapod-toml.md).
+    Init(commands::init::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -119,6 +123,7 @@ fn main() {
         Command::Psd(a) => commands::psd::run(a),
         Command::Merge(a) => commands::merge::run(a),
         Command::Stroke(a) => commands::stroke::run(a),
+        Command::Init(a) => commands::init::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

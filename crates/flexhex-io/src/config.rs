@@ -14,6 +14,7 @@
 
 use crate::error::{Error, Result};
 use flexhex::geometry::{CubicDesign, Hexapod, RigidBody, Strut, cubic_hexapod};
+use flexhex::scenario::calibrate::Spec;
 use nalgebra::{Matrix3, Point3, Vector3};
 use serde::Deserialize;
 use std::path::Path;
@@ -24,6 +25,8 @@ pub struct Loaded {
     pub hexapod: Hexapod,
     /// Warnings (e.g. principal moments violating the triangle inequality).
     pub warnings: Vec<String>,
+    /// The `[calibrate]` table (every part unset when absent or for a preset).
+    pub calibrate: Spec,
 }
 
 /// A built-in preset by name.
@@ -43,7 +46,11 @@ pub fn preset(name: &str) -> Result<Loaded> {
         .iter()
         .map(ToString::to_string)
         .collect();
-    Ok(Loaded { hexapod, warnings })
+    Ok(Loaded {
+        hexapod,
+        warnings,
+        calibrate: Spec::default(),
+    })
 }
 
 #[derive(Deserialize, Debug)]
@@ -54,6 +61,103 @@ struct ConfigFile {
     cubic: Option<CubicTable>,
     payload: PayloadTable,
     struts: StrutTable,
+    calibrate: Option<CalibrateTable>,
+}
+
+/// The `[calibrate]` table: the calibration experiment's parts (docs/hexapod-toml.md).
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct CalibrateTable {
+    rate_hz: Option<f64>,
+    excitation_rms: Option<f64>,
+    cutoff_hz: Option<f64>,
+    samples: Option<usize>,
+    validation_samples: Option<usize>,
+    nperseg: Option<usize>,
+    counterweight_mass: Option<f64>,
+    counterweight_position: Option<Vec<f64>>,
+    spread: Option<f64>,
+    stroke: Option<f64>,
+    dac_range: Option<f64>,
+    force_range: Option<f64>,
+    acc_range: Option<f64>,
+    force_noise: Option<f64>,
+    acc_noise: Option<f64>,
+    band_hz: Option<Vec<f64>>,
+    channel: Option<usize>,
+    channels: Option<Vec<usize>>,
+}
+
+/// A 1-based channel number (1..=6) as a 0-based index.
+///
+/// # Errors
+/// [`Error::Input`] naming `key` and the value.
+pub fn channel_index(key: &str, c: usize) -> Result<usize> {
+    if (1..=6).contains(&c) {
+        Ok(c - 1)
+    } else {
+        Err(Error::input(format!(
+            "{key} must be a channel 1..=6, got {c}"
+        )))
+    }
+}
+
+/// A band `[low, high]` (Hz).
+///
+/// # Errors
+/// [`Error::Input`] naming `key` unless two finite values `0 <= low < high`.
+pub fn band(key: &str, v: &[f64]) -> Result<(f64, f64)> {
+    match v {
+        [lo, hi] if lo.is_finite() && hi.is_finite() && *lo >= 0.0 && hi > lo => Ok((*lo, *hi)),
+        _ => Err(Error::input(format!(
+            "{key} must be [low, high] in Hz with 0 <= low < high, got {v:?}"
+        ))),
+    }
+}
+
+impl CalibrateTable {
+    fn spec(&self) -> Result<Spec> {
+        let f = |key: &str, v: Option<f64>| v.map(|x| finite(key, x)).transpose();
+        Ok(Spec {
+            rate_hz: f("calibrate.rate_hz", self.rate_hz)?,
+            excitation_rms_n: f("calibrate.excitation_rms", self.excitation_rms)?,
+            cutoff_hz: f("calibrate.cutoff_hz", self.cutoff_hz)?,
+            samples: self.samples,
+            validation_samples: self.validation_samples,
+            nperseg: self.nperseg,
+            counterweight_mass: f("calibrate.counterweight_mass", self.counterweight_mass)?,
+            counterweight_position_p: self
+                .counterweight_position
+                .as_ref()
+                .map(|v| vec3("calibrate.counterweight_position", v).map(|p| [p.x, p.y, p.z]))
+                .transpose()?,
+            spread_scale: f("calibrate.spread", self.spread)?,
+            stroke_m: f("calibrate.stroke", self.stroke)?,
+            dac_range_n: f("calibrate.dac_range", self.dac_range)?,
+            force_range_n: f("calibrate.force_range", self.force_range)?,
+            acc_range: f("calibrate.acc_range", self.acc_range)?,
+            force_noise_rms_n: f("calibrate.force_noise", self.force_noise)?,
+            acc_noise_rms: f("calibrate.acc_noise", self.acc_noise)?,
+            band_hz: self
+                .band_hz
+                .as_ref()
+                .map(|v| band("calibrate.band_hz", v))
+                .transpose()?,
+            channel: self
+                .channel
+                .map(|c| channel_index("calibrate.channel", c))
+                .transpose()?,
+            channels: self
+                .channels
+                .as_ref()
+                .map(|cs| {
+                    cs.iter()
+                        .map(|&c| channel_index("calibrate.channels", c))
+                        .collect::<Result<Vec<_>>>()
+                })
+                .transpose()?,
+        })
+    }
 }
 
 #[derive(Deserialize, Debug)]
@@ -80,11 +184,112 @@ struct PayloadTable {
     inertia: Vec<Vec<f64>>,
 }
 
-#[derive(Deserialize, Debug)]
-#[serde(untagged)]
+/// A strut property: one number (all six struts) or a list of six.
+#[derive(Debug)]
 enum PerStrut {
     One(f64),
     Six(Vec<f64>),
+}
+
+impl<'de> Deserialize<'de> for PerStrut {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = PerStrut;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number (all six struts) or a list of six numbers, e.g. 20e6 or [1e5, 1e5, 1e5, 1e5, 1e5, 1e5]")
+            }
+            fn visit_f64<E>(self, v: f64) -> std::result::Result<PerStrut, E> {
+                Ok(PerStrut::One(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> std::result::Result<PerStrut, E> {
+                Ok(PerStrut::One(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> std::result::Result<PerStrut, E> {
+                Ok(PerStrut::One(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> std::result::Result<PerStrut, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = a.next_element::<Number>()? {
+                    v.push(x.0);
+                }
+                Ok(PerStrut::Six(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A number that may be written as a TOML integer or float.
+struct Number(f64);
+
+impl<'de> Deserialize<'de> for Number {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Number;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E>(self, v: f64) -> std::result::Result<Number, E> {
+                Ok(Number(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> std::result::Result<Number, E> {
+                Ok(Number(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> std::result::Result<Number, E> {
+                Ok(Number(v as f64))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Plausibility warnings of a parsed hexapod (never errors): strut lengths outside
+/// 1 mm..10 m, coordinates that look like millimetres, a payload density implausible for
+/// the size of its joint circle.
+pub fn plausibility(hex: &Hexapod) -> Vec<String> {
+    let mut w = Vec::new();
+    for (i, l) in hex.home_lengths().iter().enumerate() {
+        if !(1e-3..=10.0).contains(l) {
+            w.push(format!(
+                "strut {} is {l} m long (outside 1 mm..10 m): is the geometry in metres?",
+                i + 1
+            ));
+            break;
+        }
+    }
+    let pts: Vec<Point3<f64>> = hex
+        .base_b
+        .iter()
+        .copied()
+        .chain(hex.payload_home_b())
+        .collect();
+    let radius = pts
+        .iter()
+        .map(|p| (p.x * p.x + p.y * p.y).sqrt())
+        .fold(0.0, f64::max);
+    if pts.iter().all(|p| p.coords.amax() > 1.0) {
+        w.push(format!(
+            "every joint coordinate exceeds 1 m in magnitude (joint circle radius {radius} m): millimetres typed as metres?"
+        ));
+    }
+    let lengths = hex.home_lengths();
+    let height = lengths.iter().sum::<f64>() / 6.0;
+    let volume = std::f64::consts::PI * radius * radius * height.max(radius * 0.1);
+    if volume > 0.0 {
+        let density = hex.payload.mass / volume;
+        if !(10.0..=30_000.0).contains(&density) {
+            w.push(format!(
+                "payload mass {} kg is implausible for a joint circle of radius {radius:.4} m (density {density:.3e} kg/m^3 of that cylinder, outside 10..30000)",
+                hex.payload.mass
+            ));
+        }
+    }
+    w
 }
 
 #[derive(Deserialize, Debug)]
@@ -288,13 +493,20 @@ pub fn parse(text: &str, origin: &str) -> Result<Loaded> {
         }
     };
     flexhex::kinematics::check_home(&hexapod).map_err(geometry_err)?;
+    let calibrate = match &cfg.calibrate {
+        Some(t) => t.spec()?,
+        None => Spec::default(),
+    };
+    let mut warnings: Vec<String> = validation
+        .warnings
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    warnings.extend(plausibility(&hexapod));
     Ok(Loaded {
         hexapod,
-        warnings: validation
-            .warnings
-            .iter()
-            .map(ToString::to_string)
-            .collect(),
+        calibrate,
+        warnings,
     })
 }
 
@@ -410,6 +622,13 @@ mod tests {
             (
                 good.replace("[base]", "[base]\ncolour = 1"),
                 "unknown field `colour`",
+            ),
+            (
+                good.replace(
+                    "stiffness = [100000.0, 100000.0, 100000.0, 100000.0, 100000.0, 100000.0]",
+                    "stiffness = \"20e6\"",
+                ),
+                "a number (all six struts) or a list of six numbers",
             ),
             (
                 good.replace(

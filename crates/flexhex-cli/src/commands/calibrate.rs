@@ -5,13 +5,17 @@
 //! (design `uw`, true plant with the counterweight removed plus manufacturing variances,
 //! nonlinear plant, measurement chain). With `--data FILE` it skips the simulation and
 //! calibrates from a measured dataset (channels `fm1..6`, `fb1..6`, `acc1..6`).
+//!
+//! Any other hexapod gets an experiment derived from its modes (rules in
+//! `flexhex::scenario::calibrate::spec`, docs/hexapod-toml.md); each part is set by the
+//! `[calibrate]` table of the hexapod TOML or by a flag here (a flag wins).
 
 use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
-use flexhex_io::calibrate_report::{title, write_report};
 use crate::progress::Bar;
-use flexhex::frf::WelchConfig;
-use flexhex::scenario::calibrate::{self, CHEN2002_COUNTERWEIGHT, MeasuredOptions};
+use flexhex::scenario::calibrate::{self, MeasuredOptions, Spec};
+use flexhex::sim::ManufacturingSpread;
+use flexhex_io::calibrate_report::{title, write_report};
 use flexhex_io::output::to_json;
 use std::path::PathBuf;
 
@@ -25,9 +29,60 @@ pub struct Args {
     /// simulating.
     #[arg(long)]
     pub data: Option<PathBuf>,
-    /// Sample rate of `--data` (Hz), if the file does not give it.
+    /// Sample rate (Hz): of `--data` if the file does not give it; of the simulated
+    /// experiment otherwise (default: 5000 for uw, else 40 x the highest mode rounded up to
+    /// 1, 2 or 5 x 10^k).
     #[arg(long)]
     pub rate: Option<f64>,
+    /// RMS of each voice-coil excitation (N) (default: 4 for uw, else sized so the pilot
+    /// run's peaks are 1/4 of the DAC, ADC and stroke ranges).
+    #[arg(long, value_name = "N")]
+    pub excitation_rms: Option<f64>,
+    /// Excitation low-pass cutoff (Hz) (default: 80 for uw, else 2 x the highest mode).
+    #[arg(long, value_name = "HZ")]
+    pub cutoff: Option<f64>,
+    /// Samples of each validation experiment (default: 131072 for uw, else 16 x nperseg).
+    #[arg(long)]
+    pub validation_samples: Option<usize>,
+    /// Counterweight taken off the true plant (kg, 0 for none) (default: 1.5 for uw, else
+    /// 12.5 % of the payload mass).
+    #[arg(long, value_name = "KG")]
+    pub counterweight_mass: Option<f64>,
+    /// Counterweight position in {P} relative to the design centre of mass, `x,y,z` (m).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub counterweight_position: Option<String>,
+    /// Scale of the typical manufacturing spread (0 = a perfect plant, 1 = typical, default 1).
+    #[arg(long, value_name = "SCALE")]
+    pub spread: Option<f64>,
+    /// Strut stroke (m) (default: 0.025 in for uw, else 0.5 % of the strut length).
+    #[arg(long, value_name = "M")]
+    pub stroke: Option<f64>,
+    /// DAC half range (N), default 100.
+    #[arg(long, value_name = "N")]
+    pub dac_range: Option<f64>,
+    /// Base-force ADC half range (N), default 200.
+    #[arg(long, value_name = "N")]
+    pub force_range: Option<f64>,
+    /// Accelerometer ADC half range (m/s^2), default 50.
+    #[arg(long, value_name = "M/S2")]
+    pub acc_range: Option<f64>,
+    /// Base-force noise RMS (N), default 0.005.
+    #[arg(long, value_name = "N")]
+    pub force_noise: Option<f64>,
+    /// Accelerometer noise RMS (m/s^2), default 0.002.
+    #[arg(long, value_name = "M/S2")]
+    pub acc_noise: Option<f64>,
+    /// Validation band `LO,HI` (Hz) (default: 30,100 for uw, else 1.5 x the lowest mode to
+    /// 2.25 x the highest, the UW band's ratios).
+    #[arg(long, value_name = "LO,HI", value_delimiter = ',')]
+    pub band: Option<Vec<f64>>,
+    /// The studied channel 1..6 of `separation_db` (default: 5 for uw, else the reported
+    /// channel the design-V decoupler separates worst).
+    #[arg(long)]
+    pub channel: Option<usize>,
+    /// The reported channels, e.g. `1,2,3` (default all six).
+    #[arg(long, value_delimiter = ',')]
+    pub channels: Option<Vec<usize>>,
     /// Channel map of a MAT-file dataset: TOML lines `column = "path in the file"`, e.g.
     /// `acc1 = "exp.Y(3).Data"` (dSPACE ControlDesk recordings).
     #[arg(long, value_name = "FILE.toml")]
@@ -42,12 +97,17 @@ pub struct Args {
     /// Plant standing in for the hardware.
     #[arg(long, value_enum, default_value_t = PlantArg::Nonlinear)]
     pub plant: PlantArg,
-    /// Samples of the identification experiment.
-    #[arg(long, default_value_t = 262_144)]
-    pub samples: usize,
-    /// Welch segment length of the validation FRFs.
-    #[arg(long, default_value_t = 8192)]
-    pub nperseg: usize,
+    /// Samples of the identification experiment (default: 262144 for uw, else 32 x nperseg).
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Welch segment length of the validation FRFs (default: 8192 for uw, else the power of
+    /// two giving a resolution of 1/32 of the lowest mode, the UW ratio).
+    #[arg(long)]
+    pub nperseg: Option<usize>,
+    /// Accept a `--data` record with more clipped samples than the limit (0.1 % of a
+    /// channel's samples at its extreme values); reported as a warning.
+    #[arg(long)]
+    pub allow_clipping: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -58,17 +118,60 @@ pub struct Args {
 /// validation copies, rounded up to 400 B.
 const CALIBRATE_BYTES_PER_SAMPLE: u64 = 400;
 
+/// The parts set by flags.
+fn flag_spec(args: &Args) -> CliResult<Spec> {
+    use flexhex_io::config::{band, channel_index};
+    Ok(Spec {
+        rate_hz: if args.data.is_some() { None } else { args.rate },
+        excitation_rms_n: args.excitation_rms,
+        cutoff_hz: args.cutoff,
+        samples: args.samples,
+        validation_samples: args.validation_samples,
+        nperseg: args.nperseg,
+        counterweight_mass: args.counterweight_mass,
+        counterweight_position_p: match &args.counterweight_position {
+            Some(s) => {
+                let p = crate::args::parse_point("--counterweight-position", s)?;
+                Some([p.x, p.y, p.z])
+            }
+            None => None,
+        },
+        spread_scale: args.spread,
+        stroke_m: args.stroke,
+        dac_range_n: args.dac_range,
+        force_range_n: args.force_range,
+        acc_range: args.acc_range,
+        force_noise_rms_n: args.force_noise,
+        acc_noise_rms: args.acc_noise,
+        band_hz: args.band.as_ref().map(|v| band("--band", v)).transpose()?,
+        channel: args
+            .channel
+            .map(|c| channel_index("--channel", c))
+            .transpose()?,
+        channels: args
+            .channels
+            .as_ref()
+            .map(|cs| {
+                cs.iter()
+                    .map(|&c| channel_index("--channels", c))
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .transpose()?,
+    })
+}
+
 /// Run `flexhex calibrate`.
 ///
 /// # Errors
 /// Bad arguments, data or geometry: [`CliError::Input`]; IO: [`CliError::Runtime`].
 pub fn run(args: Args) -> CliResult<()> {
-    let design = args.hexapod.load()?.hexapod;
+    let loaded = args.hexapod.load()?;
+    let design = loaded.hexapod;
+    let spec = loaded.calibrate.overlay(&flag_spec(&args)?);
     let plant = args.plant.kind();
-    if args.nperseg < 64 {
+    if let Some(n) = spec.nperseg.filter(|&n| n < 64) {
         return Err(CliError::input(format!(
-            "--nperseg must be at least 64, got {}",
-            args.nperseg
+            "--nperseg must be at least 64, got {n}"
         )));
     }
     let t0 = std::time::Instant::now();
@@ -89,50 +192,66 @@ pub fn run(args: Args) -> CliResult<()> {
                     path.display()
                 )));
             }
-            let opts = MeasuredOptions {
-                welch: WelchConfig::new(args.nperseg),
-                ..MeasuredOptions::new(design.clone())
-            };
+            let mut opts = MeasuredOptions::for_hexapod(design.clone())
+                .map_err(|e| CliError::input(format!("calibrate: {e}")))?;
+            opts.nperseg = spec.nperseg;
+            opts.allow_clipping = args.allow_clipping;
+            if let Some(b) = spec.band_hz {
+                opts.band_hz = b;
+            }
+            if let Some(c) = spec.channel {
+                opts.channel = c;
+                opts.worst_channel = false;
+            }
+            if let Some(cs) = &spec.channels {
+                opts.channels = cs.clone();
+            }
             let cal = calibrate::run_measured(&opts, &rec)
                 .map_err(|e| CliError::input(format!("--data {}: {e}", path.display())))?;
             (cal, format!("measured dataset {}", path.display()))
         }
         None => {
-            let min = args.nperseg.checked_mul(4).ok_or_else(|| {
-                CliError::input(format!(
-                    "--nperseg {}: 4 x --nperseg overflows",
-                    args.nperseg
-                ))
-            })?;
-            if args.samples < min {
-                return Err(CliError::input(format!(
-                    "--samples must be at least 4 x --nperseg = {}, got {}",
-                    min, args.samples
-                )));
+            if let (Some(n), Some(s)) = (spec.nperseg, spec.samples) {
+                let min = n.checked_mul(4).ok_or_else(|| {
+                    CliError::input(format!("--nperseg {n}: 4 x --nperseg overflows"))
+                })?;
+                if s < min {
+                    return Err(CliError::input(format!(
+                        "--samples must be at least 4 x --nperseg = {min}, got {s}"
+                    )));
+                }
             }
-            crate::budget::check_memory(
-                "--samples",
-                args.samples as u64,
-                CALIBRATE_BYTES_PER_SAMPLE,
-                "sample",
-            )?;
-            let mut sc = calibrate::Options::chen2002(args.seed);
-            sc.design = design.clone();
-            sc.plant = plant;
-            sc.excitation.samples = args.samples;
-            sc.welch = WelchConfig::new(args.nperseg);
+            let sc = spec
+                .resolve(&design, plant, args.seed)
+                .map_err(|e| CliError::input(format!("calibrate: {e}")))?;
+            for (flag, n) in [
+                ("--samples", sc.excitation.samples),
+                ("--validation-samples", sc.validation_samples),
+            ] {
+                crate::budget::check_memory(flag, n as u64, CALIBRATE_BYTES_PER_SAMPLE, "sample")?;
+            }
             let cal = calibrate::run(&sc, &bar)
                 .map_err(|e| CliError::input(format!("calibrate: {e}")))?;
+            let error = match &sc.counterweight_removed {
+                Some(cw) => format!(
+                    "a {} kg counterweight at ({}, {}, {}) m in {{P}} removed",
+                    cw.mass, cw.position_p.x, cw.position_p.y, cw.position_p.z
+                ),
+                None => "no counterweight removed".to_string(),
+            };
+            let spread = if sc.spread == ManufacturingSpread::typical() {
+                "typical manufacturing variances".to_string()
+            } else if sc.spread == ManufacturingSpread::default() {
+                "no manufacturing variances".to_string()
+            } else {
+                "scaled manufacturing variances".to_string()
+            };
             (
                 cal,
                 format!(
-                    "simulated {} plant: design {}, true plant with a {} kg counterweight at ({}, {}, {}) m in {{P}} removed and typical manufacturing variances (seed {})",
+                    "simulated {} plant: design {}, true plant with {error} and {spread} (seed {})",
                     plant.name(),
                     design.name,
-                    CHEN2002_COUNTERWEIGHT.mass,
-                    CHEN2002_COUNTERWEIGHT.position_p.x,
-                    CHEN2002_COUNTERWEIGHT.position_p.y,
-                    CHEN2002_COUNTERWEIGHT.position_p.z,
                     args.seed
                 ),
             )
@@ -147,8 +266,8 @@ pub fn run(args: Args) -> CliResult<()> {
     println!(
         "channel {} separation over {}-{} Hz, and RGA number:",
         cal.channel + 1,
-        cal.band_hz.0,
-        cal.band_hz.1
+        hz(cal.band_hz.0),
+        hz(cal.band_hz.1),
     );
     for v in &cal.validations {
         println!(
@@ -156,6 +275,28 @@ pub fn run(args: Args) -> CliResult<()> {
             title(v.name),
             v.separation_db,
             v.rga_number
+        );
+    }
+    let list = |c: &[usize]| {
+        c.iter()
+            .map(|c| (c + 1).to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    println!(
+        "worst of the reported channels {} (dB): {}",
+        list(&cal.channels),
+        cal.validations
+            .iter()
+            .map(|v| format!("{} {:.1}", v.name, cal.worst_reported_db(v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    if let Some(se) = &cal.mp_standard_error {
+        println!(
+            "Mp standard error (batch means, {} segments): largest entry {:.2e} kg",
+            se.segments,
+            se.se.amax()
         );
     }
     if let Some(e) = cal.mp_relative_error {
@@ -166,9 +307,23 @@ pub fn run(args: Args) -> CliResult<()> {
     }
     println!("saturation count: {}", s["saturation_count"]);
     println!(
+        "Welch: nperseg {} ({} averages)",
+        cal.welch_nperseg, cal.welch_averages
+    );
+    for w in &cal.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
         "report: {} (finished in {:.1} s)",
         args.out.join("report.html").display(),
         t0.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// A frequency for a message: up to four decimals, trailing zeros dropped (`30`, `342.76`).
+fn hz(x: f64) -> String {
+    let s = format!("{x:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
 }

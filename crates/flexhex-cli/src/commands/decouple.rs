@@ -1,10 +1,11 @@
 //! `flexhex decouple`: decoupling transforms and coupling metrics; export as JSON, CSV or a
 //! C header for a real-time target.
 
-use crate::args::HexapodArgs;
+use crate::args::{HexapodArgs, parse_point};
 use crate::error::{CliError, CliResult};
 use flexhex::decouple::{DecoupleOptions, Method, coupling, decouple, pointing, pointing_jacobian};
 use flexhex::model::{JointSpaceModel, Problem};
+use flexhex::scenario::calibrate::{derived_band_hz, is_paper_design};
 use flexhex_io::output::{rows, to_json, write_atomic};
 use nalgebra::DMatrix;
 use serde_json::json;
@@ -21,9 +22,16 @@ pub struct Args {
     /// quiet (payload motion p_s) or dirty (base forces f_b); pointing methods use chi_a.
     #[arg(long, value_enum, default_value_t = ProblemName::Dirty)]
     problem: ProblemName,
-    /// Band of the coupling metrics (Hz).
-    #[arg(long, num_args = 2, value_names = ["LO", "HI"], default_values_t = [30.0, 100.0])]
-    band: Vec<f64>,
+    /// Band of the coupling metrics (Hz) (default: 30 100 for uw, else 1.5 x the lowest
+    /// mode to 2.25 x the highest, as `calibrate`).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
+    band: Option<Vec<f64>>,
+    /// Reference point `X,Y,Z` (m, in {P}: relative to the centre of mass, {B} axes at home)
+    /// of the Cartesian channels of the Jacobian methods (jacobian-transpose,
+    /// jacobian-inverse, pointing-jacobian); default the centre of mass. The joint-space
+    /// methods do not depend on it.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    about: Option<String>,
     /// Decoupling frequency of the svd method (Hz).
     #[arg(long, default_value_t = 60.0)]
     svd_freq: f64,
@@ -158,9 +166,23 @@ fn csv_form(e: &Exported) -> String {
 /// Bad arguments, a violated precondition: [`CliError::Input`]; IO: [`CliError::Runtime`].
 pub fn run(args: Args) -> CliResult<()> {
     let loaded = args.hexapod.load()?;
-    let model = JointSpaceModel::new(&loaded.hexapod)
+    let mut model = JointSpaceModel::new(&loaded.hexapod)
         .map_err(|e| CliError::input(format!("model: {e}")))?;
-    let (lo, hi) = (args.band[0], args.band[1]);
+    let about = match &args.about {
+        Some(s) => Some(parse_point("--about", s)?),
+        None => None,
+    };
+    if let Some(p) = &about {
+        let hex = &loaded.hexapod;
+        model.jacobian = flexhex::kinematics::jacobian_about(hex, &hex.home_bp, p)
+            .map_err(|e| CliError::input(format!("--about: {e}")))?;
+    }
+    let (lo, hi) = match &args.band {
+        Some(b) => (b[0], b[1]),
+        None if is_paper_design(&loaded.hexapod) => (30.0, 100.0),
+        None => derived_band_hz(&loaded.hexapod)
+            .map_err(|e| CliError::input(format!("band from the modes: {e}")))?,
+    };
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
         return Err(CliError::input(format!(
             "--band: need 0 < LO < HI, got {lo} {hi}"
@@ -247,6 +269,7 @@ pub fn run(args: Args) -> CliResult<()> {
         "input_transform": rows(&exported.input_transform),
         "output_transform": rows(&exported.output_transform),
         "band_hz": [lo, hi],
+        "about_p": about.map(|p| [p.x, p.y, p.z]),
         "separation_db": sep,
         "rga_number": rga,
         "warnings": warnings,

@@ -4,6 +4,7 @@
 
 use crate::error::{CliError, CliResult};
 use flexhex::Matrix6;
+use flexhex::data::quality;
 use flexhex::frf::{WelchConfig, h1_record};
 use flexhex_io::output::write_doc;
 use flexhex_io::plot::{Panel, Series, Style, write_svg};
@@ -26,9 +27,14 @@ pub struct Args {
     /// Decoupler JSON (`input_transform`, `output_transform`, 6x6 rows).
     #[arg(long)]
     decoupler: Option<PathBuf>,
-    /// Welch segment length.
-    #[arg(long, default_value_t = 4096)]
-    nperseg: usize,
+    /// Welch segment length (default: the largest power of two up to 4096 giving 15
+    /// averages of the record, stated in the output).
+    #[arg(long)]
+    nperseg: Option<usize>,
+    /// Accept a record with more clipped samples than the limit (0.1 % of a channel's
+    /// samples at its extreme values); reported as a warning.
+    #[arg(long)]
+    allow_clipping: bool,
     /// Output: JSON, or a MAT-file if it ends in `.mat` (`freq_hz` 1 x F, `magnitude_db`,
     /// `phase_deg` and `coherence` 6 x 6 x F doubles indexed (output, input, frequency)).
     #[arg(long)]
@@ -121,8 +127,21 @@ pub fn run(args: Args) -> CliResult<()> {
     let tu_inv = tu
         .try_inverse()
         .ok_or_else(|| CliError::input("--decoupler: input_transform is singular"))?;
-    let frf = h1_record(&d, &tu_inv, &ty, &WelchConfig::new(args.nperseg))
-        .map_err(|e| CliError::input(format!("--data {}: {e}", args.data.display())))?;
+    let bad =
+        |e: &dyn std::fmt::Display| CliError::input(format!("--data {}: {e}", args.data.display()));
+    let report = quality::assess(&d);
+    let warnings = report.gate(args.allow_clipping).map_err(|e| bad(&e))?;
+    let nperseg = match args.nperseg {
+        Some(n) => n,
+        None => quality::adaptive_nperseg(d.len(), 4096).map_err(|e| bad(&e))?,
+    };
+    if nperseg >= 2 {
+        quality::check_averages(d.len(), nperseg).map_err(|e| bad(&e))?;
+    }
+    let frf = h1_record(&d, &tu_inv, &ty, &WelchConfig::new(nperseg)).map_err(|e| bad(&e))?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     let mag: Vec<Vec<Vec<f64>>> = (0..6)
         .map(|o| (0..6).map(|i| frf.magnitude_db(o, i)).collect())
         .collect();
@@ -140,6 +159,9 @@ pub fn run(args: Args) -> CliResult<()> {
             "phase_deg": phase,
             "coherence": coherence,
             "segments": frf.segments(),
+            "nperseg": nperseg,
+            "saturation_count": "unknown",
+            "warnings": warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
             "decoupler": args.decoupler.as_ref().map(|p| p.display().to_string()),
         }),
     )?;
@@ -157,7 +179,7 @@ pub fn run(args: Args) -> CliResult<()> {
     if let Some(p) = &args.plot {
         let j = args.input - 1;
         let keep: Vec<usize> = (1..frf.freq_hz.len())
-            .filter(|&k| frf.freq_hz[k] <= d.rate_hz / 10.0)
+            .filter(|&k| frf.freq_hz[k] <= d.rate_hz / 2.0)
             .collect();
         let x: Vec<f64> = keep.iter().map(|&k| frf.freq_hz[k]).collect();
         let series = |f: &dyn Fn(usize, usize) -> f64| -> Vec<Series> {
@@ -195,7 +217,7 @@ pub fn run(args: Args) -> CliResult<()> {
         )?;
     }
     println!(
-        "{} segments, {} frequencies -> {}",
+        "nperseg {nperseg}: {} segments, {} frequencies -> {}",
         frf.segments(),
         frf.freq_hz.len(),
         args.out.display()

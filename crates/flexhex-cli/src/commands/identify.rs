@@ -6,8 +6,11 @@
 //! `f_b = Mp p_u` (Chen & McInroy eq. (15)) is `A Mp ~ B`.
 
 use crate::error::{CliError, CliResult};
+use flexhex::data::quality::QualityMonitor;
+use flexhex::identify::uncertainty::DEFAULT_SEGMENTS;
 use flexhex::identify::{
-    Diagnostics, Gram, IdentifyError, ols, spde, spde_rank_deficient, symmetric_procrustes,
+    Diagnostics, Gram, IdentifyError, SegmentedGram, ols, spde, spde_rank_deficient,
+    symmetric_procrustes,
 };
 use flexhex_io::dataset::{ReadOptions, for_each_sample};
 use flexhex_io::output::{rows, to_json, write_doc};
@@ -65,6 +68,10 @@ pub struct Args {
     /// `acc1 = "exp.Y(3).Data"` (dSPACE ControlDesk recordings).
     #[arg(long, value_name = "FILE.toml")]
     pub map: Option<PathBuf>,
+    /// Accept a record with more clipped samples than the limit (0.1 % of a channel's
+    /// samples at its extreme values); reported as a warning.
+    #[arg(long)]
+    pub allow_clipping: bool,
 }
 
 /// The JSON result of `flexhex identify`.
@@ -86,6 +93,17 @@ struct Report {
     eigenvalues: Vec<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     rank: Option<usize>,
+    /// Batch-means standard error of each entry of `estimate` (kg; independent segments of
+    /// the record, `flexhex::identify::uncertainty`); absent for a record too short to split.
+    standard_error: Option<Vec<Vec<f64>>>,
+    /// Segments of the standard error.
+    standard_error_segments: Option<usize>,
+    /// Saturation counts of a measured file: unknown (the gates below look for clipping).
+    saturation_count: &'static str,
+    /// Data-quality warnings (clipping below the limit or allowed, low SNR).
+    warnings: Vec<String>,
+    /// Per channel: clipped fraction and the first-difference SNR bound (dB).
+    data_quality: Vec<serde_json::Value>,
 }
 
 /// Run `flexhex identify`.
@@ -98,7 +116,20 @@ pub fn run(args: Args) -> CliResult<()> {
     };
     let lib = |e: IdentifyError| CliError::input(format!("identify {}: {e}", path.display()));
     let mut gram = Gram::new(6).map_err(lib)?;
-    let summary = for_each_sample(path, &opts, |s| gram.push_sample(s).map_err(lib))?;
+    let mut monitor = QualityMonitor::new();
+    let mut segments = SegmentedGram::new(6).map_err(lib)?;
+    let summary = for_each_sample(path, &opts, |s| {
+        monitor.push(s);
+        segments.push_sample(s).map_err(lib)?;
+        gram.push_sample(s).map_err(lib)
+    })?;
+    let quality = monitor.report();
+    let warnings = quality
+        .gate(args.allow_clipping)
+        .map_err(|e| CliError::input(format!("identify {}: {e}", path.display())))?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     let (x, sym, d, rank): (_, _, Diagnostics, _) = match args.method {
         Method::Spde => {
             let e = spde(&gram).map_err(lib)?;
@@ -117,7 +148,20 @@ pub fn run(args: Args) -> CliResult<()> {
             (e.x, Some(rows(&e.symmetric)), e.diagnostics, None)
         }
     };
+    let method = args.method;
+    let se = segments
+        .standard_errors(DEFAULT_SEGMENTS, |g| {
+            Ok(match method {
+                Method::Spde => spde(g)?.x,
+                Method::SpdeRankDeficient => spde_rank_deficient(g)?.x,
+                Method::Sp => symmetric_procrustes(g)?.x,
+                Method::Ls => ols(g)?.x,
+            })
+        })
+        .map_err(lib)?;
     let report = Report {
+        standard_error: se.as_ref().map(|e| rows(&e.se)),
+        standard_error_segments: se.as_ref().map(|e| e.segments),
         method: args.method.name(),
         data: path.display().to_string(),
         estimate: rows(&x),
@@ -130,6 +174,20 @@ pub fn run(args: Args) -> CliResult<()> {
         area_criterion: d.area_criterion,
         eigenvalues: d.eigenvalues,
         rank,
+        saturation_count: "unknown",
+        warnings: warnings.iter().map(ToString::to_string).collect(),
+        data_quality: quality
+            .channels
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "channel": c.channel,
+                    "clipped": c.clipped,
+                    "clip_fraction": c.clip_fraction,
+                    "snr_db_lower_bound": c.snr_db,
+                })
+            })
+            .collect(),
     };
     if let Some(out) = &args.out {
         write_doc(out, &report)?;
@@ -150,6 +208,13 @@ fn print_table(r: &Report) {
     for row in &r.estimate {
         let cells: Vec<String> = row.iter().map(|v| format!("{v:>11.5}")).collect();
         println!("  {}", cells.join(" "));
+    }
+    if let (Some(se), Some(k)) = (&r.standard_error, r.standard_error_segments) {
+        println!("standard error (kg, batch means over {k} segments):");
+        for row in se {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:>11.2e}")).collect();
+            println!("  {}", cells.join(" "));
+        }
     }
     let ev: Vec<String> = r.eigenvalues.iter().map(|v| format!("{v:.5}")).collect();
     println!("eigenvalues        {}", ev.join(", "));

@@ -8,6 +8,7 @@ pub mod excite;
 pub mod fmu;
 pub mod frf;
 pub mod identify;
+pub mod init;
 pub mod lti;
 pub mod merge;
 pub mod model;

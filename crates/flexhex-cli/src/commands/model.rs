@@ -2,6 +2,8 @@
 //! compliance, and the precondition checks of the decoupling methods.
 
 use crate::args::HexapodArgs;
+/// `X,Y,Z` (m) of a point flag (now in [`crate::args`], shared by the verbs).
+pub use crate::args::parse_point;
 use crate::error::{CliError, CliResult};
 use flexhex::Matrix6;
 use flexhex::decouple::check_proportional;
@@ -39,24 +41,6 @@ pub struct Args {
     /// Also write the hexapod as a TOML config (explicit joints) to FILE.
     #[arg(long, value_name = "FILE")]
     save_config: Option<std::path::PathBuf>,
-}
-
-/// Parse `X,Y,Z` (metres).
-///
-/// # Errors
-/// [`CliError::Input`] naming the flag and value.
-pub fn parse_point(flag: &str, s: &str) -> CliResult<Point3<f64>> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| CliError::input(format!("{flag}: {s:?} is not three numbers X,Y,Z")))?;
-    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-        return Err(CliError::input(format!(
-            "{flag}: {s:?} must be three finite numbers X,Y,Z (m)"
-        )));
-    }
-    Ok(Point3::new(v[0], v[1], v[2]))
 }
 
 fn offdiag_rel(m: &Matrix6) -> f64 {

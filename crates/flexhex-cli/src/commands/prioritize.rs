@@ -24,9 +24,16 @@ use std::path::PathBuf;
 /// Arguments of `flexhex prioritize`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The manipulator: fsm (Chen 2001 Sec. 5.3 mirror) or uw (UW hexapod).
-    #[arg(long, value_enum)]
-    pub model: ModelName,
+    /// The manipulator: fsm (Chen 2001 Sec. 5.3 mirror) or uw (UW hexapod); or give a
+    /// hexapod with --preset/--config instead.
+    #[arg(long, value_enum, conflicts_with_all = ["preset", "config"])]
+    pub model: Option<ModelName>,
+    /// A built-in hexapod (`fsm` is the mirror), as --model.
+    #[arg(long, conflicts_with = "config")]
+    pub preset: Option<String>,
+    /// A hexapod TOML file (docs/hexapod-toml.md).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
     /// An actuator failure, torque:N or position:N (N = 1..4 for fsm, 1..6 for uw);
     /// repeatable.
     #[arg(long = "failure")]
@@ -186,7 +193,24 @@ fn print_table(cases: &[Case]) {
 /// [`CliError::Input`] for an unknown model or objective, a malformed failure, a weights
 /// file that cannot be read or has the wrong shapes, or weights a theorem rejects.
 pub fn run(args: Args) -> CliResult<()> {
-    let model = load_model(args.model)?;
+    let model = match (&args.model, &args.preset, &args.config) {
+        (Some(m), _, _) => load_model(*m)?,
+        (None, Some(p), None) if p == "fsm" => load_model(ModelName::Fsm)?,
+        (None, Some(p), None) if p == "uw" => load_model(ModelName::Uw)?,
+        (None, None, None) => {
+            return Err(CliError::input(
+                "give --model fsm|uw, --preset NAME or --config FILE",
+            ));
+        }
+        (None, preset, config) => {
+            let loaded = crate::args::HexapodArgs {
+                preset: preset.clone(),
+                config: config.clone(),
+            }
+            .load()?;
+            Model::hexapod(&loaded.hexapod).map_err(cli_error)?
+        }
+    };
     let objective = parse_objective(args.objective);
     let failures = args
         .failures

@@ -18,10 +18,15 @@
 //!   constant memory ([`crate::identify::Gram::push_sample`]); [`Record::sample`] gives the
 //!   rows of a record.
 //!
+//! * [`quality`]: clipping, dead channels, an SNR bound and the Welch segment length a
+//!   record supports (the gates a measured record passes before identification).
+//!
 //! Simulation-only truth (noise-free signals, strut extensions) is not part of a record: it
 //! is [`crate::sim::ExperimentTruth`], next to the record in [`crate::sim::Experiment`].
 
 use crate::{Matrix6, Vector6};
+
+pub mod quality;
 
 /// Errors of a record: a channel it lacks or channels of unequal length.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -16,7 +16,8 @@
 //!
 //! Each returns a named struct with the estimate and [`Diagnostics`] (samples, condition
 //! numbers of `A^T A` and `B^T B`, residual `||A X - B||_F`, area criterion, eigenvalues).
-//! [`monte_carlo`] runs seeded, thread-count-independent experiments for comparing them.
+//! [`uncertainty`] gives batch-means standard errors per entry from independent segments of
+//! the record. [`monte_carlo`] runs seeded, thread-count-independent experiments for comparing them.
 //!
 //! The Gram formulation squares the conditioning: `cond(A^T A) = cond(A)^2`. Data matrices
 //! whose singular values fall below `sqrt(n eps)` of the largest ([`rank_tolerance`]) are
@@ -26,6 +27,7 @@ mod error;
 mod estimate;
 mod gram;
 pub mod monte_carlo;
+pub mod uncertainty;
 
 pub use error::IdentifyError;
 pub use estimate::{
@@ -33,3 +35,4 @@ pub use estimate::{
     spde, spde_rank_deficient, symmetric_procrustes,
 };
 pub use gram::{Gram, GramMatrices};
+pub use uncertainty::{SegmentedGram, StandardErrors};

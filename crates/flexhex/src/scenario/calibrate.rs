@@ -19,7 +19,13 @@
 //!   differs).
 //!
 //! Channel separation and the RGA number are those of [`crate::decouple::Coupling`], taken
-//! from the estimated FRF over the band (default 30-100 Hz, channel 5, as the paper).
+//! from the estimated FRF over the band (30-100 Hz, channel 5, as the paper, for `uw`).
+//!
+//! Any other hexapod: [`Spec::resolve`] derives the experiment from its modes (band, cutoff,
+//! rate, record length, excitation level, design error; the rules are in [`spec`]) and each
+//! part can be set. Every channel's separation is computed (`separation_all_db`); the
+//! studied channel is then by default the reported channel the design-V decoupler separates
+//! worst.
 //!
 //! Progress: [`run`] reports three stages to a [`Progress`] (`identification experiment`,
 //! `SPDE estimate of Mp`, `validation experiments` of 3 units); [`run_measured`] is quick
@@ -27,11 +33,14 @@
 
 use super::{Progress, ScenarioError};
 use crate::Matrix6;
+use crate::data::quality::{self, QualityError, QualityReport, QualityWarning};
 use crate::data::{ClipCounts, Record, transform};
 use crate::decouple::{DecoupleError, DecoupleOptions, Method, coupling, decouple};
 use crate::frf::{FrfError, WelchConfig, h1_record};
 use crate::geometry::Hexapod;
-use crate::identify::{Gram, IdentifyError, SpdeEstimate, spde, symmetric_procrustes};
+use crate::identify::{
+    Gram, IdentifyError, SegmentedGram, SpdeEstimate, StandardErrors, spde, symmetric_procrustes,
+};
 use crate::lti::FreqResponse;
 use crate::model::{JointSpaceModel, ModelError, Problem};
 use crate::signal::SignalError;
@@ -41,6 +50,9 @@ use crate::sim::{
     perturb, run_experiment, run_experiment_with_truth, with_point_mass,
 };
 use nalgebra::{DMatrix, Point3};
+
+pub mod spec;
+pub use spec::{Spec, derived_band_hz, is_paper_design};
 
 /// Errors of the calibration pipeline (each names the step that failed).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -63,6 +75,9 @@ pub enum CalibrateError {
     /// The frequency-response estimate failed.
     #[error("frequency response: {0}")]
     Frf(#[from] FrfError),
+    /// The measured record failed a data-quality gate (clipping, a dead channel, too short).
+    #[error("data quality: {0}")]
+    Quality(#[from] QualityError),
     /// A parameter of the scenario is out of range.
     #[error("{field} must be {requirement}, got {value}")]
     Parameter {
@@ -96,6 +111,7 @@ impl From<CalibrateError> for ScenarioError {
             CalibrateError::Decouple(_) => "decoupling",
             CalibrateError::Model(_) => "model",
             CalibrateError::Frf(_) => "frequency response",
+            CalibrateError::Quality(_) => "data quality",
         };
         ScenarioError::step(step)(e)
     }
@@ -129,6 +145,12 @@ pub struct Options {
     pub band_hz: (f64, f64),
     /// The channel whose separation is reported (0-based; 4 is the paper's channel 5).
     pub channel: usize,
+    /// When `true`, the studied channel is instead the reported channel (of `channels`) that
+    /// the design-V decoupler separates worst (`channel` is then ignored).
+    pub worst_channel: bool,
+    /// The channels reported (0-based; every one of `separation_all_db` is computed, these
+    /// are the ones a face shows and whose worst is studied). The paper's: all six.
+    pub channels: Vec<usize>,
     /// Seed of the excitations and sensor noise.
     pub seed: u64,
 }
@@ -172,6 +194,8 @@ impl Options {
             welch: WelchConfig::new(8192),
             band_hz: (30.0, 100.0),
             channel: 4,
+            worst_channel: false,
+            channels: (0..6).collect(),
             seed,
         }
     }
@@ -195,23 +219,53 @@ pub struct MeasuredOptions {
     /// The design model (what the engineer believes): `J`, and the design `Mp` of the
     /// J^T and design-V decouplers.
     pub design: Hexapod,
-    /// Welch segmenting of the FRF estimates.
-    pub welch: WelchConfig,
+    /// Welch segment length of the FRF estimates (50 % overlap, mean removed); `None`:
+    /// [`quality::adaptive_nperseg`] of the record, capped at the paper's 8192.
+    pub nperseg: Option<usize>,
+    /// Accept a record clipped beyond [`quality::CLIP_FRACTION_LIMIT`] (a warning then).
+    pub allow_clipping: bool,
     /// Band of the coupling metrics (Hz).
     pub band_hz: (f64, f64),
     /// The channel whose separation is reported (0-based; 4 is the paper's channel 5).
     pub channel: usize,
+    /// As [`Options::worst_channel`].
+    pub worst_channel: bool,
+    /// As [`Options::channels`].
+    pub channels: Vec<usize>,
 }
 
 impl MeasuredOptions {
-    /// The paper's setting for `design`: `nperseg` 8192, channel 5 over 30-100 Hz.
+    /// The paper's setting for `design`: channel 5 over 30-100 Hz, `nperseg` adapted to
+    /// the record (8192, the paper's, for a record of 69,632 samples or more).
     pub fn new(design: Hexapod) -> Self {
         Self {
             design,
-            welch: WelchConfig::new(8192),
+            nperseg: None,
+            allow_clipping: false,
             band_hz: (30.0, 100.0),
             channel: 4,
+            worst_channel: false,
+            channels: (0..6).collect(),
         }
+    }
+
+    /// The setting derived from the hexapod ([`Spec::resolve`]'s rules): the paper's
+    /// [`MeasuredOptions::new`] for the `uw` preset; otherwise the band of [`derived_band_hz`]
+    /// and the worst reported channel.
+    ///
+    /// # Errors
+    /// [`CalibrateError::Model`] if the design has no modes.
+    pub fn for_hexapod(design: Hexapod) -> Result<Self, CalibrateError> {
+        if is_paper_design(&design) {
+            return Ok(Self::new(design));
+        }
+        let band_hz = derived_band_hz(&design)?;
+        Ok(Self {
+            band_hz,
+            channel: 0,
+            worst_channel: true,
+            ..Self::new(design)
+        })
     }
 }
 
@@ -233,6 +287,9 @@ pub struct Validation {
     pub separation_all_db: Vec<f64>,
     /// RGA number, mean over the band.
     pub rga_number: f64,
+    /// Mean over the band of each output's multiple coherence with the six inputs (6); a
+    /// channel below [`quality::COHERENCE_LIMIT`] has an unreliable separation.
+    pub coherence_band_mean: Vec<f64>,
     /// Saturation counts of the validation experiment (`None` for measured data: no
     /// separate experiment was run).
     pub saturation: Option<ClipCounts>,
@@ -249,6 +306,9 @@ pub struct Calibration {
     pub spde: SpdeEstimate,
     /// The symmetric Procrustes estimate (for comparison).
     pub sp: DMatrix<f64>,
+    /// Batch-means standard errors of the SPDE estimate per entry (kg;
+    /// [`identify_with_errors`]).
+    pub mp_standard_error: Option<StandardErrors>,
     /// `||Mp_hat - Mp_true||_F / ||Mp_true||_F` (`None` for measured data).
     pub mp_relative_error: Option<f64>,
     /// `||Mp_design - Mp_true||_F / ||Mp_true||_F` (`None` for measured data).
@@ -266,6 +326,30 @@ pub struct Calibration {
     pub band_hz: (f64, f64),
     /// The reported channel (0-based).
     pub channel: usize,
+    /// The channels reported (0-based, ascending).
+    pub channels: Vec<usize>,
+    /// Undamped natural frequencies of the design model (Hz, ascending).
+    pub design_modes_hz: [f64; 6],
+    /// Welch segment length of the validation FRFs and the averages it gave (of the
+    /// identification record for measured data, of a validation experiment otherwise).
+    pub welch_nperseg: usize,
+    /// Welch averages (50 % overlap).
+    pub welch_averages: usize,
+    /// Quality of the measured record (`None` for a simulation).
+    pub quality: Option<QualityReport>,
+    /// Warnings: data quality and low coherence over the band (a separation computed there
+    /// is unreliable).
+    pub warnings: Vec<QualityWarning>,
+}
+
+impl Calibration {
+    /// The separation (dB) of validation `v` on the reported channel it separates worst.
+    pub fn worst_reported_db(&self, v: &Validation) -> f64 {
+        self.channels
+            .iter()
+            .filter_map(|&c| v.separation_all_db.get(c).copied())
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// `Mp` identified from a record by SPDE, and by symmetric Procrustes for comparison.
@@ -288,6 +372,26 @@ pub fn identify(rec: &Record) -> Result<Identified, CalibrateError> {
     let spde = spde(&g)?;
     let sp = symmetric_procrustes(&g)?.x;
     Ok(Identified { spde, sp })
+}
+
+/// [`identify`] plus the batch-means standard errors of the SPDE estimate
+/// ([`crate::identify::uncertainty`], [`crate::identify::uncertainty::DEFAULT_SEGMENTS`]
+/// segments; `None` for a record too short to split). The estimate itself is that of
+/// [`identify`] (the whole record's Grams).
+///
+/// # Errors
+/// [`CalibrateError::Identify`].
+pub fn identify_with_errors(
+    rec: &Record,
+) -> Result<(Identified, Option<StandardErrors>), CalibrateError> {
+    // The estimate from the one Gram of [`identify`] (bit-identical to it); the segments
+    // only for the errors.
+    let id = identify(rec)?;
+    let seg = SegmentedGram::from_record(rec)?;
+    let se = seg.standard_errors(crate::identify::uncertainty::DEFAULT_SEGMENTS, |g| {
+        Ok(spde(g)?.x)
+    })?;
+    Ok((id, se))
 }
 
 fn to_matrix6(x: &DMatrix<f64>) -> Matrix6 {
@@ -322,11 +426,13 @@ fn decouplers(
     ])
 }
 
+type Metrics = (f64, Vec<f64>, f64, Vec<f64>);
+
 fn metrics(
     frf: &FreqResponse,
     band: (f64, f64),
     channel: usize,
-) -> Result<(f64, Vec<f64>, f64), CalibrateError> {
+) -> Result<Metrics, CalibrateError> {
     let bins: Vec<usize> = frf
         .freq_hz
         .iter()
@@ -348,10 +454,94 @@ fn metrics(
             value: band.1 - band.0,
         });
     }
-    let c = coupling(&frf.select(&bins));
+    let sel = frf.select(&bins);
+    let c = coupling(&sel);
     let all = c.mean_separation_db();
     let sep = all.get(channel).copied().unwrap_or(f64::NAN);
-    Ok((sep, all, c.mean_rga_number()))
+    let coh = (0..6)
+        .map(|i| {
+            sel.coherence.as_ref().map_or(f64::NAN, |c| {
+                c.multiple.iter().map(|m| m[i]).sum::<f64>() / c.multiple.len().max(1) as f64
+            })
+        })
+        .collect();
+    Ok((sep, all, c.mean_rga_number(), coh))
+}
+
+/// Low-coherence warnings of the reported channels.
+fn coherence_warnings(validations: &[Validation], chans: &[usize]) -> Vec<QualityWarning> {
+    let mut w = Vec::new();
+    for v in validations {
+        for &c in chans {
+            let coh = v.coherence_band_mean.get(c).copied().unwrap_or(f64::NAN);
+            if coh.is_nan() || coh < quality::COHERENCE_LIMIT {
+                w.push(QualityWarning::LowCoherence {
+                    what: format!("{} channel {}", v.name, c + 1),
+                    coherence: coh,
+                });
+            }
+        }
+    }
+    w
+}
+
+/// Check the reported channels and pick the studied channel: `channel`, or with `worst` the
+/// reported channel the design-V decoupler (`validations[1]`) separates worst.
+fn studied_channel(
+    channel: usize,
+    worst: bool,
+    channels: &[usize],
+) -> Result<Vec<usize>, CalibrateError> {
+    if channel >= 6 {
+        return Err(CalibrateError::Parameter {
+            field: "channel",
+            requirement: "0..=5",
+            value: channel as f64,
+        });
+    }
+    let mut chans = channels.to_vec();
+    chans.sort_unstable();
+    chans.dedup();
+    if let Some(&c) = chans.iter().find(|&&c| c >= 6) {
+        return Err(CalibrateError::Parameter {
+            field: "channels",
+            requirement: "channel indices in 0..=5",
+            value: c as f64,
+        });
+    }
+    if chans.is_empty() && worst {
+        return Err(CalibrateError::Parameter {
+            field: "channels",
+            requirement: "a non-empty list (the worst of them is studied)",
+            value: 0.0,
+        });
+    }
+    Ok(chans)
+}
+
+/// Re-point every validation's `separation_db` to the worst reported channel of the design-V
+/// decoupler (`worst`), returning the studied channel.
+fn apply_worst(
+    validations: &mut [Validation],
+    channel: usize,
+    worst: bool,
+    chans: &[usize],
+) -> usize {
+    if !worst {
+        return channel;
+    }
+    let Some(dv) = validations.iter().find(|v| v.name == "design_similarity") else {
+        return channel;
+    };
+    let c = chans
+        .iter()
+        .copied()
+        .min_by(|&a, &b| dv.separation_all_db[a].total_cmp(&dv.separation_all_db[b]))
+        .unwrap_or(channel);
+    for v in validations.iter_mut() {
+        v.separation_db = v.separation_all_db.get(c).copied().unwrap_or(f64::NAN);
+    }
+    c
 }
 
 fn rms(x: &[f64]) -> f64 {
@@ -364,13 +554,7 @@ fn rms(x: &[f64]) -> f64 {
 /// Any step's error, wrapped in [`CalibrateError`]; [`CalibrateError::Parameter`] for a
 /// `channel` beyond 0..=5 or a non-positive `validation_rms_n`.
 pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Calibration, CalibrateError> {
-    if opts.channel >= 6 {
-        return Err(CalibrateError::Parameter {
-            field: "channel",
-            requirement: "0..=5",
-            value: opts.channel as f64,
-        });
-    }
+    let chans = studied_channel(opts.channel, opts.worst_channel, &opts.channels)?;
     if !(opts.validation_rms_n.is_finite() && opts.validation_rms_n > 0.0) {
         return Err(CalibrateError::Parameter {
             field: "validation_rms_n",
@@ -381,6 +565,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Calibration, Calib
     let rate = opts.excitation.rate_hz;
     let truth = opts.true_plant()?;
     let design_model = JointSpaceModel::new(&opts.design)?;
+    let design_modes_hz = design_model.modes()?.natural_frequencies_hz;
     let true_model = JointSpaceModel::new(&truth)?;
     let mut plant = opts.plant.build(&truth, 1.0 / rate)?;
     let mut chain = opts.chain;
@@ -401,7 +586,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Calibration, Calib
     progress.advance(1);
     progress.finish();
     progress.start("SPDE estimate of Mp", 1);
-    let Identified { spde: est, sp } = identify(&rec)?;
+    let (Identified { spde: est, sp }, mp_standard_error) = identify_with_errors(&rec)?;
     let mp_hat = to_matrix6(&est.x);
     let rel = |m: &Matrix6| (m - true_model.mp).norm() / true_model.mp.norm();
     progress.advance(1);
@@ -433,7 +618,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Calibration, Calib
         // The DAC's output is the motor force actually applied; u seen by the plant is
         // T_u^-1 of it (equal to the command up to quantization).
         let frf = h1_record(&vrec, &inverse(&tu)?, &ty, &opts.welch)?;
-        let (sep, all, rga) = metrics(&frf, opts.band_hz, opts.channel)?;
+        let (sep, all, rga, coh) = metrics(&frf, opts.band_hz, opts.channel)?;
         validations.push(Validation {
             name,
             input_transform: tu,
@@ -442,12 +627,20 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Calibration, Calib
             separation_db: sep,
             separation_all_db: all,
             rga_number: rga,
+            coherence_band_mean: coh,
             saturation: vrec.clips,
         });
         progress.advance(1);
     }
     progress.finish();
+    let channel = apply_worst(&mut validations, opts.channel, opts.worst_channel, &chans);
+    let warnings = coherence_warnings(&validations, &chans);
     Ok(Calibration {
+        welch_nperseg: opts.welch.nperseg,
+        welch_averages: quality::averages(opts.validation_samples, opts.welch.nperseg),
+        quality: None,
+        warnings,
+        mp_standard_error,
         mp_design: design_model.mp,
         mp_true: Some(true_model.mp),
         mp_relative_error: Some(rel(&mp_hat)),
@@ -459,7 +652,9 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Calibration, Calib
         coriolis,
         validations,
         band_hz: opts.band_hz,
-        channel: opts.channel,
+        channel,
+        channels: chans,
+        design_modes_hz,
     })
 }
 
@@ -480,20 +675,24 @@ fn inverse(tu: &Matrix6) -> Result<Matrix6, CalibrateError> {
 /// Any step's error, wrapped in [`CalibrateError`]; a record without motor forces is
 /// [`CalibrateError::Frf`] ([`FrfError::Record`]).
 pub fn run_measured(opts: &MeasuredOptions, rec: &Record) -> Result<Calibration, CalibrateError> {
-    if opts.channel >= 6 {
-        return Err(CalibrateError::Parameter {
-            field: "channel",
-            requirement: "0..=5",
-            value: opts.channel as f64,
-        });
-    }
+    let chans = studied_channel(opts.channel, opts.worst_channel, &opts.channels)?;
     let design_model = JointSpaceModel::new(&opts.design)?;
-    let Identified { spde: est, sp } = identify(rec)?;
+    let design_modes_hz = design_model.modes()?.natural_frequencies_hz;
+    rec.validate()
+        .map_err(|e| CalibrateError::Frf(FrfError::Record(e)))?;
+    let report = quality::assess(rec);
+    let mut warnings = report.gate(opts.allow_clipping)?;
+    let welch = match opts.nperseg {
+        Some(n) => WelchConfig::new(n),
+        None => WelchConfig::new(quality::adaptive_nperseg(rec.len(), 8192)?),
+    };
+    let welch_averages = quality::check_averages(rec.len(), welch.nperseg)?;
+    let (Identified { spde: est, sp }, mp_standard_error) = identify_with_errors(rec)?;
     let mp_hat = to_matrix6(&est.x);
     let mut validations = Vec::new();
     for (name, tu, ty) in decouplers(&design_model, &mp_hat)? {
-        let frf = h1_record(rec, &inverse(&tu)?, &ty, &opts.welch)?;
-        let (sep, all, rga) = metrics(&frf, opts.band_hz, opts.channel)?;
+        let frf = h1_record(rec, &inverse(&tu)?, &ty, &welch)?;
+        let (sep, all, rga, coh) = metrics(&frf, opts.band_hz, opts.channel)?;
         validations.push(Validation {
             name,
             input_transform: tu,
@@ -502,10 +701,18 @@ pub fn run_measured(opts: &MeasuredOptions, rec: &Record) -> Result<Calibration,
             separation_db: sep,
             separation_all_db: all,
             rga_number: rga,
+            coherence_band_mean: coh,
             saturation: None,
         });
     }
+    let channel = apply_worst(&mut validations, opts.channel, opts.worst_channel, &chans);
+    warnings.extend(coherence_warnings(&validations, &chans));
     Ok(Calibration {
+        welch_nperseg: welch.nperseg,
+        welch_averages,
+        quality: Some(report),
+        warnings,
+        mp_standard_error,
         mp_design: design_model.mp,
         mp_true: None,
         mp_relative_error: None,
@@ -517,6 +724,8 @@ pub fn run_measured(opts: &MeasuredOptions, rec: &Record) -> Result<Calibration,
         coriolis: None,
         validations,
         band_hz: opts.band_hz,
-        channel: opts.channel,
+        channel,
+        channels: chans,
+        design_modes_hz,
     })
 }

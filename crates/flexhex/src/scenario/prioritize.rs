@@ -26,8 +26,8 @@ pub enum Manipulator {
 /// A constrained model with its names: what a case runs on.
 #[derive(Debug, Clone)]
 pub struct Model {
-    /// `fsm` or `uw`.
-    pub name: &'static str,
+    /// `fsm`, `uw`, or the name of a hexapod ([`Model::hexapod`]).
+    pub name: String,
     /// The constrained model (actuators first).
     pub constrained: ConstrainedModel,
     /// Number of actuators (4 or 6).
@@ -45,27 +45,40 @@ impl Model {
     pub fn new(which: Manipulator) -> Result<Self, ScenarioError> {
         match which {
             Manipulator::Fsm => Ok(Self {
-                name: "fsm",
+                name: "fsm".into(),
                 constrained: FastSteeringMirror::unit_cube()
                     .constrained_model()
                     .map_err(ScenarioError::step("fsm model"))?,
                 actuators: fsm::LEGS,
                 task_dof: &["theta_x", "theta_y", "z"],
             }),
-            Manipulator::Uw => {
-                let hex = crate::reference::uw();
-                let j = crate::kinematics::jacobian(&hex, &hex.home_bp).map_err(|e| {
-                    ScenarioError::option("--model uw", format!("strut Jacobian: {e}"))
-                })?;
-                Ok(Self {
-                    name: "uw",
-                    constrained: pointing::hexapod_model(&j)
-                        .map_err(|e| ScenarioError::option("--model uw", e.to_string()))?,
-                    actuators: pointing::STRUTS,
-                    task_dof: &["theta_x", "theta_y", "theta_z", "T_x", "T_y", "T_z"],
-                })
-            }
+            Manipulator::Uw => Self::hexapod_named(&crate::reference::uw(), "uw", "--model uw"),
         }
+    }
+
+    /// Any hexapod at home (struts 1..6, task `chi` about the payload centre of mass, major
+    /// DOF `theta_x`, `theta_y`), as the `uw` model; named by `hex.name`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Option`] (`--config`) if the hexapod's Jacobian or model fails.
+    pub fn hexapod(hex: &crate::geometry::Hexapod) -> Result<Self, ScenarioError> {
+        Self::hexapod_named(hex, &hex.name, "--config")
+    }
+
+    fn hexapod_named(
+        hex: &crate::geometry::Hexapod,
+        name: &str,
+        option: &'static str,
+    ) -> Result<Self, ScenarioError> {
+        let j = crate::kinematics::jacobian(hex, &hex.home_bp)
+            .map_err(|e| ScenarioError::option(option, format!("strut Jacobian: {e}")))?;
+        Ok(Self {
+            name: name.to_string(),
+            constrained: pointing::hexapod_model(&j)
+                .map_err(|e| ScenarioError::option(option, e.to_string()))?,
+            actuators: pointing::STRUTS,
+            task_dof: &["theta_x", "theta_y", "theta_z", "T_x", "T_y", "T_z"],
+        })
     }
 }
 
@@ -131,8 +144,8 @@ pub struct SingularityReport {
 /// `flexhex prioritize --json` object; matrices as arrays of rows).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Case {
-    /// `fsm` or `uw`.
-    pub model: &'static str,
+    /// `fsm`, `uw` or the hexapod's name.
+    pub model: String,
     /// The failures, `torque:N` / `position:N` (1-based).
     pub failures: Vec<String>,
     /// `joint`, `secondary` or `both`.
@@ -232,7 +245,7 @@ pub fn run_case(
     .map_err(|e| ScenarioError::option("mapping", e.to_string()))?;
     let s = &dk.singularity;
     Ok(Case {
-        model: model.name,
+        model: model.name.clone(),
         failures: failures.iter().map(failure_label).collect(),
         objective: objective_name(objective),
         theorem: plan.mapping.as_ref().map(|m| m.theorem.citation()),

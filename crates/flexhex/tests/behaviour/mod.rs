@@ -7,6 +7,7 @@ mod frf_recovers_known_lti;
 mod identify_errors;
 mod identify_monte_carlo_thread_independence;
 mod identify_noise_free_recovery;
+mod identify_standard_errors;
 mod isolation_iff_linear_attenuation;
 mod lti_balance_badly_scaled;
 mod model_joint_stiffness;

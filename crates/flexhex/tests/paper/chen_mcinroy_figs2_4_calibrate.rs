@@ -114,7 +114,7 @@ fn measured_record_identified_decoupler_beats_the_design_model() {
     // has the smaller RGA number.
     let rec = cubic_record(32_768);
     let opts = MeasuredOptions {
-        welch: flexhex::frf::WelchConfig::new(2048),
+        nperseg: Some(2048),
         ..MeasuredOptions::new(flexhex::reference::uw())
     };
     let cal = calibrate::run_measured(&opts, &rec).unwrap();
@@ -154,7 +154,7 @@ fn measured_record_identified_decoupler_beats_the_design_model() {
 fn calibration_errors_name_the_problem() {
     let rec = cubic_record(8192);
     let mut opts = MeasuredOptions::new(flexhex::reference::uw());
-    opts.welch = flexhex::frf::WelchConfig::new(1024);
+    opts.nperseg = Some(1024);
     // No motor forces: the validation FRFs cannot be estimated.
     let no_fm = Record {
         fm: None,

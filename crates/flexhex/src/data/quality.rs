@@ -1,0 +1,464 @@
+//! Data-quality gates for measured records: clipping, dead channels, a noise estimate, and
+//! the Welch segment length a record supports.
+//!
+//! A [`QualityMonitor`] takes the samples one at a time (constant memory, so a streaming
+//! reader can feed it) and gives a [`QualityReport`] per channel:
+//!
+//! * **clipping**: samples at the channel's extreme value (its maximum or its minimum) that
+//!   lie in runs of at least two consecutive samples. A converter pinned at full scale
+//!   repeats its extreme code; a continuous signal reaches its extreme once. The fraction is
+//!   over the record's samples; above [`CLIP_FRACTION_LIMIT`] (0.1 %) the record is refused
+//!   ([`QualityReport::gate`]) unless the caller allows clipping.
+//! * **dead / constant**: every sample equal (including all zeros), or a non-finite sample.
+//! * **SNR** (dB), a lower bound from first differences: for a signal band-limited well below
+//!   Nyquist the difference `x[k+1] - x[k]` is dominated by white noise of variance
+//!   `var(dx) / 2`, so `SNR >= 10 log10(var(x) / (var(dx) / 2))`.
+//!
+//! Saturation of a measured record is otherwise unknown: [`crate::data::Record::clips`] is
+//! `None` for it, and faces say "unknown", never 0.
+
+use super::Sample;
+
+/// Clipped-sample fraction above which a record is refused (0.1 %).
+pub const CLIP_FRACTION_LIMIT: f64 = 1e-3;
+
+/// SNR (dB) below which a channel is warned about (the first-difference bound, 10 dB).
+pub const SNR_WARNING_DB: f64 = 10.0;
+
+/// Ordinary coherence below which a separation figure is marked unreliable (mean over the
+/// band of the channel's own coherence).
+pub const COHERENCE_LIMIT: f64 = 0.5;
+
+/// Welch averages aimed at by [`adaptive_nperseg`] (with 50 % overlap); at least
+/// [`MIN_AVERAGES`] are needed for a 6 x 6 H1 estimate (the input spectral matrix is a sum of
+/// rank-one terms, singular with fewer than six).
+pub const TARGET_AVERAGES: usize = 15;
+
+/// Fewest Welch averages accepted for a 6 x 6 H1 estimate.
+pub const MIN_AVERAGES: usize = 6;
+
+/// Quality errors: a record that must not be used as it is.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum QualityError {
+    /// Too many samples pinned at a channel's extreme value.
+    #[error(
+        "channel {channel} is clipped: {clipped} of {samples} samples ({:.2} %) sit at its extreme values {lo} / {hi} (limit {:.2} %; allow with --allow-clipping)",
+        100.0 * fraction, 100.0 * limit
+    )]
+    Clipped {
+        /// The channel (`acc3`, ...).
+        channel: String,
+        /// Clipped samples.
+        clipped: usize,
+        /// Samples of the record.
+        samples: usize,
+        /// `clipped / samples`.
+        fraction: f64,
+        /// The limit ([`CLIP_FRACTION_LIMIT`]).
+        limit: f64,
+        /// The channel's minimum.
+        lo: f64,
+        /// The channel's maximum.
+        hi: f64,
+    },
+    /// A channel that never changes (or holds a non-finite sample).
+    #[error("channel {channel} is dead: {detail}")]
+    Dead {
+        /// The channel.
+        channel: String,
+        /// What is wrong (`constant at 0`, `non-finite sample`).
+        detail: String,
+    },
+    /// A record too short for the requested spectral estimate.
+    #[error(
+        "the record is too short: {samples} samples give {averages} Welch averages of nperseg {nperseg} (a 6x6 H1 needs at least {MIN_AVERAGES}; use a smaller --nperseg or a longer record)"
+    )]
+    TooShort {
+        /// Samples of the record.
+        samples: usize,
+        /// The segment length.
+        nperseg: usize,
+        /// Averages it gives (50 % overlap).
+        averages: usize,
+    },
+}
+
+/// A warning about a usable record.
+#[derive(Debug, Clone, PartialEq)]
+pub enum QualityWarning {
+    /// Some clipping, allowed (below the limit, or above it with clipping allowed).
+    Clipped {
+        /// The channel.
+        channel: String,
+        /// Clipped fraction.
+        fraction: f64,
+    },
+    /// A low first-difference SNR bound.
+    LowSnr {
+        /// The channel.
+        channel: String,
+        /// The SNR bound (dB).
+        snr_db: f64,
+    },
+    /// Low coherence over the band: a separation figure computed there is unreliable.
+    LowCoherence {
+        /// What (`identified_similarity channel 3`).
+        what: String,
+        /// Mean coherence over the band.
+        coherence: f64,
+    },
+}
+
+impl std::fmt::Display for QualityWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            QualityWarning::Clipped { channel, fraction } => write!(
+                f,
+                "channel {channel}: {:.3} % of samples clipped at its extreme values",
+                100.0 * fraction
+            ),
+            QualityWarning::LowSnr { channel, snr_db } => write!(
+                f,
+                "channel {channel}: SNR (first-difference bound) {snr_db:.1} dB below {SNR_WARNING_DB} dB"
+            ),
+            QualityWarning::LowCoherence { what, coherence } => write!(
+                f,
+                "{what}: mean coherence over the band {coherence:.2} below {COHERENCE_LIMIT}: its separation is unreliable"
+            ),
+        }
+    }
+}
+
+/// The quality of one channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelQuality {
+    /// The channel (`fm1..6`, `fb1..6`, `acc1..6`).
+    pub channel: String,
+    /// Samples.
+    pub samples: usize,
+    /// Minimum and maximum (channel units).
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
+    /// Samples at the extreme values in runs of at least two (module doc).
+    pub clipped: usize,
+    /// `clipped / samples`.
+    pub clip_fraction: f64,
+    /// Every sample equal, or a non-finite sample.
+    pub dead: bool,
+    /// The first-difference SNR bound (dB); `NaN` for a dead channel.
+    pub snr_db: f64,
+}
+
+/// The quality of a record: one entry per channel, in the order `fm`, `fb`, `acc`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QualityReport {
+    /// The channels.
+    pub channels: Vec<ChannelQuality>,
+}
+
+impl QualityReport {
+    /// Gate the record: [`QualityError::Dead`] for the first dead channel, then
+    /// [`QualityError::Clipped`] for the most clipped channel above [`CLIP_FRACTION_LIMIT`]
+    /// (unless `allow_clipping`); else the warnings (clipping, low SNR).
+    ///
+    /// # Errors
+    /// As above.
+    pub fn gate(&self, allow_clipping: bool) -> Result<Vec<QualityWarning>, QualityError> {
+        if let Some(c) = self.channels.iter().find(|c| c.dead) {
+            return Err(QualityError::Dead {
+                channel: c.channel.clone(),
+                detail: if c.min.is_finite() && c.max.is_finite() {
+                    format!("constant at {} over {} samples", c.min, c.samples)
+                } else {
+                    "a non-finite sample".into()
+                },
+            });
+        }
+        let worst = self
+            .channels
+            .iter()
+            .max_by(|a, b| a.clip_fraction.total_cmp(&b.clip_fraction));
+        if let Some(c) = worst
+            && c.clip_fraction > CLIP_FRACTION_LIMIT
+            && !allow_clipping
+        {
+            return Err(QualityError::Clipped {
+                channel: c.channel.clone(),
+                clipped: c.clipped,
+                samples: c.samples,
+                fraction: c.clip_fraction,
+                limit: CLIP_FRACTION_LIMIT,
+                lo: c.min,
+                hi: c.max,
+            });
+        }
+        let mut w = Vec::new();
+        for c in &self.channels {
+            if c.clipped > 0 {
+                w.push(QualityWarning::Clipped {
+                    channel: c.channel.clone(),
+                    fraction: c.clip_fraction,
+                });
+            }
+            if c.snr_db < SNR_WARNING_DB {
+                w.push(QualityWarning::LowSnr {
+                    channel: c.channel.clone(),
+                    snr_db: c.snr_db,
+                });
+            }
+        }
+        Ok(w)
+    }
+}
+
+#[derive(Debug, Clone, Default)]
+struct Channel {
+    n: usize,
+    first: f64,
+    s1: f64,
+    s2: f64,
+    d1: f64,
+    d2: f64,
+    prev: f64,
+    hi: f64,
+    hi_run: usize,
+    hi_clipped: usize,
+    lo: f64,
+    lo_run: usize,
+    lo_clipped: usize,
+    nonfinite: bool,
+}
+
+impl Channel {
+    fn push(&mut self, x: f64) {
+        if !x.is_finite() {
+            self.nonfinite = true;
+            return;
+        }
+        if self.n == 0 {
+            self.first = x;
+            self.hi = x;
+            self.lo = x;
+            self.hi_run = 1;
+            self.lo_run = 1;
+        } else {
+            let d = x - self.prev;
+            self.d1 += d;
+            self.d2 += d * d;
+            extreme(x, &mut self.hi, &mut self.hi_run, &mut self.hi_clipped, 1.0);
+            extreme(
+                x,
+                &mut self.lo,
+                &mut self.lo_run,
+                &mut self.lo_clipped,
+                -1.0,
+            );
+        }
+        // Sums shifted by the first sample (no cancellation for a large offset).
+        let y = x - self.first;
+        self.s1 += y;
+        self.s2 += y * y;
+        self.prev = x;
+        self.n += 1;
+    }
+
+    fn finish(&self, name: String) -> ChannelQuality {
+        let n = self.n.max(1) as f64;
+        let var = (self.s2 / n - (self.s1 / n).powi(2)).max(0.0);
+        let m = (self.n.saturating_sub(1)).max(1) as f64;
+        let var_d = (self.d2 / m - (self.d1 / m).powi(2)).max(0.0);
+        let dead = self.nonfinite || self.n == 0 || self.hi == self.lo;
+        let snr_db = if dead {
+            f64::NAN
+        } else if var_d == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * (var / (0.5 * var_d)).log10()
+        };
+        // A dead channel is not "clipped": its one value is both extremes.
+        let clipped = if dead {
+            0
+        } else {
+            self.hi_clipped + self.lo_clipped
+        };
+        ChannelQuality {
+            channel: name,
+            samples: self.n,
+            min: if self.nonfinite { f64::NAN } else { self.lo },
+            max: if self.nonfinite { f64::NAN } else { self.hi },
+            clipped,
+            clip_fraction: clipped as f64 / n,
+            dead,
+            snr_db,
+        }
+    }
+}
+
+/// Track the running extreme `ext` (max for `sign = 1`, min for `-1`): the length of the
+/// current run at it and the samples in runs of at least two; a new extreme resets both.
+fn extreme(x: f64, ext: &mut f64, run: &mut usize, clipped: &mut usize, sign: f64) {
+    if sign * x > sign * *ext {
+        *ext = x;
+        *run = 1;
+        *clipped = 0;
+    } else if x == *ext {
+        *run += 1;
+        match *run {
+            2 => *clipped += 2,
+            r if r > 2 => *clipped += 1,
+            _ => {}
+        }
+    } else {
+        *run = 0;
+    }
+}
+
+/// Streaming quality accumulator over the samples of a record or a file.
+#[derive(Debug, Clone, Default)]
+pub struct QualityMonitor {
+    fm: [Channel; 6],
+    fb: [Channel; 6],
+    acc: [Channel; 6],
+    has_fm: bool,
+}
+
+impl QualityMonitor {
+    /// An empty monitor.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Add one sample (motor forces only if present).
+    pub fn push(&mut self, s: &Sample) {
+        if let Some(fm) = &s.fm {
+            self.has_fm = true;
+            for (c, x) in self.fm.iter_mut().zip(fm) {
+                c.push(*x);
+            }
+        }
+        for (c, x) in self.fb.iter_mut().zip(&s.fb) {
+            c.push(*x);
+        }
+        for (c, x) in self.acc.iter_mut().zip(&s.acc) {
+            c.push(*x);
+        }
+    }
+
+    /// The report of every channel seen.
+    pub fn report(&self) -> QualityReport {
+        let mut channels = Vec::with_capacity(18);
+        if self.has_fm {
+            for (i, c) in self.fm.iter().enumerate() {
+                channels.push(c.finish(format!("fm{}", i + 1)));
+            }
+        }
+        for (i, c) in self.fb.iter().enumerate() {
+            channels.push(c.finish(format!("fb{}", i + 1)));
+        }
+        for (i, c) in self.acc.iter().enumerate() {
+            channels.push(c.finish(format!("acc{}", i + 1)));
+        }
+        QualityReport { channels }
+    }
+}
+
+/// The quality of a whole record ([`QualityMonitor`] over its samples).
+pub fn assess(rec: &super::Record) -> QualityReport {
+    let mut m = QualityMonitor::new();
+    let mut k = 0;
+    while let Some(s) = rec.sample(k) {
+        m.push(&s);
+        k += 1;
+    }
+    m.report()
+}
+
+/// Welch averages of `n` samples in segments of `nperseg` with 50 % overlap.
+pub fn averages(n: usize, nperseg: usize) -> usize {
+    let step = (nperseg - nperseg / 2).max(1);
+    if n < nperseg {
+        0
+    } else {
+        (n - nperseg / 2) / step
+    }
+}
+
+/// The default Welch segment length for a record of `n` samples: the largest power of two
+/// (at most `cap`, at least 64) giving [`TARGET_AVERAGES`] averages with 50 % overlap, so a
+/// 6 x 6 H1 has enough averages.
+///
+/// # Errors
+/// [`QualityError::TooShort`] when even 64 gives fewer than [`MIN_AVERAGES`].
+pub fn adaptive_nperseg(n: usize, cap: usize) -> Result<usize, QualityError> {
+    let mut p = cap.max(64).next_power_of_two();
+    if p > cap.max(64) {
+        p /= 2;
+    }
+    while p > 64 && averages(n, p) < TARGET_AVERAGES {
+        p /= 2;
+    }
+    check_averages(n, p)?;
+    Ok(p)
+}
+
+/// Check that `nperseg` gives at least [`MIN_AVERAGES`] averages of `n` samples.
+///
+/// # Errors
+/// [`QualityError::TooShort`].
+pub fn check_averages(n: usize, nperseg: usize) -> Result<usize, QualityError> {
+    let a = averages(n, nperseg);
+    if a < MIN_AVERAGES {
+        return Err(QualityError::TooShort {
+            samples: n,
+            nperseg,
+            averages: a,
+        });
+    }
+    Ok(a)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(x: f64) -> Sample {
+        Sample {
+            t: None,
+            fm: None,
+            fb: [x, 1.0 + x, -x, x * 0.5, x + 3.0, x],
+            acc: [x, x, x, x, x, x],
+        }
+    }
+
+    #[test]
+    fn a_sine_is_not_clipped_and_a_pinned_one_is() {
+        let mut m = QualityMonitor::new();
+        for k in 0..10_000 {
+            m.push(&sample((0.01 * k as f64).sin()));
+        }
+        let r = m.report();
+        assert!(r.channels.iter().all(|c| c.clip_fraction < 1e-3), "{r:?}");
+        let mut m = QualityMonitor::new();
+        for k in 0..10_000 {
+            m.push(&sample((0.01 * k as f64).sin().clamp(-0.5, 0.5)));
+        }
+        let r = m.report();
+        let c = &r.channels[0];
+        assert!(c.clip_fraction > 0.5, "{c:?}");
+        match r.gate(false) {
+            Err(QualityError::Clipped { channel, .. }) => assert!(channel.starts_with("fb")),
+            other => panic!("{other:?}"),
+        }
+        assert!(r.gate(true).is_ok());
+    }
+
+    #[test]
+    fn averages_and_adaptive_nperseg() {
+        assert_eq!(averages(10_001, 8192), 1);
+        let p = adaptive_nperseg(10_001, 8192).unwrap();
+        assert!(averages(10_001, p) >= TARGET_AVERAGES, "{p}");
+        assert_eq!(adaptive_nperseg(262_144, 8192).unwrap(), 8192);
+        assert!(adaptive_nperseg(300, 8192).is_err());
+    }
+}
