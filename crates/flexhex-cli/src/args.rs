@@ -1,4 +1,4 @@
-//! Arguments shared by the verbs: `--preset/--config` and `--plant`.
+//! Arguments shared by the verbs: `--preset/--config`, `--plant`, points (`--about X,Y,Z`).
 
 use crate::error::{CliError, CliResult};
 use flexhex_io::config::{Loaded, load_file, preset};
@@ -8,8 +8,9 @@ use std::path::PathBuf;
 /// `--preset NAME | --config FILE` (exactly one; default `uw`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct HexapodArgs {
-    /// Built-in hexapod: uw (default), cubic.
-    #[arg(long, conflicts_with = "config")]
+    /// Built-in hexapod (default uw).
+    #[arg(long, conflicts_with = "config",
+          value_parser = clap::builder::PossibleValuesParser::new(flexhex::reference::PRESETS))]
     pub preset: Option<String>,
     /// A TOML file describing the hexapod: every key, unit and frame in
     /// docs/hexapod-toml.md; `flexhex init` writes a commented template.
@@ -50,10 +51,10 @@ impl HexapodArgs {
     }
 }
 
-/// Parse a point flag `X,Y,Z` (m).
+/// Parse `X,Y,Z` (metres).
 ///
 /// # Errors
-/// [`CliError::Input`] naming `flag` unless three finite numbers.
+/// [`CliError::Input`] naming the flag and value.
 pub fn parse_point(flag: &str, s: &str) -> CliResult<Point3<f64>> {
     let v: Vec<f64> = s
         .split(',')

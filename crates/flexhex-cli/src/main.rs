@@ -74,6 +74,9 @@ enum Command {
     Stroke(commands::stroke::Args),
     /// Write a commented hexapod TOML template (keys: docs/hexapod-toml.md).
     Init(commands::init::Args),
+    /// Monte Carlo over manufacturing variances: percentiles of modes, decoupling, RGA and
+    /// Cartesian stiffness, and first-order sensitivities.
+    Tolerance(commands::tolerance::Args),
 }
 
 /// Make a closed standard output (`flexhex ... | head`) end the process the way a Unix
@@ -124,6 +127,7 @@ fn main() {
         Command::Merge(a) => commands::merge::run(a),
         Command::Stroke(a) => commands::stroke::run(a),
         Command::Init(a) => commands::init::run(a),
+        Command::Tolerance(a) => commands::tolerance::run(a),
     };
     if let Err(e) = result {
         eprintln!("flexhex: error: {e}");

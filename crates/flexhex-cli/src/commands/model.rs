@@ -2,8 +2,6 @@
 //! compliance, and the precondition checks of the decoupling methods.
 
 use crate::args::HexapodArgs;
-/// `X,Y,Z` (m) of a point flag (now in [`crate::args`], shared by the verbs).
-pub use crate::args::parse_point;
 use crate::error::{CliError, CliResult};
 use flexhex::Matrix6;
 use flexhex::decouple::check_proportional;
@@ -112,7 +110,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let hex = &loaded.hexapod;
     let model = JointSpaceModel::new(hex).map_err(|e| CliError::input(format!("model: {e}")))?;
     let about = match &args.about {
-        Some(s) => parse_point("--about", s)?,
+        Some(s) => crate::args::parse_point("--about", s)?,
         None => Point3::origin(),
     };
     let jac = flexhex::kinematics::jacobian_about(hex, &hex.home_bp, &about)

@@ -1,6 +1,7 @@
 //! Behaviour of the library: known answers, errors, edge cases.
 
 mod analysis_stroke;
+mod analysis_stroke_pi_uvw;
 mod control_design;
 mod control_realtime;
 mod frf_recovers_known_lti;
@@ -15,6 +16,7 @@ mod prioritized_errors;
 mod prioritized_pointing_nonlinear;
 mod prioritized_pointing_uw;
 mod scenario_isolation_design_target;
+mod scenario_tolerance;
 mod signal_butterworth_analytic;
 mod signal_excitation;
 mod sim_chain_saturation;
