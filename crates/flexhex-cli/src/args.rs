@@ -12,7 +12,8 @@ pub struct HexapodArgs {
     #[arg(long, conflicts_with = "config",
           value_parser = clap::builder::PossibleValuesParser::new(flexhex::reference::PRESETS))]
     pub preset: Option<String>,
-    /// A TOML file describing the hexapod (see examples/uw.toml).
+    /// A TOML file describing the hexapod: every key, unit and frame in
+    /// docs/hexapod-toml.md; `flexhex init` writes a commented template.
     #[arg(long)]
     pub config: Option<PathBuf>,
 }

@@ -20,28 +20,62 @@ pub fn summary(cal: &Calibration, source: &str) -> serde_json::Value {
         serde_json::Value::Object(m)
     };
     // Unknown clip counts (a measured record, whose validations are no experiments) are
-    // reported as zero, as they always have been.
+    // reported as "unknown", never 0.
+    let known = cal.saturation.is_some();
     let saturation = cal.saturation.unwrap_or_default();
-    let saturation_count = saturation.total()
-        + cal
-            .validations
+    let saturation_count: serde_json::Value = if known {
+        json!(
+            saturation.total()
+                + cal
+                    .validations
+                    .iter()
+                    .map(|v| v.saturation.map_or(0, |s| s.total()))
+                    .sum::<usize>()
+        )
+    } else {
+        json!("unknown")
+    };
+    let reliable = |v: &Validation| {
+        v.coherence_band_mean
             .iter()
-            .map(|v| v.saturation.map_or(0, |s| s.total()))
-            .sum::<usize>();
+            .map(|&c| c >= flexhex::data::quality::COHERENCE_LIMIT)
+            .collect::<Vec<_>>()
+    };
     json!({
         "source": source,
         "channel": cal.channel + 1,
         "band_hz": [cal.band_hz.0, cal.band_hz.1],
         "separation_db": by(&|v| v.separation_db),
         "separation_all_channels_db": cal.validations.iter().map(|v| (v.name, v.separation_all_db.clone())).collect::<std::collections::BTreeMap<_, _>>(),
+        "separation_db_by_channel": cal.validations.iter().map(|v| (v.name, v.separation_all_db.clone())).collect::<std::collections::BTreeMap<_, _>>(),
+        "band": [cal.band_hz.0, cal.band_hz.1],
+        "channels": cal.channels.iter().map(|c| c + 1).collect::<Vec<_>>(),
+        "worst_reported_separation_db": by(&|v| cal.worst_reported_db(v)),
+        "design_modes_hz": cal.design_modes_hz.to_vec(),
         "rga_number": by(&|v| v.rga_number),
         "mp_relative_error": cal.mp_relative_error,
         "design_mp_relative_error": cal.design_relative_error,
         "saturation_count": saturation_count,
-        "stroke_saturation_identification": saturation.stroke,
-        "max_abs_extension_m": saturation.max_abs_extension_m,
+        "stroke_saturation_identification": if known { json!(saturation.stroke) } else { json!("unknown") },
+        "max_abs_extension_m": if known { json!(saturation.max_abs_extension_m) } else { json!("unknown") },
+        "coherence_band_mean_by_channel": cal.validations.iter().map(|v| (v.name, v.coherence_band_mean.clone())).collect::<std::collections::BTreeMap<_, _>>(),
+        "separation_reliable_by_channel": cal.validations.iter().map(|v| (v.name, reliable(v))).collect::<std::collections::BTreeMap<_, _>>(),
+        "warnings": cal.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
+        "welch_nperseg": cal.welch_nperseg,
+        "welch_averages": cal.welch_averages,
+        "data_quality": cal.quality.as_ref().map(|q| q.channels.iter().map(|c| json!({
+            "channel": c.channel,
+            "min": c.min,
+            "max": c.max,
+            "clipped": c.clipped,
+            "clip_fraction": c.clip_fraction,
+            "dead": c.dead,
+            "snr_db_lower_bound": c.snr_db,
+        })).collect::<Vec<_>>()),
         "samples": cal.samples,
         "mp_identified": rows(&nalgebra::DMatrix::from_fn(6, 6, |i, j| cal.spde.x[(i, j)])),
+        "mp_standard_error": cal.mp_standard_error.as_ref().map(|e| rows(&e.se)),
+        "mp_standard_error_segments": cal.mp_standard_error.as_ref().map(|e| e.segments),
         "mp_design": rows(&cal.mp_design),
         "mp_true": cal.mp_true.as_ref().map(rows),
         "spde_condition_a": cal.spde.diagnostics.condition_a,
@@ -62,6 +96,14 @@ pub fn title(name: &str) -> &'static str {
         "design_similarity" => "(b) V^T from the design Mp",
         _ => "(c) V^T from the identified Mp (SPDE)",
     }
+}
+
+/// The frequency axis of the figures: up to the Nyquist frequency or 4 x the highest design
+/// mode (and 1.5 x the band's top), whichever is lower; from 1 Hz.
+fn axis_hz(cal: &Calibration, f: &[f64]) -> (f64, f64) {
+    let nyquist = f.last().copied().unwrap_or(0.0);
+    let top = (4.0 * cal.design_modes_hz[5]).max(1.5 * cal.band_hz.1);
+    (1.0, top.min(nyquist))
 }
 
 /// Coherence below which an off-diagonal estimate is drawn faint (not trusted as data).
@@ -106,6 +148,43 @@ pub fn experiment_rows(o: &flexhex::scenario::calibrate::Options) -> Vec<(String
     ]
 }
 
+/// The `source` line of a simulated calibration (the first line of the CLI's output and of
+/// `summary.json`): the plant, the design, how the true plant departs from it, the seed.
+pub fn simulated_source(o: &flexhex::scenario::calibrate::Options, seed: u64) -> String {
+    use flexhex::sim::ManufacturingSpread;
+    let error = match &o.counterweight_removed {
+        Some(cw) => format!(
+            "a {} kg counterweight at ({}, {}, {}) m in {{P}} removed",
+            cw.mass, cw.position_p.x, cw.position_p.y, cw.position_p.z
+        ),
+        None => "no counterweight removed".to_string(),
+    };
+    let spread = if o.spread == ManufacturingSpread::typical() {
+        "typical manufacturing variances"
+    } else if o.spread == ManufacturingSpread::default() {
+        "no manufacturing variances"
+    } else {
+        "scaled manufacturing variances"
+    };
+    format!(
+        "simulated {} plant: design {}, true plant with {error} and {spread} (seed {seed})",
+        o.plant.name(),
+        o.design.name
+    )
+}
+
+/// The experiment rows of a calibration on a measured record of `samples` samples at
+/// `rate_hz`.
+pub fn measured_rows(cal: &Calibration, samples: usize, rate_hz: f64) -> Vec<(String, String)> {
+    vec![
+        ("scenario".to_string(), "measured record: SPDE on the whole record, the three decouplers applied to the same record (no separate validation experiments)".to_string()),
+        ("sample rate".into(), format!("{rate_hz} Hz")),
+        ("excitation".into(), "as recorded (the motor forces fm1..fm6 of the file)".into()),
+        ("record length".into(), format!("{samples} samples = {:.2} s", samples as f64 / rate_hz)),
+        ("FRF estimate".into(), format!("H1 (Welch), Hann window, {} samples per segment, half overlap, {} averages", cal.welch_nperseg, cal.welch_averages)),
+    ]
+}
+
 fn matrix_table(m: &nalgebra::Matrix6<f64>) -> Block {
     Block::Table {
         header: std::iter::once("row".to_string())
@@ -130,10 +209,11 @@ fn short(name: &str) -> &'static str {
     }
 }
 
-fn freq_keep(v: &Validation) -> Vec<usize> {
+/// Indices of the frequencies of a validation inside the plot axis ([`axis_hz`]).
+fn freq_keep(v: &Validation, axis: (f64, f64)) -> Vec<usize> {
     let f = &v.frf.freq_hz;
     (0..f.len())
-        .filter(|&k| f[k] >= 1.0 && f[k] <= 400.0)
+        .filter(|&k| f[k] > 0.0 && f[k] >= axis.0 && f[k] <= axis.1)
         .collect()
 }
 
@@ -179,7 +259,7 @@ fn comparison(path: &Path, cal: &Calibration) -> Result<String> {
     let c = cal.channel;
     let mut series = Vec::new();
     for v in &cal.validations {
-        let keep = freq_keep(v);
+        let keep = freq_keep(v, axis_hz(cal, &v.frf.freq_hz));
         let x: Vec<f64> = keep.iter().map(|&k| v.frf.freq_hz[k]).collect();
         let own = v.frf.magnitude_db(c, c);
         let j = largest_offdiag(v, c, cal.band_hz);
@@ -213,9 +293,15 @@ fn comparison(path: &Path, cal: &Calibration) -> Result<String> {
 }
 
 /// Write the Bode magnitude + coherence figure of column `channel` of a validation.
-fn figure(path: &Path, v: &Validation, channel: usize, band: (f64, f64)) -> Result<String> {
+fn figure(
+    path: &Path,
+    v: &Validation,
+    channel: usize,
+    band: (f64, f64),
+    axis: (f64, f64),
+) -> Result<String> {
     let f = &v.frf.freq_hz;
-    let keep = freq_keep(v);
+    let keep = freq_keep(v, axis);
     let x: Vec<f64> = keep.iter().map(|&k| f[k]).collect();
     let mut mags = Vec::new();
     let mut faint = Vec::new();
@@ -475,6 +561,13 @@ pub fn render_report_with(
                     s["saturation_count"].to_string(),
                 ],
                 vec![
+                    "Welch segments (validation FRFs)".into(),
+                    format!(
+                        "nperseg {} ({} averages)",
+                        cal.welch_nperseg, cal.welch_averages
+                    ),
+                ],
+                vec![
                     "Coriolis energy ratio (measured)".into(),
                     cal.coriolis
                         .map_or("n/a".into(), |c| format!("{:.3e}", c.coriolis_total)),
@@ -502,17 +595,42 @@ pub fn render_report_with(
         "Design Mp (from the design parameters, eq. 1.10 of Chen 2001):".into(),
     ));
     blocks.push(matrix_table(&cal.mp_design));
-    blocks.push(Block::Text("Identified Mp (SPDE, eq. 16). Standard errors are not available from one record: SPDE gives a point estimate (see reproduce chen2001-fig3.3 for its spread over experiments).".into()));
+    blocks.push(Block::Text("Identified Mp (SPDE, eq. 16):".into()));
     blocks.push(matrix_table(&nalgebra::Matrix6::from_fn(|i, j| {
         cal.spde.x[(i, j)]
     })));
+    if let Some(se) = &cal.mp_standard_error {
+        blocks.push(Block::Text(format!(
+            "Standard errors of the identified Mp (batch means over {} independent segments of the record, kg):",
+            se.segments
+        )));
+        blocks.push(matrix_table(&nalgebra::Matrix6::from_fn(|i, j| {
+            se.se[(i, j)]
+        })));
+    }
     if let Some(t) = &cal.mp_true {
         blocks.push(Block::Text("True Mp of the simulated plant:".into()));
         blocks.push(matrix_table(t));
     }
+    if !cal.warnings.is_empty() {
+        blocks.push(Block::Heading("Warnings".into()));
+        blocks.push(Block::Text(
+            cal.warnings
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; "),
+        ));
+    }
     for v in &cal.validations {
         let name = format!("{}.svg", v.name);
-        let svg = figure(Path::new(&name), v, cal.channel, cal.band_hz)?;
+        let svg = figure(
+            Path::new(&name),
+            v,
+            cal.channel,
+            cal.band_hz,
+            axis_hz(cal, &v.frf.freq_hz),
+        )?;
         blocks.push(Block::Heading(title(v.name).into()));
         blocks.push(Block::Figure {
             svg: svg.clone(),

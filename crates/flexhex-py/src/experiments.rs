@@ -275,8 +275,8 @@ pub fn calibrate<'py>(
     data: Option<std::path::PathBuf>,
     rate_hz: Option<f64>,
 ) -> PyResult<(Bound<'py, PyAny>, String)> {
-    use flexhex::frf::WelchConfig;
-    use flexhex::scenario::calibrate::{self as cal, CHEN2002_COUNTERWEIGHT, MeasuredOptions};
+    use flexhex::scenario::calibrate::{self as cal, MeasuredOptions, Spec};
+    use flexhex_io::calibrate_report as report;
     let design = match hexapod {
         Some(h) => h.inner.clone(),
         None => {
@@ -292,7 +292,7 @@ pub fn calibrate<'py>(
         )));
     }
     let (summary, html) = py.detach(move || -> PyResult<(Value, String)> {
-        let (c, source) = match &data {
+        let (c, source, experiment) = match &data {
             Some(path) => {
                 let rec = flexhex_io::dataset::read(
                     path,
@@ -308,13 +308,13 @@ pub fn calibrate<'py>(
                         path.display()
                     )));
                 }
-                let opts = MeasuredOptions {
-                    welch: WelchConfig::new(nperseg),
-                    ..MeasuredOptions::new(design.clone())
-                };
+                let mut opts = MeasuredOptions::for_hexapod(design.clone())
+                    .map_err(|e| ConfigError::new_err(format!("calibrate: {e}")))?;
+                opts.nperseg = Some(nperseg);
                 let c = cal::run_measured(&opts, &rec)
                     .map_err(|e| DataError::new_err(format!("data {}: {e}", path.display())))?;
-                (c, format!("measured dataset {}", path.display()))
+                let rows = report::measured_rows(&c, rec.t.len(), rec.rate_hz);
+                (c, format!("measured dataset {}", path.display()), rows)
             }
             None => {
                 let min = nperseg.saturating_mul(4);
@@ -323,28 +323,27 @@ pub fn calibrate<'py>(
                         "samples: must be at least 4 x nperseg = {min}, got {samples}"
                     )));
                 }
-                let mut sc = cal::Options::chen2002(seed);
-                sc.design = design.clone();
-                sc.plant = kind;
-                sc.excitation.samples = samples;
-                sc.welch = WelchConfig::new(nperseg);
+                // The CLI's experiment for this hexapod (defaults from its modes; `uw`: the
+                // paper's), with `samples` and `nperseg` as given.
+                let spec = Spec {
+                    samples: Some(samples),
+                    nperseg: Some(nperseg),
+                    ..Spec::default()
+                };
+                let sc = spec
+                    .resolve(&design, kind, seed)
+                    .map_err(|e| ConfigError::new_err(format!("calibrate: {e}")))?;
                 let c = cal::run(&sc, &NoProgress)
                     .map_err(|e| scenario_err("calibrate", e.into()))?;
-                // The CLI's source line, so that the summary equals its summary.json.
-                let source = format!(
-                    "simulated {} plant: design {}, true plant with a {} kg counterweight at ({}, {}, {}) m in {{P}} removed and typical manufacturing variances (seed {})",
-                    kind.name(),
-                    design.name,
-                    CHEN2002_COUNTERWEIGHT.mass,
-                    CHEN2002_COUNTERWEIGHT.position_p.x,
-                    CHEN2002_COUNTERWEIGHT.position_p.y,
-                    CHEN2002_COUNTERWEIGHT.position_p.z,
-                    seed
-                );
-                (c, source)
+                let rows = report::experiment_rows(&sc);
+                (c, report::simulated_source(&sc, seed), rows)
             }
         };
-        let r = flexhex_io::calibrate_report::render_report(&c, &source).map_err(num_err)?;
+        let ctx = report::ReportContext {
+            experiment,
+            hexapod: Some(design.clone()),
+        };
+        let r = report::render_report_with(&c, &source, &ctx).map_err(num_err)?;
         Ok((r.summary, r.html))
     })?;
     Ok((to_py(py, &summary)?, html))
