@@ -178,7 +178,8 @@ impl QualityReport {
         let worst = self
             .channels
             .iter()
-            .max_by(|a, b| a.clip_fraction.total_cmp(&b.clip_fraction));
+            // the first of the most clipped channels (`max_by` would name the last of a tie)
+            .min_by(|a, b| b.clip_fraction.total_cmp(&a.clip_fraction));
         if let Some(c) = worst
             && c.clip_fraction > CLIP_FRACTION_LIMIT
             && !allow_clipping
@@ -459,6 +460,9 @@ mod tests {
         let p = adaptive_nperseg(10_001, 8192).unwrap();
         assert!(averages(10_001, p) >= TARGET_AVERAGES, "{p}");
         assert_eq!(adaptive_nperseg(262_144, 8192).unwrap(), 8192);
-        assert!(adaptive_nperseg(300, 8192).is_err());
+        // 64-sample segments (the floor) give 8 averages of 300 samples (enough) but only 5
+        // of 200 (fewer than MIN_AVERAGES = 6).
+        assert!(adaptive_nperseg(300, 8192).is_ok());
+        assert!(adaptive_nperseg(200, 8192).is_err());
     }
 }
