@@ -13,6 +13,7 @@
 //! | [`output`], [`finite`] | | atomic files, JSON (every number checked finite) |
 //! | [`fmu`], [`csource`] | | FMI 2.0 source FMUs, the reference C99 controller step |
 //! | [`calibrate_report`] | | the calibration's `summary.json` and HTML report |
+//! | [`present`] | | the reproductions' JSON/CSV/SVG, index pages, mvs and tolerance tables |
 //! | [`plot`], [`report`] | | SVG figures, self-contained HTML reports |
 //! | [`tables`] | prioritize weights (TOML), tolerance spread (TOML), mvs profiles (CSV) | |
 //! | [`view3d`] | | the 3-D hexapod view with animated mode shapes (HTML) |
@@ -39,6 +40,7 @@ pub mod mat;
 pub mod numcsv;
 pub mod output;
 pub mod plot;
+pub mod present;
 pub mod report;
 pub mod tables;
 pub mod view3d;

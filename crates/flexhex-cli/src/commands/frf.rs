@@ -195,7 +195,7 @@ pub fn run(args: Args) -> CliResult<()> {
         }),
     )?;
     if let Some(p) = &args.csv {
-        let t = crate::present::frf_csv::frf_csv(
+        let t = flexhex_io::present::frf_csv::frf_csv(
             &frf.freq_hz,
             &[
                 ("mag_db", &mag),

@@ -113,15 +113,15 @@ pub fn run(args: Args) -> CliResult<()> {
     match target.as_str() {
         <chen2001_fig3_3::Options as MonteCarlo>::TARGET => {
             let (_, r) = merged::<chen2001_fig3_3::Options>(&files)?;
-            crate::present::chen2001_fig3_3::write_outputs(&args.out, args.json, &r)
+            flexhex_io::present::chen2001_fig3_3::write_outputs(&args.out, args.json, &r)
         }
         <chen2001_fig3_2::Options as MonteCarlo>::TARGET => {
             let (o, r) = merged::<chen2001_fig3_2::Options>(&files)?;
-            crate::present::chen2001_fig3_2::write_outputs(&args.out, args.json, &r, o.main_snr_db)
+            flexhex_io::present::chen2001_fig3_2::write_outputs(&args.out, args.json, &r, o.main_snr_db)
         }
         <tolerance::Options as MonteCarlo>::TARGET => {
             let (_, r) = merged::<tolerance::Options>(&files)?;
-            crate::present::tolerance::write_outputs(&args.out, args.json, &r)
+            flexhex_io::present::tolerance::write_outputs(&args.out, args.json, &r)
         }
         other => Err(CliError::input(format!(
             "merge: target {other:?} has no shards; known: chen2001-fig3.2, chen2001-fig3.3, tolerance"

@@ -99,7 +99,7 @@ fn response_csv(model: &JointSpaceModel) -> CliResult<String> {
     };
     let mag = pick(&|z| 20.0 * z.norm().log10());
     let phase = pick(&|z| z.arg().to_degrees());
-    Ok(crate::present::frf_csv::frf_csv(
+    Ok(flexhex_io::present::frf_csv::frf_csv(
         &freq,
         &[("mag_db", &mag), ("phase_deg", &phase)],
     ))

@@ -8,7 +8,7 @@
 //! `[angular; linear]` order elsewhere.
 
 use crate::error::{CliError, CliResult};
-use crate::present::mvs::{
+use flexhex_io::present::mvs::{
     fig8_json, fig8_svg, modes_json, modes_svg, print_fig8, print_modes, print_table4, table4_json,
     track_svgs,
 };

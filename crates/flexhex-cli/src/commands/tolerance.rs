@@ -108,5 +108,5 @@ pub fn run(args: Args) -> CliResult<()> {
         }
         ScenarioError::Step { .. } => CliError::runtime(format!("tolerance: {e}")),
     })?;
-    crate::present::tolerance::write_outputs(&args.out, args.json, &r)
+    flexhex_io::present::tolerance::write_outputs(&args.out, args.json, &r)
 }

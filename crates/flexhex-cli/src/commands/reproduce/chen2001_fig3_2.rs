@@ -28,5 +28,5 @@ pub fn run(args: &Args) -> CliResult<()> {
     }
     let r = compute(&o, &crate::progress::Bar::new(args.json))
         .map_err(super::scenario_error("chen2001-fig3.2"))?;
-    crate::present::chen2001_fig3_2::write_outputs(&args.out, args.json, &r, o.main_snr_db)
+    flexhex_io::present::chen2001_fig3_2::write_outputs(&args.out, args.json, &r, o.main_snr_db)
 }

@@ -33,5 +33,5 @@ pub fn run(args: &Args) -> CliResult<()> {
     }
     let r = compute(&o, &crate::progress::Bar::new(args.json))
         .map_err(super::scenario_error("chen2001-fig3.3"))?;
-    crate::present::chen2001_fig3_3::write_outputs(&args.out, args.json, &r)
+    flexhex_io::present::chen2001_fig3_3::write_outputs(&args.out, args.json, &r)
 }

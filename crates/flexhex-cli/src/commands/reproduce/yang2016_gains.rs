@@ -6,7 +6,7 @@
 
 use super::Args;
 use crate::error::{CliResult, input_err};
-use crate::present::mvs::{robust_term_text, scaling_name, table4_json};
+use flexhex_io::present::mvs::{robust_term_text, scaling_name, table4_json};
 use crate::progress::Bar;
 use flexhex::scenario::yang2016_gains::{Options, run as gains};
 use flexhex_io::output::{to_json, write_json};

@@ -5,7 +5,7 @@
 
 use super::Args;
 use crate::error::{CliResult, input_err};
-use crate::present::mvs::{modes_json, modes_svg};
+use flexhex_io::present::mvs::{modes_json, modes_svg};
 use crate::progress::Bar;
 use flexhex::reference::yang2016::FEM_FIG6_HZ;
 use flexhex::scenario::yang2016_modes::{Options, run as modes};

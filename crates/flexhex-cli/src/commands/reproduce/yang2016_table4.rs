@@ -8,7 +8,7 @@
 
 use super::Args;
 use crate::error::{CliResult, input_err};
-use crate::present::mvs::{print_table4, table4_json, track_svgs};
+use flexhex_io::present::mvs::{print_table4, table4_json, track_svgs};
 use crate::progress::Bar;
 use flexhex::scenario::yang2016_table4::{Options, run as table4};
 use flexhex_io::output::{to_json, write_json};

@@ -3,10 +3,10 @@
 //! statistics as `tolerance.csv`, the sensitivity matrix as `tolerance_sensitivity.csv` and
 //! percentile bars as `tolerance.svg`, all in `--out`; a readable table on standard output.
 
-use crate::error::CliResult;
+use crate::error::Result;
 use flexhex::scenario::tolerance::Outcome;
-use flexhex_io::output::{to_json, write_atomic, write_json};
-use flexhex_io::plot::{Panel, Series, Style, write_svg};
+use crate::output::{to_json, write_atomic, write_json};
+use crate::plot::{Panel, Series, Style, write_svg};
 use std::path::Path;
 
 /// The JSON document: the target's name, then the library's result.
@@ -149,16 +149,16 @@ fn panels(r: &Outcome) -> Vec<Panel> {
 /// into `out` and print the JSON (`json`) or the readable table.
 ///
 /// # Errors
-/// A non-finite result ([`CliError::Input`](crate::error::CliError::Input)); IO
-/// ([`CliError::Runtime`](crate::error::CliError::Runtime)).
-pub fn write_outputs(out: &Path, json: bool, r: &Outcome) -> CliResult<()> {
+/// A non-finite result ([`Error::Input`](crate::error::Error::Input)); IO
+/// ([`Error::Runtime`](crate::error::Error::Runtime)).
+pub fn write_outputs(out: &Path, json: bool, r: &Outcome) -> Result<()> {
     let table = Table {
         target: "tolerance",
         outcome: r,
     };
     let text = to_json(&table)?;
     std::fs::create_dir_all(out)
-        .map_err(|e| crate::error::CliError::runtime(format!("--out {}: {e}", out.display())))?;
+        .map_err(|e| crate::error::Error::runtime(format!("--out {}: {e}", out.display())))?;
     write_json(&out.join("tolerance.json"), &table)?;
     write_atomic(&out.join("tolerance.csv"), stats_csv(r).as_bytes())?;
     write_atomic(

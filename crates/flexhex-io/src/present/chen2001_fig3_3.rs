@@ -3,10 +3,10 @@
 //! ([`flexhex::scenario::chen2001_fig3_3`]). Writes `chen2001_fig3_3.json` (the library's
 //! result) and `chen2001_fig3_3.svg` into `--out` and prints the table and the claim.
 
-use crate::error::CliResult;
+use crate::error::Result;
 use flexhex::scenario::chen2001_fig3_3::{ENTRIES, EntryStats, Level, Outcome};
-use flexhex_io::output::{to_json, write_json};
-use flexhex_io::plot::{Panel, Series, Style, write_svg};
+use crate::output::{to_json, write_json};
+use crate::plot::{Panel, Series, Style, write_svg};
 use std::path::Path;
 
 /// The JSON table: the target's name, then the library's result.
@@ -21,8 +21,8 @@ struct Table<'a> {
 /// readable table: the outputs of `flexhex reproduce chen2001-fig3.3`, also written by `flexhex merge`.
 ///
 /// # Errors
-/// IO ([`CliError::Runtime`](crate::error::CliError::Runtime)).
-pub fn write_outputs(out: &Path, json: bool, r: &Outcome) -> CliResult<()> {
+/// IO ([`Error::Runtime`](crate::error::Error::Runtime)).
+pub fn write_outputs(out: &Path, json: bool, r: &Outcome) -> Result<()> {
     let table = Table {
         target: "chen2001-fig3.3",
         outcome: r,

@@ -2,7 +2,7 @@
 //! ([`flexhex::scenario::mvs_tracking`], `yang2016_modes`, `yang2016_fig8`): the JSON of
 //! `flexhex mvs` and of the `reproduce yang2016-*` targets, their SVG figures and tables.
 
-use crate::error::CliResult;
+use crate::error::Result;
 use flexhex::mvs::AXIS_LABELS;
 use flexhex::mvs::control::GainScaling;
 use flexhex::mvs::forward::Cosimulation;
@@ -15,8 +15,8 @@ use flexhex::scenario::mvs_tracking::{
 };
 use flexhex::scenario::yang2016_fig8::{self, Fig8Result};
 use flexhex::scenario::yang2016_modes::ModesComparison;
-use flexhex_io::output::rows;
-use flexhex_io::plot::{Panel, Series, Style, write_svg};
+use crate::output::rows;
+use crate::plot::{Panel, Series, Style, write_svg};
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -80,7 +80,7 @@ pub fn modes_json(c: &ModesComparison) -> Value {
 }
 
 /// A bar-like plot of the modes `f` (Hz) against the FEM values.
-pub fn modes_svg(path: &Path, f: &[f64; 6]) -> CliResult<()> {
+pub fn modes_svg(path: &Path, f: &[f64; 6]) -> Result<()> {
     let idx: Vec<f64> = (1..=6).map(|k| k as f64).collect();
     write_svg(
         path,
@@ -154,7 +154,7 @@ pub fn print_fig8(title: &str, r: &Fig8Result) {
 }
 
 /// The six-panel Fig. 8 plot (desired vs simulated accelerations).
-pub fn fig8_svg(path: &Path, c: &Cosimulation) -> CliResult<()> {
+pub fn fig8_svg(path: &Path, c: &Cosimulation) -> Result<()> {
     let panels: Vec<Panel> = (0..6)
         .map(|a| Panel {
             title: format!("Fig. 8 ({}) {}", (b'a' + a as u8) as char, AXIS_LABELS[a]),
@@ -276,7 +276,7 @@ pub fn linear_json(p: &LinearPrediction) -> Value {
 }
 
 /// Figs. 12 (time domain, last 0.1 s) and 13 (amplitude spectra to 150 Hz).
-pub fn track_svgs(dir: &Path, r: &TrackResult, sample_rate: f64) -> CliResult<()> {
+pub fn track_svgs(dir: &Path, r: &TrackResult, sample_rate: f64) -> Result<()> {
     let n = r.run.time.len();
     let show = ((0.1 * sample_rate) as usize).min(n);
     let s0 = n - show;
