@@ -117,7 +117,12 @@ pub fn run(args: Args) -> CliResult<()> {
         }
         <chen2001_fig3_2::Options as MonteCarlo>::TARGET => {
             let (o, r) = merged::<chen2001_fig3_2::Options>(&files)?;
-            flexhex_io::present::chen2001_fig3_2::write_outputs(&args.out, args.json, &r, o.main_snr_db)
+            flexhex_io::present::chen2001_fig3_2::write_outputs(
+                &args.out,
+                args.json,
+                &r,
+                o.main_snr_db,
+            )
         }
         <tolerance::Options as MonteCarlo>::TARGET => {
             let (_, r) = merged::<tolerance::Options>(&files)?;

@@ -8,10 +8,6 @@
 //! `[angular; linear]` order elsewhere.
 
 use crate::error::{CliError, CliResult};
-use flexhex_io::present::mvs::{
-    fig8_json, fig8_svg, modes_json, modes_svg, print_fig8, print_modes, print_table4, table4_json,
-    track_svgs,
-};
 use crate::progress::Bar;
 use flexhex::Vector6;
 use flexhex::mvs::control::GainScaling;
@@ -24,6 +20,10 @@ use flexhex::scenario::mvs_runs::{
 use flexhex::scenario::mvs_tracking::{self, ControllerKind, RobustChoice};
 use flexhex::scenario::{ScenarioError, yang2016_fig8, yang2016_modes};
 use flexhex_io::output::{to_json, write_atomic, write_json};
+use flexhex_io::present::mvs::{
+    fig8_json, fig8_svg, modes_json, modes_svg, print_fig8, print_modes, print_table4, table4_json,
+    track_svgs,
+};
 use serde_json::json;
 use std::path::PathBuf;
 

@@ -4,9 +4,9 @@
 //! (the library's result) and `fig3_2.svg` into `--out` and prints the table.
 
 use crate::error::Result;
-use flexhex::scenario::chen2001_fig3_2::{Condition, ErrorStats, Outcome, Sweep};
 use crate::output::{to_json, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
+use flexhex::scenario::chen2001_fig3_2::{Condition, ErrorStats, Outcome, Sweep};
 use std::path::Path;
 
 /// The JSON table: the target's name, then the library's result.

@@ -4,9 +4,9 @@
 //! result) and `chen2001_fig3_3.svg` into `--out` and prints the table and the claim.
 
 use crate::error::Result;
-use flexhex::scenario::chen2001_fig3_3::{ENTRIES, EntryStats, Level, Outcome};
 use crate::output::{to_json, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
+use flexhex::scenario::chen2001_fig3_3::{ENTRIES, EntryStats, Level, Outcome};
 use std::path::Path;
 
 /// The JSON table: the target's name, then the library's result.

@@ -101,8 +101,7 @@ pub fn write_index(name: &str, about: &str, out: &std::path::Path) -> Result<()>
             }
         })
         .collect();
-    let page =
-        crate::report::index_page(&format!("flexhex reproduce {}", name), about, &entries);
+    let page = crate::report::index_page(&format!("flexhex reproduce {}", name), about, &entries);
     crate::output::write_atomic(&out.join("index.html"), page.as_bytes())?;
     Ok(())
 }

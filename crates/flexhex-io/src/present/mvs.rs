@@ -3,6 +3,8 @@
 //! `flexhex mvs` and of the `reproduce yang2016-*` targets, their SVG figures and tables.
 
 use crate::error::Result;
+use crate::output::rows;
+use crate::plot::{Panel, Series, Style, write_svg};
 use flexhex::mvs::AXIS_LABELS;
 use flexhex::mvs::control::GainScaling;
 use flexhex::mvs::forward::Cosimulation;
@@ -15,8 +17,6 @@ use flexhex::scenario::mvs_tracking::{
 };
 use flexhex::scenario::yang2016_fig8::{self, Fig8Result};
 use flexhex::scenario::yang2016_modes::ModesComparison;
-use crate::output::rows;
-use crate::plot::{Panel, Series, Style, write_svg};
 use serde_json::{Value, json};
 use std::path::Path;
 

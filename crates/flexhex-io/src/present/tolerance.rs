@@ -4,9 +4,9 @@
 //! percentile bars as `tolerance.svg`, all in `--out`; a readable table on standard output.
 
 use crate::error::Result;
-use flexhex::scenario::tolerance::Outcome;
 use crate::output::{to_json, write_atomic, write_json};
 use crate::plot::{Panel, Series, Style, write_svg};
+use flexhex::scenario::tolerance::Outcome;
 use std::path::Path;
 
 /// The JSON document: the target's name, then the library's result.

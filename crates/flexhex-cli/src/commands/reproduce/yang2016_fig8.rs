@@ -5,10 +5,10 @@
 
 use super::Args;
 use crate::error::{CliResult, input_err};
-use flexhex_io::present::mvs::{fig8_json, fig8_svg, print_fig8};
 use crate::progress::Bar;
 use flexhex::scenario::yang2016_fig8::{Options, run as fig8};
 use flexhex_io::output::{to_json, write_json};
+use flexhex_io::present::mvs::{fig8_json, fig8_svg, print_fig8};
 
 /// Run the target.
 pub fn run(args: &Args) -> CliResult<()> {

@@ -6,11 +6,11 @@
 
 use super::Args;
 use crate::error::{CliResult, input_err};
-use flexhex_io::present::mvs::{robust_term_text, scaling_name, table4_json};
 use crate::progress::Bar;
 use flexhex::scenario::yang2016_gains::{Options, run as gains};
 use flexhex_io::output::{to_json, write_json};
 use flexhex_io::plot::{Panel, Series, write_svg};
+use flexhex_io::present::mvs::{robust_term_text, scaling_name, table4_json};
 use serde_json::{Value, json};
 
 fn fmt_opt(v: &Value, digits: usize) -> String {

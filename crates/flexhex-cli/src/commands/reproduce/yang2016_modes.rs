@@ -5,11 +5,11 @@
 
 use super::Args;
 use crate::error::{CliResult, input_err};
-use flexhex_io::present::mvs::{modes_json, modes_svg};
 use crate::progress::Bar;
 use flexhex::reference::yang2016::FEM_FIG6_HZ;
 use flexhex::scenario::yang2016_modes::{Options, run as modes};
 use flexhex_io::output::{to_json, write_json};
+use flexhex_io::present::mvs::{modes_json, modes_svg};
 use serde_json::json;
 
 /// Run the target.

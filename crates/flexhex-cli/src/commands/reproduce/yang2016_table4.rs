@@ -8,10 +8,10 @@
 
 use super::Args;
 use crate::error::{CliResult, input_err};
-use flexhex_io::present::mvs::{print_table4, table4_json, track_svgs};
 use crate::progress::Bar;
 use flexhex::scenario::yang2016_table4::{Options, run as table4};
 use flexhex_io::output::{to_json, write_json};
+use flexhex_io::present::mvs::{print_table4, table4_json, track_svgs};
 
 /// Run the target.
 pub fn run(args: &Args) -> CliResult<()> {
