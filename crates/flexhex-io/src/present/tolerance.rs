@@ -1,5 +1,5 @@
 //! Outputs of `flexhex tolerance` (and of `flexhex merge` of its shards): the library's
-//! [`Outcome`](flexhex::scenario::tolerance::Outcome) as `tolerance.json`, the per-output
+//! [`flexhex::scenario::tolerance::Outcome`] as `tolerance.json`, the per-output
 //! statistics as `tolerance.csv`, the sensitivity matrix as `tolerance_sensitivity.csv` and
 //! percentile bars as `tolerance.svg`, all in `--out`; a readable table on standard output.
 

@@ -54,11 +54,15 @@ fn check_tol(tol: f64) -> Result<(), LtiError> {
     }
 }
 
-/// Reject poles on the stability boundary (infinite norm).
+/// Reject poles on the stability boundary (infinite norm): a distance to the boundary at
+/// most `1e-13 (r + |p|)`, with `r` the spectral radius (continuous time, so that the test
+/// is invariant under time scaling `A -> t A`) or 1 (discrete time, the unit circle).
 fn check_boundary<T: TimeDomain>(time: &T, poles: &[Complex64]) -> Result<(), LtiError> {
+    let rho = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
+    let scale = T::stability_bound().max(rho);
     for &p in poles {
         let d = time.stability_margin(p).abs();
-        if d <= 1e-13 * (1.0 + p.norm()) {
+        if d <= 1e-13 * (scale + p.norm()) {
             return Err(LtiError::BoundaryPole {
                 pole: p,
                 distance: d,
@@ -524,7 +528,7 @@ impl StateSpace<Continuous> {
     /// [`Self::hinf_norm_tol`]).
     ///
     /// # Errors
-    /// [`LtiError::BoundaryPole`] for a pole on the imaginary axis (`|Re p| <= 1e-13 (1 + |p|)`),
+    /// [`LtiError::BoundaryPole`] for a pole on the imaginary axis (`|Re p| <= 1e-13 (r + |p|)`, `r` the spectral radius),
     /// plus the errors of [`Self::hinf_norm_tol`] other than `Unstable`.
     pub fn linf_norm(&self, tol: f64) -> Result<HinfNorm, LtiError> {
         check_tol(tol)?;
