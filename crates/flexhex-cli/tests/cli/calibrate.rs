@@ -155,7 +155,7 @@ fn calibrate_errors_exit_2() {
         ),
         (
             vec!["--samples".into(), "100".into()],
-            "--samples must be at least 4 x --nperseg",
+            "samples must be at least 4 x nperseg (a record too short for the Welch segments), got 100",
         ),
         (
             vec!["--data".into(), nofm.display().to_string()],

@@ -66,7 +66,17 @@ fn hardening_decouple_svd_at_1e154_hz_is_refused_not_hung() {
     assert!(t0.elapsed() < Duration::from_secs(20));
     assert!(code == 0 || code == 2, "{err}");
     if code == 0 {
-        assert!(!out.contains("null"), "{out}");
+        // every number of the transforms is finite (`about_p` is null when --about is absent)
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        for key in ["input_transform", "output_transform"] {
+            let rows = v[key].as_array().unwrap();
+            assert!(
+                rows.iter()
+                    .flat_map(|r| r.as_array().unwrap())
+                    .all(|x| x.as_f64().is_some_and(f64::is_finite)),
+                "{key}: {out}"
+            );
+        }
     }
 }
 

@@ -256,7 +256,11 @@ fn malformed_mat_files_exit_2_naming_the_problem_and_never_panic() {
             if code == 2 {
                 // a reader error names the file; a mutated value can also make the data
                 // itself unusable (rank deficient), which identify reports
-                assert!(err.starts_with("flexhex: error: "), "{err}");
+                // (data-quality warnings may come first on stderr)
+                assert!(
+                    err.lines().any(|l| l.starts_with("flexhex: error: ")),
+                    "{err}"
+                );
                 assert!(err.contains("bad.mat"), "{err}");
             }
         }
