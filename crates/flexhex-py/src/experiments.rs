@@ -241,6 +241,7 @@ pub fn decouple_doc<'py>(
             "input_transform": rows(&tu),
             "output_transform": rows(&ty),
             "band_hz": [lo, hi],
+            "about_p": about.as_ref().map(|p| [p.x, p.y, p.z]),
             "separation_db": cpl.mean_separation_db(),
             "rga_number": cpl.mean_rga_number(),
             "warnings": warnings,
