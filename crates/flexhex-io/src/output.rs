@@ -11,15 +11,9 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Write `bytes` to `path` atomically (temp file in the same directory, then rename).
-///
-/// **Missing directories** (`--out no/such/dir/f`) are created, so that `--out
-/// results/run1/x.json` works, and said so: a note `flexhex: note: created directory D for
-/// P` goes to standard error, so a typo in a directory name does not pass unnoticed.
-///
-/// # Errors
-/// [`Error::Runtime`] naming the path when the directory or file cannot be written.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+/// Create the missing directories above `path` and say so on standard error (a typo in a
+/// directory name does not pass unnoticed).
+fn create_parent(path: &Path) -> Result<()> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
         && !dir.is_dir()
@@ -33,6 +27,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
             path.display()
         );
     }
+    Ok(())
+}
+
+/// Write `bytes` to `path` atomically (temp file in the same directory, then rename).
+///
+/// **Missing directories** (`--out no/such/dir/f`) are created, so that `--out
+/// results/run1/x.json` works, and said so: a note `flexhex: note: created directory D for
+/// P` goes to standard error, so a typo in a directory name does not pass unnoticed.
+///
+/// # Errors
+/// [`Error::Runtime`] naming the path when the directory or file cannot be written.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    create_parent(path)?;
     clean_stale(path);
     let tmp = temp_path(path);
     let res = (|| -> std::io::Result<()> {
@@ -238,19 +245,7 @@ pub fn write_dir_atomic<T>(
     if tmp.exists() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
-    if let Some(parent) = dir.parent()
-        && !parent.as_os_str().is_empty()
-        && !parent.is_dir()
-    {
-        std::fs::create_dir_all(parent)
-            .map_err(|e| Error::runtime(format!("cannot create {}: {e}", parent.display())))?;
-        let _ = writeln!(
-            std::io::stderr(),
-            "flexhex: note: created directory {} for {}",
-            parent.display(),
-            dir.display()
-        );
-    }
+    create_parent(dir)?;
     std::fs::create_dir(&tmp)
         .map_err(|e| Error::runtime(format!("cannot create {}: {e}", tmp.display())))?;
     let value = match build(&tmp) {
@@ -304,19 +299,7 @@ impl Staged {
     /// # Errors
     /// [`Error::Runtime`] when the directory cannot be created.
     pub fn path(&mut self, path: &Path) -> Result<PathBuf> {
-        if let Some(dir) = path.parent()
-            && !dir.as_os_str().is_empty()
-            && !dir.is_dir()
-        {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| Error::runtime(format!("cannot create {}: {e}", dir.display())))?;
-            let _ = writeln!(
-                std::io::stderr(),
-                "flexhex: note: created directory {} for {}",
-                dir.display(),
-                path.display()
-            );
-        }
+        create_parent(path)?;
         clean_stale(path);
         let mut tmp = temp_path(path).into_os_string();
         if let Some(ext) = path.extension() {
