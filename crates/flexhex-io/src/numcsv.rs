@@ -30,6 +30,9 @@ use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
+#[path = "numcsv_fast.rs"]
+mod fast;
+
 /// Bytes per block read and parsed at once (blocks end at a line end, so a block holds
 /// whole lines; a longer line grows its block).
 pub const BLOCK: usize = 1 << 20;
@@ -64,23 +67,13 @@ pub struct Row<'a> {
 }
 
 fn read_more(file: &mut File, buf: &mut Vec<u8>, want: usize, what: &str) -> Result<bool> {
-    let start = buf.len();
-    buf.resize(start + want, 0);
-    let mut filled = start;
-    let mut eof = false;
-    while filled < buf.len() {
-        match file.read(&mut buf[filled..]) {
-            Ok(0) => {
-                eof = true;
-                break;
-            }
-            Ok(n) => filled += n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(Error::input(format!("{what}: cannot read: {e}"))),
-        }
-    }
-    buf.truncate(filled);
-    Ok(eof)
+    // read_to_end fills the spare capacity without zeroing it first (a reused block buffer
+    // was memset on every block before) and retries on `Interrupted`
+    buf.reserve(want);
+    let n = Read::take(&mut *file, want as u64)
+        .read_to_end(buf)
+        .map_err(|e| Error::input(format!("{what}: cannot read: {e}")))?;
+    Ok(n < want)
 }
 
 /// Split a line into fields at commas outside double quotes (the raw bytes of each field).
@@ -409,6 +402,14 @@ fn parse_block(block: &[u8], parse: &[bool], out: &mut Parsed) {
     let mut pos = 0usize;
     let mut line_idx = 0u32;
     while pos < block.len() {
+        let base = out.values.len();
+        if let Some(next) = fast::line(block, pos, parse, &mut out.values) {
+            out.lines.push(line_idx);
+            line_idx += 1;
+            pos = next;
+            continue;
+        }
+        out.values.truncate(base);
         let rest = block.get(pos..).unwrap_or(&[]);
         let len = memchr::memchr(b'\n', rest).unwrap_or(rest.len());
         let raw = rest.get(..len).unwrap_or(&[]);

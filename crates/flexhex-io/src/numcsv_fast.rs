@@ -1,0 +1,398 @@
+//! The fast path of [`super`]: one whole data line of plain numbers parsed in a single pass
+//! over its bytes (fields, delimiters and the line end together), no allocation.
+//!
+//! A line is taken here only when it is in the plain form: each wanted field is a number
+//! `[sign] digits [. digits] [(e|E) [sign] digits]` (optionally in double quotes, nothing
+//! else inside them), each unwanted field is ASCII text without quotes, fields are separated
+//! by single commas and the line ends in `\n`, `\r\n` or the end of the block. Any other line
+//! (spaces, comments, empty lines, `inf`/`nan`, non-ASCII, a ragged row, ...) is declined
+//! (`None`) and the caller parses it on the general path, so rows, values and errors are
+//! those of the general path: the fast path only decides faster on the lines it takes.
+//!
+//! Values are correctly rounded, the bits `f64::from_str` gives: Clinger's exact fast path
+//! (W. D. Clinger, "How to read floating point numbers accurately", PLDI 1990: a mantissa
+//! `w <= 2^53` of at most 19 digits and `|q| <= 22` give `w * 10^q` or `w / 10^-q`, one
+//! correctly rounded operation on two exact operands), else `fast_float2` (Eisel-Lemire with
+//! a big-decimal fallback, also correctly rounded) on the same bytes.
+
+/// Exact powers of ten, 1e0..=1e22 (each exactly representable in binary64).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Digits from `b[i..]` accumulated into `w` (wrapping; the caller bounds the count).
+/// Returns the index after the last digit.
+#[inline(always)]
+fn digits(b: &[u8], mut i: usize, w: &mut u64) -> usize {
+    while let Some(&c) = b.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        *w = w.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    i
+}
+
+/// A plain decimal number starting at `b[start]`: its correctly rounded finite value and the
+/// index after it, or `None` when there is no number there (or it is not finite).
+#[inline(always)]
+pub(super) fn number(b: &[u8], start: usize) -> Option<(f64, usize)> {
+    let mut i = start;
+    let first = *b.get(i)?;
+    let neg = first == b'-';
+    if neg || first == b'+' {
+        i += 1;
+    }
+    let mut w = 0u64;
+    let int_start = i;
+    i = digits(b, i, &mut w);
+    let mut nd = i - int_start;
+    let mut q = 0i64;
+    if b.get(i) == Some(&b'.') {
+        let f0 = i + 1;
+        i = digits(b, f0, &mut w);
+        let nf = i - f0;
+        nd += nf;
+        q = -(nf as i64);
+    }
+    if nd == 0 {
+        return None;
+    }
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        let mut j = i + 1;
+        let eneg = b.get(j) == Some(&b'-');
+        if eneg || b.get(j) == Some(&b'+') {
+            j += 1;
+        }
+        let e0 = j;
+        let mut e = 0u64;
+        j = digits(b, j, &mut e);
+        let ne = j - e0;
+        if ne == 0 {
+            // `1e` or `1e+`: not a number field (the general path reports it)
+            return None;
+        }
+        if ne <= 4 {
+            let e = e as i64;
+            q += if eneg { -e } else { e };
+        } else {
+            // a long exponent: leave it to the general parser below
+            q = i64::MAX;
+        }
+        i = j;
+    }
+    if nd <= 19 && w <= 1 << 53 && (-22..=22).contains(&q) {
+        let v = w as f64;
+        // q is in -22..=22, so the index is in 0..=22
+        let p = *POW10.get(q.unsigned_abs() as usize)?;
+        let v = if q >= 0 { v * p } else { v / p };
+        return Some((if neg { -v } else { v }, i));
+    }
+    let text = b.get(start..i)?;
+    let (v, n) = fast_float2::parse_partial::<f64, _>(text).ok()?;
+    (n == text.len() && v.is_finite()).then_some((v, i))
+}
+
+/// Parse one whole line of `parse.len()` fields starting at `b[pos]`, pushing one value per
+/// column (0.0 for columns not parsed) and returning the index after the line end; `None`
+/// (with some values perhaps pushed: the caller truncates) when the line is not in the plain
+/// form of the module doc.
+#[inline]
+pub(super) fn line(b: &[u8], pos: usize, parse: &[bool], values: &mut Vec<f64>) -> Option<usize> {
+    // comments and empty lines are the general path's
+    if matches!(b.get(pos), None | Some(b'#' | b'\n' | b'\r')) {
+        return None;
+    }
+    let ncols = parse.len();
+    let mut i = pos;
+    for (c, &want) in parse.iter().enumerate() {
+        if want {
+            let quoted = b.get(i) == Some(&b'"');
+            let (v, j) = number(b, i + usize::from(quoted))?;
+            i = j;
+            if quoted {
+                if b.get(i) != Some(&b'"') {
+                    return None;
+                }
+                i += 1;
+            }
+            values.push(v);
+        } else {
+            while let Some(&x) = b.get(i) {
+                if x == b',' || x == b'\n' || x == b'"' || x >= 0x80 {
+                    break;
+                }
+                i += 1;
+            }
+            if b.get(i) == Some(&b'"') || b.get(i).is_some_and(|&x| x >= 0x80) {
+                return None;
+            }
+            values.push(0.0);
+        }
+        if c + 1 < ncols {
+            if b.get(i) != Some(&b',') {
+                return None;
+            }
+            i += 1;
+        }
+    }
+    match b.get(i) {
+        None => Some(i),
+        Some(b'\n') => Some(i + 1),
+        Some(b'\r') if b.get(i + 1) == Some(&b'\n') => Some(i + 2),
+        // an unwanted last field already ran to the line end; anything else is not plain
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+        fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// C's `%.{p}g` (what `printf`, `np.savetxt` and most loggers write): `%e` or `%f` by
+    /// the decimal exponent, trailing zeros removed, exponent of at least two digits.
+    fn c_g(v: f64, p: usize) -> String {
+        let e = format!("{:.*e}", p - 1, v);
+        let (mant, exp) = e.split_once('e').unwrap();
+        let x: i32 = exp.parse().unwrap();
+        let trim = |s: &str| -> String {
+            if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').to_string()
+            } else {
+                s.to_string()
+            }
+        };
+        if x < -4 || x >= p as i32 {
+            let sign = if x < 0 { '-' } else { '+' };
+            format!("{}e{sign}{:02}", trim(mant), x.abs())
+        } else {
+            trim(&format!("{:.*}", (p as i32 - 1 - x).max(0) as usize, v))
+        }
+    }
+
+    /// One random number text in one of the common forms (and some rare ones).
+    fn text(r: &mut Rng) -> String {
+        let v = match r.below(4) {
+            // any finite double, subnormals and extremes included
+            0 => {
+                let v = f64::from_bits(r.next());
+                if v.is_finite() { v } else { 0.0 }
+            }
+            // subnormal
+            1 => f64::from_bits(r.below(1 << 52)) * if r.below(2) == 0 { 1.0 } else { -1.0 },
+            // a sensor value: a few units, signed
+            2 => (r.unit() - 0.5) * 10f64.powi(r.below(9) as i32 - 4),
+            _ => (r.unit() - 0.5) * 1e3,
+        };
+        match r.below(16) {
+            0 => c_g(v, 6),
+            1 | 2 => c_g(v, 10),
+            3 | 4 => c_g(v, 17),
+            5 => c_g(v, 1 + r.below(19) as usize),
+            6 => format!("{v:e}"),
+            7 => format!("{v:E}"),
+            8 => format!("{:.*e}", r.below(25) as usize, v),
+            9 => format!("{:.*}", r.below(12) as usize, v.clamp(-1e12, 1e12)),
+            10 => format!("{v}"),
+            11 => format!("{:+.*e}", r.below(20) as usize, v),
+            // negative zero in its forms
+            12 => ["-0", "-0.0", "-0e5", "-.0", "+0", "0.", "-0e-400"][r.below(7) as usize]
+                .to_string(),
+            // huge and tiny exponents, overflow and underflow
+            13 => format!(
+                "{}{}e{}{}",
+                if r.below(2) == 0 { "-" } else { "" },
+                r.below(100_000),
+                if r.below(2) == 0 { "-" } else { "+" },
+                r.below(1000)
+            ),
+            // long mantissas, leading zeros, odd but valid spellings
+            14 => {
+                let digits: String = (0..1 + r.below(40))
+                    .map(|_| (b'0' + r.below(10) as u8) as char)
+                    .collect();
+                let cut = r.below(digits.len() as u64 + 1) as usize;
+                let (a, b) = digits.split_at(cut);
+                match r.below(4) {
+                    0 => format!("{a}.{b}"),
+                    1 => format!("{a}.{b}e{}", r.below(60) as i64 - 30),
+                    2 => format!("{a}.e{}", r.below(9)),
+                    _ => format!("00{digits}"),
+                }
+            }
+            // near-misses the fast path must decline: not numbers, or not finite
+            _ => [
+                "1e", "1e+", ".", "-", "+", "e5", ".e1", "1..2", "1e5.5", "inf", "NaN", "1.5x",
+                "--1", "1e1e1", "0x10", "", "1,5", "١",
+            ][r.below(18) as usize]
+                .to_string(),
+        }
+    }
+
+    /// The fast number path agrees bit for bit with `f64::from_str` on every text it takes
+    /// whole, and declines only texts `from_str` rejects or reads as non-finite (3 million
+    /// random texts in the `%.6g`, `%.10g`, `%.17g`, fixed point and exponent forms, negative
+    /// zero, subnormals, huge exponents, long mantissas).
+    #[test]
+    fn fast_number_matches_from_str_on_random_texts() {
+        let mut r = Rng(0x2545_F491_4F6C_DD1D);
+        let (mut taken, mut declined) = (0u64, 0u64);
+        for _ in 0..3_000_000 {
+            let s = text(&mut r);
+            let want = s.parse::<f64>();
+            match number(s.as_bytes(), 0) {
+                Some((v, n)) if n == s.len() => {
+                    taken += 1;
+                    let w = want
+                        .unwrap_or_else(|_| panic!("fast path took {s:?}, from_str rejects it"));
+                    assert_eq!(
+                        v.to_bits(),
+                        w.to_bits(),
+                        "{s:?}: fast {v:e}, from_str {w:e}"
+                    );
+                }
+                // a number followed by more text: from_str rejects the whole text
+                Some((_, n)) => {
+                    declined += 1;
+                    assert!(want.is_err(), "{s:?}: fast path stopped at byte {n}");
+                }
+                None => {
+                    declined += 1;
+                    assert!(
+                        want.as_ref().map_or(true, |w| !w.is_finite()),
+                        "fast path declined {s:?} = {want:?}"
+                    );
+                }
+            }
+        }
+        assert!(
+            taken > 2_500_000 && declined > 50_000,
+            "taken {taken}, declined {declined}"
+        );
+    }
+
+    /// Fixed cases at the edges of Clinger's range and of the grammar.
+    #[test]
+    fn fast_number_edges() {
+        for s in [
+            "9007199254740992",
+            "9007199254740993",
+            "1e22",
+            "1e23",
+            "-1e-22",
+            "123456789e-22",
+            "4.9e-324",
+            "2.4703282292062327e-324",
+            "2.4703282292062328e-324",
+            "1.7976931348623157e308",
+            "1.7976931348623158e308",
+            "2.2250738585072011e-308",
+            "0.1",
+            "0.3",
+            "00000000000000000001",
+            "1.0000000000000000000001",
+            "1e0000000000",
+            "7.000000000e-05",
+            "-3.141592654",
+            "+.5",
+            "5.",
+            "1.e5",
+            "-0",
+        ] {
+            let w: f64 = s.parse().unwrap();
+            let (v, n) = number(s.as_bytes(), 0).unwrap_or_else(|| panic!("{s}"));
+            assert_eq!((v.to_bits(), n), (w.to_bits(), s.len()), "{s}");
+        }
+        assert!(number(b"1e309", 0).is_none() && number(b"-1e400", 0).is_none());
+        assert_eq!(
+            number(b"-0", 0).map(|v| v.0.to_bits()),
+            Some((-0.0f64).to_bits())
+        );
+    }
+
+    /// A random line: fields in random forms, with spaces, quotes, comments, empty fields,
+    /// ragged ends and line ends the fast path must leave to the general path.
+    fn random_line(r: &mut Rng, ncols: usize) -> String {
+        let mut s = String::new();
+        if r.below(50) == 0 {
+            return ["", "# c", "\r", " ", "#rate_hz=5"][r.below(5) as usize].to_string();
+        }
+        let n = if r.below(40) == 0 {
+            ncols + 1 - 2 * r.below(2) as usize
+        } else {
+            ncols
+        };
+        for c in 0..n {
+            if c > 0 {
+                s.push(',');
+            }
+            let t = if r.below(4) == 0 {
+                text(r)
+            } else {
+                c_g((r.unit() - 0.5) * 20.0, 10)
+            };
+            match r.below(30) {
+                0 => s.push_str(&format!(" {t}")),
+                1 => s.push_str(&format!("{t} ")),
+                2 => s.push_str(&format!("\"{t}\"")),
+                3 => s.push_str(&format!("\" {t}\"")),
+                4 => s.push_str(&format!("\"{t}")),
+                5 => s.push_str("é"),
+                _ => s.push_str(&t),
+            }
+        }
+        if r.below(10) == 0 {
+            s.push('\r');
+        }
+        s
+    }
+
+    /// Where the fast line path takes a line, the general path (`parse_line`) gives the same
+    /// values; the fast path takes nearly every plain line.
+    #[test]
+    fn fast_line_agrees_with_general_path() {
+        let mut r = Rng(0x9E37_79B9_7F4A_7C15);
+        let mut taken = 0;
+        for k in 0..200_000 {
+            let ncols = 1 + (k % 13);
+            let parse: Vec<bool> = (0..ncols).map(|c| c % 5 != 3).collect();
+            let l = random_line(&mut r, ncols);
+            let mut bytes = l.clone().into_bytes();
+            bytes.push(b'\n');
+            let mut fast_v = Vec::new();
+            if let Some(next) = line(&bytes, 0, &parse, &mut fast_v) {
+                taken += 1;
+                assert_eq!(next, bytes.len(), "{l:?}");
+                let body = l.strip_suffix('\r').unwrap_or(&l);
+                let mut slow_v = Vec::new();
+                assert!(
+                    super::super::parse_line(body.as_bytes(), &parse, &mut slow_v).is_ok(),
+                    "fast path took {l:?}, the general path rejects it"
+                );
+                let fb: Vec<u64> = fast_v.iter().map(|v| v.to_bits()).collect();
+                let sb: Vec<u64> = slow_v.iter().map(|v| v.to_bits()).collect();
+                assert_eq!(fb, sb, "{l:?}");
+            }
+        }
+        assert!(taken > 20_000, "fast path took only {taken} lines");
+    }
+}
