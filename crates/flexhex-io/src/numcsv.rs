@@ -21,9 +21,11 @@
 //!
 //! Reading streams in blocks of [`BLOCK`] bytes split at line ends: memory is constant in the
 //! record length. With more than one thread (the `RAYON_NUM_THREADS` variable, else the
-//! available parallelism, at most 4) blocks are parsed in parallel, round robin, and handed
-//! to the caller in file order, so the rows, their order and every error are those of a
-//! sequential read.
+//! available parallelism, at most 4) blocks are read (a regular file: by position, each
+//! worker its own byte range) and parsed in parallel, round robin, and handed to the caller
+//! in file order, so the rows, their order and every error are those of a sequential read.
+//! Plain lines (numbers and commas) are parsed in one pass by a fast path that declines any
+//! other line to the general path (see the `numcsv_fast.rs` module doc).
 
 use crate::error::{Error, Result};
 use std::fs::File;
@@ -35,7 +37,7 @@ mod fast;
 
 /// Bytes per block read and parsed at once (blocks end at a line end, so a block holds
 /// whole lines; a longer line grows its block).
-pub const BLOCK: usize = 1 << 20;
+pub const BLOCK: usize = 1 << 18;
 
 const BOM: &[u8] = b"\xEF\xBB\xBF";
 
@@ -270,24 +272,44 @@ impl Table {
         };
         if threads <= 1 {
             let mut out = Parsed::default();
-            while let Some(block) = self.next_block(Vec::new())? {
+            let mut buf = Vec::new();
+            while let Some(block) = self.next_block(buf)? {
                 parse_block(&block, &parse, &mut out);
                 consumer.consume(&out, ncols, &mut f)?;
+                buf = block;
             }
             return Ok(consumer.rows);
         }
         let workers = threads.min(4);
         let parse = &parse;
+        // a regular file is read by the workers themselves, each its own byte range (the
+        // reads run in parallel and the consumer only consumes); anything else (a pipe) is
+        // read here and handed over in blocks
+        let chunks = self.chunks()?;
+        let file = self
+            .file
+            .try_clone()
+            .map_err(|e| Error::input(format!("{what}: cannot read: {e}")))?;
+        let file = &file;
         std::thread::scope(|scope| {
             let mut to_w = Vec::new();
             let mut from_w = Vec::new();
             for _ in 0..workers {
-                let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, Parsed)>(2);
-                let (rtx, rrx) = std::sync::mpsc::sync_channel::<(Vec<u8>, Parsed)>(2);
+                let (tx, rx) = std::sync::mpsc::sync_channel::<Job>(2);
+                let (rtx, rrx) = std::sync::mpsc::sync_channel::<Job>(2);
                 scope.spawn(move || {
-                    while let Ok((block, mut out)) = rx.recv() {
-                        parse_block(&block, parse, &mut out);
-                        if rtx.send((block, out)).is_err() {
+                    while let Ok((chunk, mut block, mut out)) = rx.recv() {
+                        match chunk.map(|(c, k)| c.read(file, k, &mut block)) {
+                            None => parse_block(&block, parse, &mut out),
+                            Some(Ok(r)) => {
+                                parse_block(block.get(r).unwrap_or(&[]), parse, &mut out);
+                            }
+                            Some(Err(e)) => {
+                                parse_block(&[], parse, &mut out);
+                                out.stop = Some(Stop::Io(e.to_string()));
+                            }
+                        }
+                        if rtx.send((chunk, block, out)).is_err() {
                             return;
                         }
                     }
@@ -302,12 +324,19 @@ impl Table {
                 loop {
                     while !finished && sent - done < 2 * workers {
                         let (buf, out) = spare.pop().unwrap_or_default();
-                        match self.next_block(buf)? {
-                            Some(block) => {
+                        let job = match chunks {
+                            Some(c) if (sent as u64) < c.count => {
+                                Some((Some((c, sent as u64)), buf, out))
+                            }
+                            Some(_) => None,
+                            None => self.next_block(buf)?.map(|b| (None, b, out)),
+                        };
+                        match job {
+                            Some(job) => {
                                 let Some(tx) = to_w.get(sent % workers) else {
                                     break;
                                 };
-                                if tx.send((block, out)).is_err() {
+                                if tx.send(job).is_err() {
                                     return Err(Error::input(format!(
                                         "{what}: a parse worker stopped"
                                     )));
@@ -323,7 +352,7 @@ impl Table {
                     let Some(rx) = from_w.get(done % workers) else {
                         break Ok(());
                     };
-                    let Ok((block, out)) = rx.recv() else {
+                    let Ok((_, block, out)) = rx.recv() else {
                         return Err(Error::input(format!("{what}: a parse worker stopped")));
                     };
                     done += 1;
@@ -336,6 +365,31 @@ impl Table {
             result
         })?;
         Ok(consumer.rows)
+    }
+
+    /// The data of a regular file as [`Chunks`] for the workers to read by position; `None`
+    /// for anything else (a pipe, a FIFO) or on a platform without positional reads.
+    fn chunks(&mut self) -> Result<Option<Chunks>> {
+        if !cfg!(unix) {
+            return Ok(None);
+        }
+        let meta = self
+            .file
+            .metadata()
+            .map_err(|e| Error::input(format!("{}: cannot read: {e}", self.what)))?;
+        if !meta.is_file() {
+            return Ok(None);
+        }
+        let at = std::io::Seek::stream_position(&mut self.file)
+            .map_err(|e| Error::input(format!("{}: cannot read: {e}", self.what)))?;
+        let start = at.saturating_sub(self.carry.len() as u64);
+        let end = meta.len().max(at);
+        let block = BLOCK as u64;
+        Ok(Some(Chunks {
+            start,
+            end,
+            count: (end - start).div_ceil(block),
+        }))
     }
 
     /// The next block of whole lines (reusing `buf`), `None` at the end of the file.
@@ -379,6 +433,103 @@ enum Stop {
     Quote { line: u32, col: usize },
     /// A `rate_hz` comment on line `line`, after the header.
     LateRate { line: u32 },
+    /// Reading the block failed (the IO error's text).
+    Io(String),
+}
+
+/// A worker's job: the chunk to read itself (see [`Chunks`]) or `None` for the block in the
+/// buffer, and the [`Parsed`] to fill.
+type Job = (Option<(Chunks, u64)>, Vec<u8>, Parsed);
+
+/// The data bytes `start..end` of a regular file in chunks of [`BLOCK`] bytes. Chunk `k`
+/// holds the lines that begin in `start + k BLOCK .. start + (k + 1) BLOCK` (a line begins
+/// after a `\n` or at `start`), whole: the chunks are the file's lines, each once, in order,
+/// so the rows, their lines and the errors are those of a sequential read.
+#[derive(Debug, Clone, Copy)]
+struct Chunks {
+    start: u64,
+    end: u64,
+    count: u64,
+}
+
+impl Chunks {
+    /// Read chunk `k` into `buf` (reused) by positional reads; returns the range of its lines
+    /// in `buf` (empty when no line begins in it: a longer line from before covers it).
+    #[cfg(unix)]
+    fn read(
+        &self,
+        file: &File,
+        k: u64,
+        buf: &mut Vec<u8>,
+    ) -> std::io::Result<std::ops::Range<usize>> {
+        use std::os::unix::fs::FileExt;
+        let block = BLOCK as u64;
+        let lo = self.start + k * block;
+        let hi = (lo + block).min(self.end);
+        // from the byte before `lo`: whether a line begins at `lo`
+        let from = if k == 0 { lo } else { lo - 1 };
+        buf.clear();
+        // bytes from + buf.len() .. from + buf.len() + want appended (fewer at the end)
+        let more = |buf: &mut Vec<u8>, want: u64| -> std::io::Result<bool> {
+            let at = from + buf.len() as u64;
+            let want = usize::try_from(want.min(self.end.saturating_sub(at))).unwrap_or(0);
+            if want == 0 {
+                return Ok(false);
+            }
+            let old = buf.len();
+            buf.resize(old + want, 0);
+            let mut got = 0;
+            while got < want {
+                match file.read_at(buf.get_mut(old + got..).unwrap_or(&mut []), at + got as u64) {
+                    Ok(0) => break,
+                    Ok(n) => got += n,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => return Err(e),
+                }
+            }
+            buf.truncate(old + got);
+            Ok(got > 0)
+        };
+        // the first `\n` at or after index `i` of buf, reading on as needed
+        let find = |buf: &mut Vec<u8>, i: usize| -> std::io::Result<Option<usize>> {
+            let mut scanned = i;
+            loop {
+                if let Some(p) = buf
+                    .get(scanned..)
+                    .and_then(|rest| memchr::memchr(b'\n', rest))
+                {
+                    return Ok(Some(scanned + p));
+                }
+                scanned = scanned.max(buf.len());
+                if !more(buf, block)? {
+                    return Ok(None);
+                }
+            }
+        };
+        more(buf, hi - from + 4096)?;
+        let first = if k == 0 {
+            0
+        } else {
+            find(buf, 0)?.map_or(buf.len(), |p| p + 1)
+        };
+        let nominal = usize::try_from(hi - from).unwrap_or(usize::MAX);
+        if first >= nominal {
+            return Ok(0..0);
+        }
+        let last = find(buf, nominal - 1)?.map_or(buf.len(), |p| p + 1);
+        Ok(first..last)
+    }
+
+    /// Positional reads are Unix-only; [`Table::chunks`] gives no chunks elsewhere.
+    #[cfg(not(unix))]
+    fn read(
+        &self,
+        _file: &File,
+        _k: u64,
+        _buf: &mut Vec<u8>,
+    ) -> std::io::Result<std::ops::Range<usize>> {
+        Err(std::io::Error::other("no positional reads on this platform"))
+    }
 }
 
 /// What a block parsed to: the rows' values (row-major), the line offset of each row, the
@@ -679,6 +830,7 @@ impl Consumer<'_> {
                     col + 1,
                     name(*col)
                 ),
+                Stop::Io(e) => format!("{what}: cannot read: {e}"),
                 Stop::LateRate { line } => format!(
                     "{what}: line {}: a rate_hz comment after the header row is not read: put it before the header",
                     at(*line)

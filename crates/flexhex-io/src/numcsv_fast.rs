@@ -12,8 +12,9 @@
 //! Values are correctly rounded, the bits `f64::from_str` gives: Clinger's exact fast path
 //! (W. D. Clinger, "How to read floating point numbers accurately", PLDI 1990: a mantissa
 //! `w <= 2^53` of at most 19 digits and `|q| <= 22` give `w * 10^q` or `w / 10^-q`, one
-//! correctly rounded operation on two exact operands), else `fast_float2` (Eisel-Lemire with
-//! a big-decimal fallback, also correctly rounded) on the same bytes.
+//! correctly rounded operation on two exact operands), else, for up to 19 digits and
+//! `|q| <= 22`, an exact integer quotient (see `exact_small_q`), else `fast_float2`
+//! (Eisel-Lemire with a big-decimal fallback, also correctly rounded) on the same bytes.
 
 /// Exact powers of ten, 1e0..=1e22 (each exactly representable in binary64).
 const POW10: [f64; 23] = [
@@ -21,10 +22,45 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// Digits from `b[i..]` accumulated into `w` (wrapping; the caller bounds the count).
-/// Returns the index after the last digit.
+/// Whether the 8 bytes of `v` (little endian) are all ASCII digits.
+#[inline(always)]
+fn eight_digits(v: u64) -> bool {
+    let a = v.wrapping_add(0x4646_4646_4646_4646);
+    let b = v.wrapping_sub(0x3030_3030_3030_3030);
+    (a | b) & 0x8080_8080_8080_8080 == 0
+}
+
+/// The value of 8 ASCII digits in `v` (little endian, first digit in the low byte), by three
+/// multiplications instead of a chain of eight (SWAR, as in D. Lemire's fast_float).
+#[inline(always)]
+fn eight_digits_value(v: u64) -> u64 {
+    const MASK: u64 = 0x0000_00FF_0000_00FF;
+    const MUL1: u64 = 0x000F_4240_0000_0064; // 100 + (1_000_000 << 32)
+    const MUL2: u64 = 0x0000_2710_0000_0001; // 1 + (10_000 << 32)
+    let v = v.wrapping_sub(0x3030_3030_3030_3030);
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    (v & MASK)
+        .wrapping_mul(MUL1)
+        .wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2))
+        >> 32
+}
+
+/// Digits from `b[i..]` accumulated into `w` (wrapping; the caller bounds the count), eight
+/// at a time while it can. Returns the index after the last digit.
 #[inline(always)]
 fn digits(b: &[u8], mut i: usize, w: &mut u64) -> usize {
+    while let Some(chunk) = b.get(i..i + 8) {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(chunk);
+        let v = u64::from_le_bytes(a);
+        if !eight_digits(v) {
+            break;
+        }
+        *w = w
+            .wrapping_mul(100_000_000)
+            .wrapping_add(eight_digits_value(v));
+        i += 8;
+    }
     while let Some(&c) = b.get(i) {
         let d = c.wrapping_sub(b'0');
         if d > 9 {
@@ -34,6 +70,37 @@ fn digits(b: &[u8], mut i: usize, w: &mut u64) -> usize {
         i += 1;
     }
     i
+}
+
+/// `w * 10^q` correctly rounded for `w < 2^64`, `|q| <= 22` (the mantissas of `%.17g` are
+/// above Clinger's `2^53`). With `10^q = 5^q 2^q`: for `q >= 0`, `w 5^q < 2^116` is exact in
+/// `u128` and its conversion to `f64` is correctly rounded (IEEE round to nearest even);
+/// for `q < 0` the integer quotient `Q = floor(w 2^s / 5^-q)` is taken with `2^55 <= Q <
+/// 2^57`, the remainder ORed into its last bit (a sticky bit below the rounding position,
+/// which holds at least two bits below the 53 kept), so converting `Q` rounds as the exact
+/// quotient does. The power-of-two scaling after is exact: the value is a normal number.
+#[inline]
+fn exact_small_q(w: u64, q: i64) -> Option<f64> {
+    let k = u32::try_from(q.unsigned_abs()).ok().filter(|&k| k <= 22)?;
+    if w == 0 {
+        return Some(0.0);
+    }
+    let five = 5u64.pow(k); // < 2^52
+    // 2^e as an f64 for |e| < 1023
+    let pow2 = |e: i64| f64::from_bits(u64::try_from(1023 + e).unwrap_or(0) << 52);
+    if q >= 0 {
+        let m = u128::from(w) * u128::from(five);
+        return Some(m as f64 * pow2(q));
+    }
+    let bw = i64::from(64 - w.leading_zeros());
+    let b5 = i64::from(64 - five.leading_zeros());
+    // w 2^s < 2^(56 + b5) <= 2^108; s < 0 (w >= 2^59 with a small k) is left to fast_float2
+    let s = 56 + b5 - bw;
+    let n = u128::from(w) << u32::try_from(s).ok()?;
+    let d = u128::from(five);
+    let (quo, rem) = (n / d, n % d);
+    let quo = u64::try_from(quo).ok()? | u64::from(rem != 0);
+    Some(quo as f64 * pow2(-s + q))
 }
 
 /// A plain decimal number starting at `b[start]`: its correctly rounded finite value and the
@@ -89,6 +156,11 @@ pub(super) fn number(b: &[u8], start: usize) -> Option<(f64, usize)> {
         // q is in -22..=22, so the index is in 0..=22
         let p = *POW10.get(q.unsigned_abs() as usize)?;
         let v = if q >= 0 { v * p } else { v / p };
+        return Some((if neg { -v } else { v }, i));
+    }
+    if nd <= 19
+        && let Some(v) = exact_small_q(w, q)
+    {
         return Some((if neg { -v } else { v }, i));
     }
     let text = b.get(start..i)?;
