@@ -9,7 +9,8 @@ Times, on 262,144 x 12 data (the UW experiment size):
      (RAYON_NUM_THREADS=1), against pandas in process (imported, warm: pd.read_csv + the two
      Grams), pandas+numpy as a fresh process (read, Grams, SPDE, print JSON), numpy.loadtxt and
      pyarrow.csv (if installed) in process; with the file's memcpy and page-cache read speed
-     and the load average before and after (the ratios are side by side in one run).
+     and the load average before and after (the ratios are side by side in one run: each
+     round runs every reader once, interleaved, and each reader keeps its best round).
 
 Usage (one line; on a fresh machine it creates bench/.venv with numpy and pandas itself):
     python3 bench/identify_vs_numpy.py [--repeat 5] [--skip-cargo-bench]
@@ -136,12 +137,12 @@ def end_to_end(csv, exe, script, repeat):
     pandas_in_process()  # warm the page cache and pandas
     r = {"csv_mb": mb, "memcpy_s": t_memcpy, "memcpy_mb_s": mb / t_memcpy,
          "read_page_cache_s": t_read, "read_page_cache_mb_s": mb / t_read}
-    r["flexhex_process_2_threads_s"] = best(lambda: run_flexhex(2), repeat)
-    r["flexhex_process_1_thread_s"] = best(lambda: run_flexhex(1), repeat)
-    r["pandas_in_process_s"] = best(pandas_in_process, repeat)
-    r["pandas_process_s"] = best(run_pandas_process, repeat)
-    r["numpy_loadtxt_in_process_s"] = best(
-        lambda: np.loadtxt(csv, delimiter=",", skiprows=2), 1)
+    # interleaved: each round runs every reader once (the machine's load moves the same way
+    # for all of them), and each keeps its best round
+    timed = [("flexhex_process_2_threads", lambda: run_flexhex(2)),
+             ("flexhex_process_1_thread", lambda: run_flexhex(1)),
+             ("pandas_in_process", pandas_in_process),
+             ("pandas_process", run_pandas_process)]
     try:
         import pyarrow.csv as pacsv
 
@@ -150,14 +151,23 @@ def end_to_end(csv, exe, script, repeat):
             return grams_of(np.column_stack([tab[c].to_numpy() for c in acc]),
                             np.column_stack([tab[c].to_numpy() for c in fb]))
         pyarrow_in_process()
-        r["pyarrow_in_process_s"] = best(pyarrow_in_process, repeat)
+        timed.append(("pyarrow_in_process", pyarrow_in_process))
     except ImportError:
         pass
-    # CPU seconds (load-independent work; 2 threads spend more CPU than 1 for less wall time)
-    r["cpu_flexhex_process_2_threads_s"] = best_cpu(lambda: run_flexhex(2), repeat)
-    r["cpu_flexhex_process_1_thread_s"] = best_cpu(lambda: run_flexhex(1), repeat)
-    r["cpu_pandas_in_process_s"] = best_cpu(pandas_in_process, repeat)
-    r["cpu_pandas_process_s"] = best_cpu(run_pandas_process, repeat)
+    for _ in range(repeat):
+        for name, f in timed:
+            t0 = time.perf_counter()
+            f()
+            dt = time.perf_counter() - t0
+            r[name + "_s"] = min(r.get(name + "_s", dt), dt)
+    r["numpy_loadtxt_in_process_s"] = best(
+        lambda: np.loadtxt(csv, delimiter=",", skiprows=2), 1)
+    # CPU seconds (load-independent work; 2 threads spend more CPU than 1 for less wall time),
+    # interleaved the same way
+    for _ in range(repeat):
+        for name, f in timed[:4]:
+            c = best_cpu(f, 1)
+            r["cpu_" + name + "_s"] = min(r.get("cpu_" + name + "_s", c), c)
     r["cpu_ratio_pandas_in_process_over_flexhex_1_thread"] = (
         r["cpu_pandas_in_process_s"] / r["cpu_flexhex_process_1_thread_s"])
     r["cpu_ratio_pandas_in_process_over_flexhex_2_threads"] = (
@@ -167,6 +177,8 @@ def end_to_end(csv, exe, script, repeat):
     r["flexhex_mb_s_2_threads"] = mb / fx2
     r["flexhex_mb_s_1_thread"] = mb / fx1
     r["flexhex_2_threads_fraction_of_memcpy"] = t_memcpy / fx2
+    r["flexhex_1_thread_fraction_of_memcpy"] = t_memcpy / fx1
+    r["flexhex_cpu_mb_s_1_thread"] = mb / r["cpu_flexhex_process_1_thread_s"]
     for k in ["pandas_in_process_s", "pandas_process_s", "numpy_loadtxt_in_process_s",
               "pyarrow_in_process_s"]:
         if k in r:

@@ -528,7 +528,9 @@ impl Chunks {
         _k: u64,
         _buf: &mut Vec<u8>,
     ) -> std::io::Result<std::ops::Range<usize>> {
-        Err(std::io::Error::other("no positional reads on this platform"))
+        Err(std::io::Error::other(
+            "no positional reads on this platform",
+        ))
     }
 }
 

@@ -428,7 +428,7 @@ mod tests {
                 2 => s.push_str(&format!("\"{t}\"")),
                 3 => s.push_str(&format!("\" {t}\"")),
                 4 => s.push_str(&format!("\"{t}")),
-                5 => s.push_str("é"),
+                5 => s.push('é'),
                 _ => s.push_str(&t),
             }
         }
