@@ -949,6 +949,67 @@ mod tests {
         }
     }
 
+    /// Workers reading their own byte ranges (two threads, a regular file) give the rows,
+    /// values, physical lines and errors of the sequential read (one thread), whatever falls
+    /// on a chunk boundary: CRLF split across it, comments, empty lines, lines longer than
+    /// two blocks, no newline at the end, an error many chunks in.
+    #[test]
+    fn chunked_reads_equal_the_sequential_read() {
+        let mut text = b"# rate_hz=10\na,b,c\n".to_vec();
+        let mut x = 0x0123_4567_89AB_CDEFu64;
+        let (mut k, mut long) = (0u64, 0);
+        while text.len() < 9 * BLOCK {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            k += 1;
+            match x % 50 {
+                0 => text.extend_from_slice(b"# a comment\n"),
+                1 => text.extend_from_slice(b"\r\n"),
+                2 => text.extend_from_slice(b"\n"),
+                3 if long < 2 && k > 20_000 * (long + 1) => {
+                    // a line longer than two blocks, in the column not parsed
+                    long += 1;
+                    text.extend_from_slice(b"1.5,");
+                    text.extend(std::iter::repeat_n(b'x', 2 * BLOCK + 17));
+                    text.extend_from_slice(b",2\r\n");
+                }
+                4 => text.extend_from_slice(format!("\"{k}\", zz ,  -{k}e-3\n").as_bytes()),
+                _ => text.extend_from_slice(
+                    format!("{:.9},q{},{}e-5\r\n", (k as f64).sqrt(), x % 97, x % 1000).as_bytes(),
+                ),
+            }
+        }
+        text.extend_from_slice(b"7,8,9");
+        assert_eq!(long, 2);
+        let parse = [true, false, true];
+        let one = rows_of(&text, &parse, 1).unwrap();
+        assert!(one.2.len() > 30_000);
+        for threads in [2, 3, 4] {
+            let many = rows_of(&text, &parse, threads).unwrap();
+            assert_eq!(one.2.len(), many.2.len());
+            for (a, b) in one.2.iter().zip(&many.2) {
+                assert_eq!((a.1, a.2), (b.1, b.2));
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a.0), bits(&b.0), "row {}", a.1);
+            }
+        }
+        // an error near the end names the same row and line on every thread count
+        let at = text.len() - 5 * BLOCK / 2;
+        let nl = at
+            + text
+                .get(at..)
+                .and_then(|r| r.iter().position(|&b| b == b'\n'))
+                .unwrap();
+        let mut bad = text.clone();
+        bad.splice(nl + 1..nl + 1, b"1,2,oops\n".iter().copied());
+        let e1 = rows_of(&bad, &parse, 1).unwrap_err().to_string();
+        assert!(e1.contains("cannot parse \"oops\""), "{e1}");
+        for threads in [2, 4] {
+            assert_eq!(rows_of(&bad, &parse, threads).unwrap_err().to_string(), e1);
+        }
+    }
+
     /// Clinger's fast path gives the bits of `f64::from_str` wherever it answers, and
     /// declines (None) outside its exact range.
     #[test]
