@@ -1,7 +1,8 @@
 """Independent reference for `flexhex stroke` (numpy only, no flexhex code).
 
-Reads `examples/dehaeze_general.toml` (Dehaeze's general platform; {P} at the centre of mass,
-45 mm above the top plate) and, for the mobility +-50 um in x, y, z and +-30 urad about x, y
+Reads `examples/dehaeze_general.toml` (Dehaeze's general platform; {P} at the centre of mass of
+his top plate, z = 90 mm) and, about his kinematic frame {B} 45 mm above it (`ABOUT_P`, the
+test's `--about 0,0,0.045`; "the centre of mass" below means that point), for the mobility +-50 um in x, y, z and +-30 urad about x, y
 (rotation vector in {B} axes about the centre of mass, then translation), computes the strut
 Jacobian about the centre of mass (rows [r_i x u_i, u_i], chi = [theta; t]), the per-axis
 first-order ranges |J_ik| m_k, the first-order box sum_k |J_ik| m_k, and the exact inverse
@@ -18,6 +19,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 CONFIG = os.path.join(HERE, "..", "..", "..", "examples", "dehaeze_general.toml")
 # chi order [rx, ry, rz, x, y, z]
 MOBILITY = np.array([30e-6, 30e-6, 0.0, 50e-6, 50e-6, 50e-6])
+# Reference point of the motion and the Jacobian in {P} (Dehaeze's {B}: MO_B = 45 mm above {M}).
+ABOUT_P = np.array([0.0, 0.0, 0.045])
 
 
 def rodrigues(theta, v):
@@ -32,7 +35,7 @@ def main():
     cfg = tomllib.load(open(CONFIG, "rb"))
     q = np.array(cfg["base"]["joints"])
     p = np.array(cfg["payload"]["joints"])
-    c = np.array(cfg["payload"]["com"])
+    c = np.array(cfg["payload"]["com"]) + ABOUT_P
     u = (p - q) / np.linalg.norm(p - q, axis=1)[:, None]
     j = np.hstack([np.cross(p - c, u), u])
     per_axis = np.abs(j) * MOBILITY[None, :]

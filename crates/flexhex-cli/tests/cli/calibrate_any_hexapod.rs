@@ -73,12 +73,16 @@ fn check(file: &str) {
     assert!((f(&by["design_similarity"][ch - 1]) - dv).abs() < 1e-12);
 }
 
-// Not met yet: with the default rules (rate 100 kHz, nperseg 8192, band 1028-4363 Hz) the
-// identified-Mp decoupler's worst channel measured 28.0 dB against the design Mp's 23.8 dB
-// (Mp error 3e-5: the identification is fine; the struts' damping b/k = 1e-6 s gives modal
-// damping ~0.002, whose resonances the 12.2 Hz resolution does not resolve).
+// Measured with the default rules (rate 100 kHz, nperseg 4096, band 1373-3876 Hz, modes
+// 915-1723 Hz): identified-V worst channel 34.1 dB, design-V worst 23.7 dB, Mp error 4.5e-5.
+// The exact (noise-free, infinite-record) FRFs of the same decouplers on the true plant give
+// 35.0 and 24.4 dB: the Welch estimate costs about 1 dB, a noise and quantization floor, not the
+// resolution (2.4 or 4.9 Hz at 20 kHz gave 32.4 and 32.6 dB). What limits the exact figure is
+// the 3 % strut-stiffness spread of the true plant (V is built with the design K) in the
+// band's stiffness-controlled part. Before the example held Dehaeze's top plate (centre of
+// mass at {M}, 90 mm; it had the 1 kg 45 mm higher), the band lay mostly below the true top
+// modes and the exact figure was 29.1 dB (Welch 28.0).
 #[test]
-#[ignore = "issue 12 acceptance not met for Dehaeze's platform: 28.0 dB vs 30 (see comment)"]
 fn issue12_calibrate_dehaeze_general_from_defaults() {
     check("dehaeze_general.toml");
 }

@@ -1,5 +1,6 @@
 //! `flexhex stroke` on Dehaeze's general platform (`examples/dehaeze_general.toml`, the
-//! Jacobian 45 mm above the top plate at the centre of mass), mobility +-50 um in x, y, z and
+//! Jacobian at his kinematic frame {B}, `--about 0,0,0.045`: 45 mm above the top plate's centre
+//! of mass), mobility +-50 um in x, y, z and
 //! +-30 urad about x, y: the pure-motion range is +-38 um (76.1 um total, as his kinematic
 //! study prints), and the exact-IK box range over all 32 corners equals an independent
 //! inverse kinematics computed here from the file's joints (Rodrigues' formula, no library
@@ -54,6 +55,8 @@ fn stroke_dehaeze_general_pure_motion_38um_and_exact_ik_over_32_corners() {
         CONFIG,
         "--mobility",
         MOBILITY,
+        "--about",
+        "0,0,0.045",
         "--out",
         d.to_str().unwrap(),
         "--json",
@@ -89,7 +92,8 @@ fn stroke_dehaeze_general_pure_motion_38um_and_exact_ik_over_32_corners() {
         .map(|p| [p.x, p.y, p.z])
         .collect();
     let c = hex.com_home_b();
-    let com = [c.x, c.y, c.z];
+    // The reference point: `--about 0,0,0.045` in {P} ({P} is parallel to {B} at home).
+    let com = [c.x, c.y, c.z + 0.045];
     let home: Vec<f64> = (0..6).map(|i| norm(sub(top[i], base[i]))).collect();
     let half = [50e-6, 50e-6, 50e-6, 30e-6, 30e-6];
     let (mut lo, mut hi) = ([f64::INFINITY; 6], [f64::NEG_INFINITY; 6]);
