@@ -73,15 +73,16 @@ fn check(file: &str) {
     assert!((f(&by["design_similarity"][ch - 1]) - dv).abs() < 1e-12);
 }
 
-// Measured with the default rules (rate 100 kHz, nperseg 4096, band 1373-3876 Hz, modes
-// 915-1723 Hz): identified-V worst channel 34.1 dB, design-V worst 23.7 dB, Mp error 4.5e-5.
-// The exact (noise-free, infinite-record) FRFs of the same decouplers on the true plant give
-// 35.0 and 24.4 dB: the Welch estimate costs about 1 dB, a noise and quantization floor, not the
-// resolution (2.4 or 4.9 Hz at 20 kHz gave 32.4 and 32.6 dB). What limits the exact figure is
-// the 3 % strut-stiffness spread of the true plant (V is built with the design K) in the
-// band's stiffness-controlled part. Before the example held Dehaeze's top plate (centre of
-// mass at {M}, 90 mm; it had the 1 kg 45 mm higher), the band lay mostly below the true top
-// modes and the exact figure was 29.1 dB (Welch 28.0).
+// Measured with the default rules (rate 100 kHz, nperseg 4096, 31 averages, band 1373-3876 Hz,
+// modes 915-1723 Hz): identified-V worst channel 34.2 dB, design-V worst 22.1 dB, Mp error
+// 4.6e-5; about 15 s. The exact (noise-free, infinite-record) FRFs of the same decouplers on
+// the true plant give 35.0 and 22.7 dB: the Welch estimate loses about 1 dB to noise and
+// quantization, not to resolution (6.1 Hz with as many averages: 34.1 dB; 4 x the averages:
+// 34.8 dB). The exact figure is limited by the true plant's 3 % strut-stiffness spread (V uses
+// the design K) in the band's stiffness-controlled part. With the payload's centre of mass
+// 45 mm above Dehaeze's top plate (this example before it held his default plate, centred on
+// {M}), the band lay mostly below the true top modes and the exact figure was 29.1 dB (Welch
+// 28.0).
 #[test]
 fn issue12_calibrate_dehaeze_general_from_defaults() {
     check("dehaeze_general.toml");

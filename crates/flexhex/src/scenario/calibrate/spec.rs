@@ -22,6 +22,17 @@
 //!
 //! The counterweight is a fraction below one of the payload, so the true plant's mass is
 //! never negative; a set counterweight that would leave no mass is an error naming it.
+//!
+//! What limits the identified-V separation these rules give (measured on
+//! `examples/dehaeze_general.toml`, modes 915-1723 Hz, modal damping 0.3-0.5 %): the exact
+//! (noise-free) frequency response of that decoupler on the true plant separates its worst
+//! channel by 35.0 dB, the Welch estimate by 34.2 dB. The exact figure is set by the
+//! true plant's 3 % strut-stiffness spread (V is built with the design `K`) where the band is
+//! stiffness-controlled; the estimate's loss is sensor noise and quantization at the derived
+//! excitation level. The resolution `rate / nperseg` need not resolve the modal half-power
+//! bandwidths `2 zeta f_n` for these band means: there 24.4 Hz against 5-19 Hz, and a 4 x
+//! finer resolution with as many averages changed the worst channel by 0.1 dB, 4 x the
+//! averages by +0.6 dB.
 
 use super::{CalibrateError, Counterweight, Options};
 use crate::data::ClipCounts;
