@@ -7,8 +7,9 @@ use flexhex::analysis::stroke::{MapOptions, conditioning_map, extension, reachab
 use flexhex::geometry::{Hexapod, RigidBody, Strut};
 use nalgebra::{Matrix3, Point3};
 
-/// The geometry of `examples/dehaeze_general.toml`: {B} at the base bottom, {P} (the centre of
-/// mass) 45 mm above the top plate (z = 135 mm), where Dehaeze computes his Jacobian.
+/// The joints of `examples/dehaeze_general.toml` ({B} at the base bottom), with {P} (the centre
+/// of mass here) 45 mm above the top plate (z = 135 mm), where Dehaeze computes his Jacobian (the
+/// example puts the mass at the top plate; its stroke test passes `--about 0,0,0.045`).
 fn dehaeze_general() -> Hexapod {
     let ring = |r: f64, deg: [f64; 6], z: f64| {
         deg.map(|a: f64| Point3::new(r * a.to_radians().cos(), r * a.to_radians().sin(), z))
