@@ -36,6 +36,17 @@ pub enum GeometryError {
         /// Its value.
         value: f64,
     },
+    /// A joint coordinate exceeds [`MAX_COORDINATE`] in magnitude: squared lengths, the
+    /// Jacobian and `Mp` would overflow into infinity or NaN far from the cause.
+    #[error("{field} = {value:e} m exceeds the largest joint coordinate {limit:e} m in magnitude")]
+    TooLarge {
+        /// The coordinate, e.g. `payload joint 1 (x)`.
+        field: String,
+        /// Its value (m).
+        value: f64,
+        /// The limit, [`MAX_COORDINATE`] (m).
+        limit: f64,
+    },
     /// A strut has (nearly) zero length: its two joints coincide.
     #[error("strut {strut}: base and payload joints coincide (length {length:e} m)")]
     ZeroLengthStrut {
@@ -209,11 +220,34 @@ fn finite(field: impl FnOnce() -> String, value: f64) -> Result<(), GeometryErro
     }
 }
 
+/// The largest magnitude of a joint coordinate (m) that [`Hexapod::validate_geometry`]
+/// accepts: far beyond any mechanism, and small enough that squares, products with masses and
+/// stiffnesses and the Gram-type sums of the model stay finite (the hexapod TOML reader uses
+/// the same bound for every parameter).
+pub const MAX_COORDINATE: f64 = 1e30;
+
 fn check_point(what: &str, i: usize, p: &Point3<f64>) -> Result<(), GeometryError> {
     for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-        finite(|| format!("{what} joint {} ({axis})", i + 1), p[k])?;
+        let field = || format!("{what} joint {} ({axis})", i + 1);
+        finite(field, p[k])?;
+        if p[k].abs() > MAX_COORDINATE {
+            return Err(GeometryError::TooLarge {
+                field: field(),
+                value: p[k],
+                limit: MAX_COORDINATE,
+            });
+        }
     }
     Ok(())
+}
+
+/// The largest distance of the points from their mean (m): the extent of one joint set.
+fn extent(points: &[Point3<f64>; 6]) -> f64 {
+    let mean = points.iter().map(|p| p.coords).sum::<Vector3<f64>>() / 6.0;
+    points
+        .iter()
+        .map(|p| (p.coords - mean).norm())
+        .fold(0.0, f64::max)
 }
 
 /// Largest distance of the points from their best-fit line (0 when collinear).
@@ -404,10 +438,11 @@ impl Hexapod {
                 });
             }
         }
-        let scale = lengths.iter().copied().fold(0.0, f64::max);
+        // Each joint set is judged against its own extent, not the strut length: a payload
+        // far from the base (a huge payload coordinate) must not make the base look collinear.
         for (which, pts) in [("base", self.base_b), ("payload", self.payload_home_b())] {
             let spread = line_spread(&pts);
-            if spread < 1e-9 * scale.max(1e-300) {
+            if !(spread >= 1e-9 * extent(&pts).max(1e-300)) {
                 return Err(GeometryError::Collinear { which, spread });
             }
         }

@@ -5,6 +5,7 @@ mod analysis_stroke_pi_uvw;
 mod control_design;
 mod control_realtime;
 mod frf_recovers_known_lti;
+mod geometry_errors;
 mod identify_errors;
 mod identify_monte_carlo_thread_independence;
 mod identify_noise_free_recovery;
