@@ -109,12 +109,28 @@ pub fn controller_header(
 /// File names of the reference C step.
 const C_STEP_FILES: [&str; 2] = ["flexhex_controller.h", "flexhex_controller.c"];
 
-/// Write the generated header to `path` and the reference C step beside it, each atomically;
-/// on an error nothing of the export is left behind.
+/// Write the generated header to `path` and the reference C step beside it, all or nothing
+/// (through [`stage_controller`] and one [`crate::output::Staged::commit`]).
+///
+/// # Errors
+/// As [`stage_controller`]; IO: [`Error::Runtime`].
+pub fn write_controller(path: &std::path::Path, header: &str) -> Result<()> {
+    let mut staged = crate::output::Staged::new();
+    stage_controller(&mut staged, path, header)?;
+    staged.commit()
+}
+
+/// Stage the generated header (`path`) and the reference C step beside it in `staged`: the
+/// three files appear only when the caller commits the whole output set, so a later failure
+/// (a plot, a margin) leaves none of them.
 ///
 /// # Errors
 /// [`Error::Input`] when `path` is named like a file of the C step; IO: [`Error::Runtime`].
-pub fn write_controller(path: &std::path::Path, header: &str) -> Result<()> {
+pub fn stage_controller(
+    staged: &mut crate::output::Staged,
+    path: &std::path::Path,
+    header: &str,
+) -> Result<()> {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
     if C_STEP_FILES.contains(&name) {
         return Err(Error::input(format!(
@@ -127,13 +143,10 @@ pub fn write_controller(path: &std::path::Path, header: &str) -> Result<()> {
         (path.with_file_name(C_STEP_FILES[1]), CONTROLLER_C),
         (path.to_path_buf(), header),
     ];
-    for (k, (p, text)) in files.iter().enumerate() {
-        if let Err(e) = write_atomic(p, text.as_bytes()) {
-            for (q, _) in &files[..k] {
-                let _ = std::fs::remove_file(q);
-            }
-            return Err(e);
-        }
+    for (p, text) in &files {
+        let tmp = staged.path(p)?;
+        std::fs::write(&tmp, text.as_bytes())
+            .map_err(|e| Error::runtime(format!("cannot write {}: {e}", p.display())))?;
     }
     Ok(())
 }

@@ -136,7 +136,15 @@ pub fn read(flag: &str, path: &std::path::Path) -> Result<DesignFile> {
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::input(format!("{flag} {origin}: cannot read: {e}")))?;
-    toml::from_str(&text).map_err(|e| Error::input(format!("{flag} {origin}: {e}")))
+    parse(flag, &text, &origin)
+}
+
+/// Parse the text of a design file; `flag` and `origin` (the file name) name it in errors.
+///
+/// # Errors
+/// [`Error::Input`] for malformed TOML or an unknown key.
+pub fn parse(flag: &str, text: &str, origin: &str) -> Result<DesignFile> {
+    toml::from_str(text).map_err(|e| Error::input(format!("{flag} {origin}: {e}")))
 }
 
 #[derive(Deserialize, Debug)]

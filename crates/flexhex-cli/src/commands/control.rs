@@ -268,6 +268,9 @@ pub fn run(args: Args) -> CliResult<()> {
         .map(|(i, ch)| analyse_channel(i, ch, dt, prewarp, &grid))
         .collect::<CliResult<Vec<_>>>()?;
 
+    // Every file of the run (the export's three, the plot) is staged and appears only when
+    // the whole run succeeded (issue 13: all-or-nothing).
+    let mut staged = flexhex_io::output::Staged::new();
     if let Some(path) = &args.export {
         let discrete: Vec<DiscreteCompensator> =
             analysed.iter().map(|a| a.discrete.clone()).collect();
@@ -289,13 +292,14 @@ pub fn run(args: Args) -> CliResult<()> {
             },
         )
         .map_err(|e| CliError::input(format!("controller (transforms, limits): {e}")))?;
-        flexhex_io::csource::write_controller(
+        flexhex_io::csource::stage_controller(
+            &mut staged,
             path,
             &flexhex_io::csource::controller_header(&origin, &ctl, &nsec, &lim),
         )?;
     }
-
-    let disk = robustness(&analysed, &grid, args.skew, args.plot.as_deref())?;
+    let plot = args.plot.as_deref().map(|p| staged.path(p)).transpose()?;
+    let disk = robustness(&analysed, &grid, args.skew, plot.as_deref())?;
     let report = Report {
         sample_rate_hz: fs,
         prewarp_hz: cfg.prewarp_hz,
@@ -305,8 +309,14 @@ pub fn run(args: Args) -> CliResult<()> {
         u_max: u_max.map(|u| u.iter().copied().collect()),
         disk_margins: Some(disk),
     };
-    if args.json {
-        println!("{}", to_json(&report)?);
+    let json = if args.json {
+        Some(to_json(&report)?)
+    } else {
+        None
+    };
+    staged.commit()?;
+    if let Some(json) = json {
+        println!("{json}");
     } else {
         print_table(&report);
     }

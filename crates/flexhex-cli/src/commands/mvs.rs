@@ -100,6 +100,9 @@ struct ModesArgs {
     /// Also write DIR/modes.json and DIR/modes.svg.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write DIR/index.html: the simulator in 3-D with each mode shape animated.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -260,6 +263,12 @@ fn lib(e: ScenarioError) -> CliError {
 fn run_modes(a: ModesArgs) -> CliResult<()> {
     let c = yang2016_modes::compare(&a.params.params()?).map_err(lib)?;
     let j = modes_json(&c);
+    if let Some(dir) = &a.report {
+        let s = flexhex_io::view3d::mvs_scene("Yang 2016 6-MVS", &a.params.mechanism()?, &c.modes)
+            .map_err(|e| CliError::input(format!("--report: {e}")))?;
+        let page = flexhex_io::view3d::mvs_page(&c, &s);
+        write_atomic(&dir.join("index.html"), page.as_bytes())?;
+    }
     if let Some(dir) = &a.out {
         write_json(&dir.join("modes.json"), &j)?;
         modes_svg(&dir.join("modes.svg"), &c.modes.natural_frequencies_hz)?;

@@ -1,5 +1,5 @@
 //! Every report opened in a real browser (headless Chromium, issue 16): the calibrate report,
-//! the `model --report` 3-D page and a `reproduce` index page. For each: no script error or
+//! the `model --report` and `mvs modes --report` 3-D pages and a `reproduce` index page. For each: no script error or
 //! `console.error` (the pages record them into `data-errors` on `<html>`), every image and
 //! link resolves to a file, every SVG (inline or an image file) has drawn content, the 3-D
 //! canvas drew (`data-frames`), and the mode animation advances (`data-phase` differs
@@ -165,6 +165,13 @@ fn reports_render_in_headless_chromium() {
             "--json".into(),
         ],
         vec![
+            "mvs".into(),
+            "modes".into(),
+            "--report".into(),
+            p("mvs"),
+            "--json".into(),
+        ],
+        vec![
             "reproduce".into(),
             "chen2001-fig3.3".into(),
             "--experiments".into(),
@@ -181,6 +188,7 @@ fn reports_render_in_headless_chromium() {
     let pages = [
         d.join("cal/report.html"),
         d.join("model/index.html"),
+        d.join("mvs/index.html"),
         d.join("fig33/index.html"),
     ];
     let mut failures = Vec::new();

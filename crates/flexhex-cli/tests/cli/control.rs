@@ -146,3 +146,61 @@ fn control_export_needs_six_channels_and_writes_nothing_on_error() {
     std::fs::remove_dir_all(&d).unwrap();
     std::fs::remove_dir_all(&d0).unwrap();
 }
+
+/// The names in a directory (sorted).
+fn names(d: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn control_export_and_plot_are_all_or_nothing() {
+    // issue 13: the header and the C step were written before the disk margins and the
+    // plot; a failure after them left the export behind.
+    let ex = example();
+    let d = tmpdir("export-aon");
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let h = out.join("ctl.h");
+    let svg = out.join("robust.svg");
+    let (hs, ss) = (h.to_str().unwrap(), svg.to_str().unwrap());
+    let design = ex.to_str().unwrap();
+    // a bad --skew fails in the disk margins, after the controller was built
+    let (code, _, err) = flexhex(&[
+        "control", "--design", design, "--export", hs, "--plot", ss, "--skew", "nan",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--skew"), "{err}");
+    assert!(names(&out).is_empty(), "left behind: {:?}", names(&out));
+    // a plot that cannot be written (its directory is a file) leaves no export either
+    std::fs::write(d.join("file"), b"x").unwrap();
+    let bad = d.join("file").join("robust.svg");
+    let (code, _, err) = flexhex(&[
+        "control",
+        "--design",
+        design,
+        "--export",
+        hs,
+        "--plot",
+        bad.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0, "{err}");
+    assert!(names(&out).is_empty(), "left behind: {:?}", names(&out));
+    // success writes the whole set and no temporaries
+    let (code, _, err) = flexhex(&["control", "--design", design, "--export", hs, "--plot", ss]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        names(&out),
+        [
+            "ctl.h",
+            "flexhex_controller.c",
+            "flexhex_controller.h",
+            "robust.svg"
+        ]
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -136,3 +136,19 @@ fn reproduce_yang2016_modes_writes_json_and_svg() {
             .contains("<svg")
     );
 }
+
+#[test]
+fn mvs_modes_report_writes_a_3d_page_with_the_six_modes() {
+    let d = tmpdir("mvs-report");
+    let r = d.join("rep");
+    let (code, _, err) = flexhex(&["mvs", "modes", "--report", r.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let page = std::fs::read_to_string(r.join("index.html")).unwrap();
+    assert_eq!(page.matches("<canvas").count(), 1);
+    // the scene carries six modes, each with its frequency, and the table names them
+    assert_eq!(page.matches("\"f_hz\"").count(), 6, "{page}");
+    assert_eq!(page.matches("<tr><td>").count(), 6);
+    assert!(page.contains("9.06") && page.contains("centre of the upper joints"));
+    assert!(!page.contains("http://") && !page.contains("https://"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
