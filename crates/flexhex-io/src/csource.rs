@@ -9,7 +9,6 @@ pub const CONTROLLER_H: &str = include_str!("../c/flexhex_controller.h");
 pub const CONTROLLER_C: &str = include_str!("../c/flexhex_controller.c");
 
 use crate::error::{Error, Result};
-use crate::output::write_atomic;
 use flexhex::control::DecoupledController;
 use flexhex::{Matrix6, Vector6};
 
