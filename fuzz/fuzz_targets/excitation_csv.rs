@@ -1,0 +1,10 @@
+//! The excitation CSV reader (`flexhex_io::dataset::read_excitation`) on a temporary `.csv`.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let p = std::env::temp_dir().join(format!("flexhex-fuzz-{}-exc.csv", std::process::id()));
+    if std::fs::write(&p, data).is_ok() {
+        let _ = flexhex_io::dataset::read_excitation(&p);
+    }
+});
