@@ -254,9 +254,10 @@ impl Tracker {
                     && lo == hi
                 {
                     return Err(Error::input(format!(
-                        "dataset {file}: channel {} (column {}) is constant ({lo}) over all {} rows: dead sensor or disconnected channel",
+                        "dataset {file}: channel {} (column {}) is constant ({}) over all {} rows: dead sensor or disconnected channel",
                         layout.names.get(c).map(String::as_str).unwrap_or("?"),
                         c + 1,
+                        crate::config::short(*lo),
                         self.rows
                     )));
                 }

@@ -200,8 +200,14 @@ def main():
     big = data[:2] + [",".join(c if k == 0 else "1e308" for k, c in enumerate(r.split(",")))
                       for r in data[2:200]]
     write(d2, "big.csv", "\n".join(big) + "\n")
-    case("blame: 1e308 data is not 'rank deficient'", ["identify", "--data", "big.csv", "--json"],
-         cwd=d2, codes=(2,), absent=("rank deficient",))
+    case("blame: constant 1e308 data named in short form", ["identify", "--data", "big.csv", "--json"],
+         cwd=d2, codes=(2,), needles=("(1e308)",), absent=("rank deficient", "000000000000"))
+    big = data[:2] + [",".join(c if k == 0 else repr(float(c) * 1e307) for k, c in enumerate(r.split(",")))
+                      for r in data[2:]]
+    write(d2, "big2.csv", "\n".join(big) + "\n")
+    case("blame: 1e307-scaled data is a Gram overflow, not 'rank deficient'",
+         ["identify", "--data", "big2.csv", "--json"], cwd=d2, codes=(2,), needles=("overflows",),
+         absent=("rank deficient",))
     case("blame: floats in short form (payload.mass = -1e300)", ["model", "--config", "neg.toml"],
          cwd=(lambda: (write(d2, "neg.toml", uw.replace("mass = ", "mass = -1e300 #", 1)), d2)[1])(),
          codes=(2,), needles=("-1e300",), absent=("000000000000",))

@@ -268,8 +268,7 @@ pub fn run(args: Args) -> CliResult<()> {
         .map(|(i, ch)| analyse_channel(i, ch, dt, prewarp, &grid))
         .collect::<CliResult<Vec<_>>>()?;
 
-    // Every file of the run (the export's three, the plot) is staged and appears only when
-    // the whole run succeeded (issue 13: all-or-nothing).
+    // The export's three files and the plot appear only when the whole run succeeded.
     let mut staged = flexhex_io::output::Staged::new();
     if let Some(path) = &args.export {
         let discrete: Vec<DiscreteCompensator> =
@@ -309,11 +308,7 @@ pub fn run(args: Args) -> CliResult<()> {
         u_max: u_max.map(|u| u.iter().copied().collect()),
         disk_margins: Some(disk),
     };
-    let json = if args.json {
-        Some(to_json(&report)?)
-    } else {
-        None
-    };
+    let json = args.json.then(|| to_json(&report)).transpose()?;
     staged.commit()?;
     if let Some(json) = json {
         println!("{json}");

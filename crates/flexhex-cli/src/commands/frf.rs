@@ -165,7 +165,16 @@ pub fn run(args: Args) -> CliResult<()> {
     if nperseg >= 2 {
         quality::check_averages(d.len(), nperseg).map_err(|e| bad(&e))?;
     }
-    let frf = h1_record(&d, &tu_inv, &ty, &WelchConfig::new(nperseg)).map_err(|e| bad(&e))?;
+    // The record is finite (checked on reading): a non-finite channel is the decoupler's.
+    let frf = h1_record(&d, &tu_inv, &ty, &WelchConfig::new(nperseg)).map_err(|e| {
+        match (&e, &args.decoupler) {
+            (flexhex::frf::FrfError::NonFinite { .. }, Some(p)) => CliError::input(format!(
+                "--decoupler {}: the decoupled {e}: the transforms overflow the (finite) data",
+                p.display()
+            )),
+            _ => bad(&e),
+        }
+    })?;
     for w in &warnings {
         eprintln!("warning: {w}");
     }

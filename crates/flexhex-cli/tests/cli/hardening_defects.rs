@@ -226,3 +226,103 @@ fn hardening_broken_stderr_keeps_the_exit_status() {
     );
     assert_eq!(status_with_broken_stderr(&["mvs", "modes"]), 0);
 }
+
+#[test]
+fn hardening_frf_1e308_decoupler_blames_the_decoupler_not_the_data() {
+    // issue 13: "--data data.csv: output 0 sample 176 is -inf" for a finite record
+    let d = tmpdir("hard-defects-dec");
+    let (exc, data) = (d.join("exc.csv"), d.join("data.csv"));
+    let (code, _, err) = flexhex(&[
+        "excite",
+        "--samples",
+        "4096",
+        "--out",
+        exc.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = flexhex(&[
+        "simulate",
+        "--excitation",
+        exc.to_str().unwrap(),
+        "--out",
+        data.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let diag: Vec<Vec<f64>> = (0..6)
+        .map(|i| (0..6).map(|j| if i == j { 1e308 } else { 0.0 }).collect())
+        .collect();
+    let dec = d.join("dec.json");
+    std::fs::write(
+        &dec,
+        serde_json::json!({"input_transform": diag, "output_transform": diag}).to_string(),
+    )
+    .unwrap();
+    let out = d.join("f.json");
+    refused(
+        &[
+            "frf",
+            "--data",
+            data.to_str().unwrap(),
+            "--decoupler",
+            dec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["--decoupler", "dec.json", "overflow"],
+        &["--data"],
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn hardening_identify_1e307_data_is_a_gram_overflow_not_a_rank_loss() {
+    // issue 13: "A is rank deficient (numerical rank 0 of 6)" for finite data of 1e307
+    let d = tmpdir("hard-defects-gram");
+    let (exc, data) = (d.join("exc.csv"), d.join("data.csv"));
+    let (code, _, err) = flexhex(&[
+        "excite",
+        "--samples",
+        "2048",
+        "--out",
+        exc.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = flexhex(&[
+        "simulate",
+        "--excitation",
+        exc.to_str().unwrap(),
+        "--out",
+        data.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&data).unwrap();
+    let big: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with('#') || l.starts_with("time") {
+                l.to_string()
+            } else {
+                l.split(',')
+                    .enumerate()
+                    .map(|(k, c)| {
+                        if k == 0 {
+                            c.to_string()
+                        } else {
+                            format!("{:e}", c.parse::<f64>().unwrap() * 1e307)
+                        }
+                    })
+                    .collect::<Vec<_>>()
+                    .join(",")
+            }
+        })
+        .collect();
+    let p = d.join("big.csv");
+    std::fs::write(&p, big.join("\n") + "\n").unwrap();
+    refused(
+        &["identify", "--data", p.to_str().unwrap(), "--json"],
+        &["overflows", "rescale"],
+        &["rank deficient"],
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

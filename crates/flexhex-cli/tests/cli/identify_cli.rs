@@ -340,3 +340,16 @@ fn padded_cells_and_header_are_trimmed() {
     assert_eq!(code, 0, "stderr: {err}");
     assert!(out.contains("\"estimate\""));
 }
+
+#[test]
+fn constant_channel_of_1e308_is_printed_in_short_form() {
+    // issue 13: the value was printed as a 309-digit decimal
+    let mut r = rows(50);
+    for row in &mut r {
+        row[4] = 1e308; // fb4
+    }
+    bad(
+        &csv_text(&r),
+        "channel fb4 (column 5) is constant (1e308) over all 50 rows: dead sensor",
+    );
+}

@@ -61,6 +61,22 @@ pub enum IdentifyError {
         /// A suggestion (may be empty).
         hint: &'static str,
     },
+    /// A Gram sum overflowed: every sample is finite, but the products or their sum exceed
+    /// the double range (data of magnitude above about 1e154, or fewer with many samples).
+    /// Not a rank loss: the data are too large to square, rescale them (other units).
+    #[error(
+        "identify: the Gram {gram} overflows the double range (entry [{row}][{column}] = {value}): the data are too large in magnitude to square (products of values above about 1e154 overflow); rescale them (e.g. other units)"
+    )]
+    GramOverflow {
+        /// `A^T A`, `B^T B` or `A^T B`.
+        gram: &'static str,
+        /// 0-based row of the first non-finite entry.
+        row: usize,
+        /// 0-based column of that entry.
+        column: usize,
+        /// Its value (inf or NaN).
+        value: f64,
+    },
     /// A symmetric eigen decomposition did not converge in the iteration limit.
     #[error("identify: eigen decomposition of {what} did not converge in {max_iter} iterations")]
     NoConvergence {

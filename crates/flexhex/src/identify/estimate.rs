@@ -156,6 +156,17 @@ fn prepare(gram: &Gram) -> Result<Prepared, IdentifyError> {
         });
     }
     let m = gram.matrices();
+    for (name, g) in [("A^T A", &m.ata), ("B^T B", &m.btb), ("A^T B", &m.atb)] {
+        if let Some(k) = g.iter().position(|v| !v.is_finite()) {
+            // column-major storage: entry k is (k % rows, k / rows)
+            return Err(IdentifyError::GramOverflow {
+                gram: name,
+                row: k % g.nrows(),
+                column: k / g.nrows(),
+                value: g[k],
+            });
+        }
+    }
     let eig_p = sym_eig(&m.ata, "A^T A")?;
     let eig_q = sym_eig(&m.btb, "B^T B")?;
     let sv = gram_singular_values(&eig_p.values);

@@ -111,3 +111,32 @@ fn b_rank_loss_points_to_corollary_3_8() {
     );
     assert!(msg.contains("Corollary 3.8"), "{msg}");
 }
+
+#[test]
+fn gram_overflow_of_finite_data_is_named_not_called_rank_deficient() {
+    // issue 13: data of 1e200 (finite) squared overflow the Gram; the estimators called it
+    // "A is rank deficient (numerical rank 0 of 6)"
+    let mut g = Gram::new(6).unwrap();
+    for k in 0..12 {
+        let a: Vec<f64> = (0..6)
+            .map(|i| if i == k % 6 { 1e200 } else { 1.0 })
+            .collect();
+        g.push(&a, &a).unwrap();
+    }
+    for e in [
+        spde(&g).unwrap_err(),
+        ols(&g).unwrap_err(),
+        symmetric_procrustes(&g).unwrap_err(),
+    ] {
+        assert!(
+            matches!(e, IdentifyError::GramOverflow { gram: "A^T A", value, .. } if value.is_infinite()),
+            "{e:?}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains("overflows") && msg.contains("rescale"),
+            "{msg}"
+        );
+        assert!(!msg.contains("rank deficient"), "{msg}");
+    }
+}
