@@ -268,6 +268,8 @@ pub fn run(args: Args) -> CliResult<()> {
         .map(|(i, ch)| analyse_channel(i, ch, dt, prewarp, &grid))
         .collect::<CliResult<Vec<_>>>()?;
 
+    // The export's three files and the plot appear only when the whole run succeeded.
+    let mut staged = flexhex_io::output::Staged::new();
     if let Some(path) = &args.export {
         let discrete: Vec<DiscreteCompensator> =
             analysed.iter().map(|a| a.discrete.clone()).collect();
@@ -289,13 +291,14 @@ pub fn run(args: Args) -> CliResult<()> {
             },
         )
         .map_err(|e| CliError::input(format!("controller (transforms, limits): {e}")))?;
-        flexhex_io::csource::write_controller(
+        flexhex_io::csource::stage_controller(
+            &mut staged,
             path,
             &flexhex_io::csource::controller_header(&origin, &ctl, &nsec, &lim),
         )?;
     }
-
-    let disk = robustness(&analysed, &grid, args.skew, args.plot.as_deref())?;
+    let plot = args.plot.as_deref().map(|p| staged.path(p)).transpose()?;
+    let disk = robustness(&analysed, &grid, args.skew, plot.as_deref())?;
     let report = Report {
         sample_rate_hz: fs,
         prewarp_hz: cfg.prewarp_hz,
@@ -305,8 +308,10 @@ pub fn run(args: Args) -> CliResult<()> {
         u_max: u_max.map(|u| u.iter().copied().collect()),
         disk_margins: Some(disk),
     };
-    if args.json {
-        println!("{}", to_json(&report)?);
+    let json = args.json.then(|| to_json(&report)).transpose()?;
+    staged.commit()?;
+    if let Some(json) = json {
+        println!("{json}");
     } else {
         print_table(&report);
     }
