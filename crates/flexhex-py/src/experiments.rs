@@ -354,8 +354,123 @@ pub fn calibrate<'py>(
 // reproduce, shards, merge
 // ---------------------------------------------------------------------------------------
 
-/// The reproduce targets the Python package runs (the others: `flexhex reproduce`).
-pub const PY_TARGETS: &[&str] = &["chen2001-fig3.2", "chen2001-fig3.3", "chen2002-decoupling"];
+/// The reproduce targets the Python package runs: every target of `flexhex reproduce`.
+pub const PY_TARGETS: &[&str] = &[
+    "chen2002-decoupling",
+    "chen2001-pointing",
+    "yang2016-modes",
+    "yang2016-fig8",
+    "yang2016-gains",
+    "yang2016-table4",
+    "chen2001-sec5-3",
+    "chen2001-fig3.3",
+    "chen2001-fig3.2",
+    "chen2001-ch4",
+    "isolation",
+];
+
+/// The targets (besides the Monte Carlo ones) whose run takes a `seed` (the CLI's `--seed`);
+/// the others are deterministic and take no option.
+const SEEDED_TARGETS: &[&str] = &[
+    "chen2002-decoupling",
+    "chen2001-pointing",
+    "chen2001-ch4",
+    "isolation",
+];
+
+/// The `seed` of a target that takes only that option (default 1, as the CLI's); any other
+/// key, or `seed` for a deterministic target, is a `ConfigError` naming it.
+fn seed_option(name: &str, opts: &Value, seeded: bool) -> PyResult<u64> {
+    let mut seed = 1u64;
+    for (k, v) in opts.as_object().into_iter().flatten() {
+        match (k.as_str(), v.as_u64()) {
+            ("seed", Some(s)) if seeded => seed = s,
+            _ if seeded => {
+                return Err(ConfigError::new_err(format!(
+                    "reproduce {name}: option {k}={v}: only seed (a non-negative integer) is known"
+                )));
+            }
+            _ => {
+                return Err(ConfigError::new_err(format!(
+                    "reproduce {name}: option {k}={v}: this target is deterministic and takes no option"
+                )));
+            }
+        }
+    }
+    Ok(seed)
+}
+
+/// The document `flexhex reproduce NAME --json` prints for a target that is not a Monte Carlo
+/// one, built by the same flexhex-io serialiser as the CLI's (`present::targets`,
+/// `present::mvs`).
+fn target_doc(name: &str, seed: u64) -> PyResult<Value> {
+    use flexhex::scenario::{
+        chen2001_ch4, chen2001_pointing, chen2001_sec5_3, chen2002_decoupling, isolation,
+        yang2016_fig8, yang2016_gains, yang2016_modes, yang2016_table4,
+    };
+    use flexhex_io::present::targets as t;
+    let fail = |e: ScenarioError| scenario_err(name, e);
+    Ok(match name {
+        "chen2002-decoupling" => {
+            let c = chen2002_decoupling::run(&chen2002_decoupling::Options { seed }, &NoProgress)
+                .map_err(|e| fail(e.into()))?
+                .calibration;
+            t::chen2002_json(flexhex_io::calibrate_report::summary(
+                &c,
+                t::CHEN2002_SOURCE,
+            ))
+        }
+        "chen2001-pointing" => {
+            let o = chen2001_pointing::Options {
+                seed,
+                ..Default::default()
+            };
+            t::pointing_json(&chen2001_pointing::run(&o, &NoProgress).map_err(|e| fail(e.into()))?)
+        }
+        "yang2016-modes" => t::yang2016_modes_json(
+            &yang2016_modes::run(&Default::default(), &NoProgress).map_err(fail)?,
+        ),
+        "yang2016-fig8" => {
+            let o = yang2016_fig8::Options::default();
+            let t0 = std::time::Instant::now();
+            let r = yang2016_fig8::run(&o, &NoProgress).map_err(fail)?;
+            t::yang2016_fig8_json(&o, &r, t0.elapsed().as_secs_f64())
+        }
+        "yang2016-gains" => {
+            let o = yang2016_gains::Options::default();
+            t::yang2016_gains_json(&o, &yang2016_gains::run(&o, &NoProgress).map_err(fail)?)
+        }
+        "yang2016-table4" => {
+            let o = yang2016_table4::Options::default();
+            let r = yang2016_table4::run(&o, &NoProgress).map_err(fail)?;
+            flexhex_io::present::mvs::table4_json(&o, &r.outcome)
+        }
+        "chen2001-sec5-3" => {
+            let r = chen2001_sec5_3::run(&Default::default(), &NoProgress).map_err(fail)?;
+            t::chen2001_sec5_3_json(&r).map_err(num_err)?
+        }
+        "chen2001-ch4" => {
+            let o = chen2001_ch4::Options {
+                seed,
+                ..Default::default()
+            };
+            t::chen2001_ch4_json(&o, &chen2001_ch4::run(&o, &NoProgress).map_err(fail)?)
+        }
+        "isolation" => {
+            let o = isolation::Options {
+                seed,
+                ..Default::default()
+            };
+            t::isolation_json(&o, &isolation::run(&o, &NoProgress).map_err(fail)?)
+        }
+        other => {
+            return Err(ConfigError::new_err(format!(
+                "reproduce: unknown target {other:?}; known: {}",
+                PY_TARGETS.join(", ")
+            )));
+        }
+    })
+}
 
 /// Options of a Monte Carlo target: its defaults (as the CLI's) overlaid with `options`
 /// (unknown keys are errors naming the key and the known ones).
@@ -444,43 +559,22 @@ pub fn reproduce<'py>(
             let o = mc_options(chen2001_fig3_3::Options::default(), &opts)?;
             run_mc(py, o, shard)?
         }
-        "chen2002-decoupling" => {
+        name => {
             if shard.is_some() {
                 return Err(ConfigError::new_err(format!(
                     "reproduce {name}: shard: not a Monte Carlo target; shard works with chen2001-fig3.2, chen2001-fig3.3"
                 )));
             }
-            use flexhex::scenario::chen2002_decoupling::{Options, PAPER_CLAIMS, run};
-            let mut seed = 1u64;
-            for (k, v) in opts.as_object().into_iter().flatten() {
-                match (k.as_str(), v.as_u64()) {
-                    ("seed", Some(s)) => seed = s,
-                    _ => {
-                        return Err(ConfigError::new_err(format!(
-                            "reproduce {name}: option {k}={v}: only seed (a non-negative integer) is known"
-                        )));
-                    }
-                }
+            let seeded = SEEDED_TARGETS.contains(&name);
+            if !seeded && !PY_TARGETS.contains(&name) {
+                return Err(ConfigError::new_err(format!(
+                    "reproduce: unknown target {name:?}; known: {}",
+                    PY_TARGETS.join(", ")
+                )));
             }
-            py.detach(move || -> PyResult<Value> {
-                let c = run(&Options { seed }, &NoProgress)
-                    .map_err(|e| scenario_err(name, e.into()))?
-                    .calibration;
-                let mut s =
-                    flexhex_io::calibrate_report::summary(&c, "reproduce chen2002-decoupling");
-                s["paper"] = PAPER_CLAIMS
-                    .iter()
-                    .map(|c| (c.decoupler.to_string(), Value::from(c.claim)))
-                    .collect::<serde_json::Map<_, _>>()
-                    .into();
-                Ok(s)
-            })?
-        }
-        other => {
-            return Err(ConfigError::new_err(format!(
-                "reproduce: {other:?} is not available from Python; known: {} (every target: `flexhex reproduce list`)",
-                PY_TARGETS.join(", ")
-            )));
+            let seed = seed_option(name, &opts, seeded)?;
+            let name = name.to_string();
+            py.detach(move || target_doc(&name, seed))?
         }
     };
     to_py(py, &doc)

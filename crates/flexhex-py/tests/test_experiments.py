@@ -173,7 +173,7 @@ def test_merge_and_reproduce_errors_are_typed():
         flexhex.reproduce("chen2001-fig3.3", colour=1)
     with pytest.raises(flexhex.ConfigError, match="K/N"):
         flexhex.reproduce("chen2001-fig3.3", shard=(5, 4))
-    with pytest.raises(flexhex.ConfigError, match="not available"):
+    with pytest.raises(flexhex.ConfigError, match="unknown target"):
         flexhex.reproduce("no-such-target")
     with pytest.raises(flexhex.ConfigError, match="experiments"):
         flexhex.reproduce("chen2001-fig3.3", experiments=1)

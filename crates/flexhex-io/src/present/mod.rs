@@ -8,4 +8,5 @@ pub mod chen2001_fig3_3;
 pub mod frf_csv;
 pub mod index;
 pub mod mvs;
+pub mod targets;
 pub mod tolerance;

@@ -23,11 +23,12 @@ from ._flexhex import (
     simulate,
     version,
 )
-from ._experiments import Calibration, Decoupling, calibrate, decouple, reproduce
+from ._experiments import TARGETS, Calibration, Decoupling, calibrate, decouple, reproduce
 
 __version__ = version()
 
 __all__ = [
+    "TARGETS",
     "Calibration",
     "Decoupling",
     "ConfigError",

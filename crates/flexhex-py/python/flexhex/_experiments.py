@@ -118,13 +118,27 @@ def calibrate(hexapod=None, seed: int = 1, **options) -> Calibration:
     return Calibration(summary=summary, html=html)
 
 
+#: Every target of :func:`reproduce` (those of ``flexhex reproduce list``).
+TARGETS = (
+    "chen2002-decoupling", "chen2001-pointing", "yang2016-modes", "yang2016-fig8", "yang2016-gains",
+    "yang2016-table4", "chen2001-sec5-3", "chen2001-fig3.3", "chen2001-fig3.2", "chen2001-ch4", "isolation",
+)
+
+
 def reproduce(name: str, shard: Optional[Tuple[int, int]] = None, **options) -> Dict[str, Any]:
     """Re-run a figure or table of the papers (``flexhex reproduce NAME --json``) and return its
     JSON document as a dict.
 
-    Targets: ``chen2001-fig3.2`` (LS vs SPDE on the uw Mp, Chen 2001 Fig. 3.2),
-    ``chen2001-fig3.3`` (the 2 x 2 example, Fig. 3.3), ``chen2002-decoupling`` (Chen & McInroy
-    Figs. 2-4). ``options``: ``seed`` and the target's options (e.g. ``experiments``).
+    Targets: every one of ``flexhex reproduce list`` (:data:`TARGETS`): ``chen2001-fig3.2``
+    (LS vs SPDE on the uw Mp, Chen 2001 Fig. 3.2), ``chen2001-fig3.3`` (the 2 x 2 example,
+    Fig. 3.3), ``chen2002-decoupling`` (Chen & McInroy Figs. 2-4), ``chen2001-pointing``
+    (Figs. 2.4-2.5), ``chen2001-ch4`` (Theorems 4.1-4.3), ``chen2001-sec5-3`` (eqs.
+    5.74-5.79), ``isolation``, ``yang2016-modes`` (Yang 2016 Fig. 6), ``yang2016-fig8``
+    (Sec. 5), ``yang2016-gains`` (Sec. 6.3), ``yang2016-table4`` (Table 4). The dict equals
+    the CLI's ``--json`` document (the same flexhex-io serialiser; only wall-clock entries of
+    ``yang2016-fig8`` differ between runs). ``options``: for the Monte Carlo targets ``seed``
+    and the library's options (e.g. ``experiments``); ``seed`` for ``chen2002-decoupling``,
+    ``chen2001-pointing``, ``chen2001-ch4`` and ``isolation``; none for the deterministic others.
     ``shard=(k, n)`` (1-based k) runs only shard k of n of a Monte Carlo target and returns
     its partial; :func:`merge` of all n partials equals the single run exactly.
     """

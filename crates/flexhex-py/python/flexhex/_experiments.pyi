@@ -50,4 +50,6 @@ def calibrate(
     data: Optional[Union[str, PathLike[str]]] = None,
     rate_hz: Optional[float] = None,
 ) -> Calibration: ...
+TARGETS: Tuple[str, ...]
+
 def reproduce(name: str, shard: Optional[Tuple[int, int]] = None, **options: Any) -> Dict[str, Any]: ...

@@ -9,10 +9,8 @@ use crate::error::{CliError, CliResult};
 use crate::progress::Bar;
 use flexhex::scenario::ScenarioError;
 use flexhex::scenario::chen2001_ch4::{self, Options};
-use flexhex_io::output::{rows, to_json, write_json};
+use flexhex_io::output::{to_json, write_json};
 use flexhex_io::plot::{Panel, Series, Style, write_svg};
-use serde_json::json;
-use std::collections::BTreeMap;
 
 /// Run the reproduction.
 pub fn run(args: &Args) -> CliResult<()> {
@@ -24,53 +22,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         ScenarioError::Option { .. } => CliError::input(format!("reproduce chen2001-ch4: {e}")),
         ScenarioError::Step { .. } => CliError::runtime(format!("reproduce chen2001-ch4: {e}")),
     })?;
-    let by_loop = |f: &dyn Fn(&chen2001_ch4::WeightedLoop) -> serde_json::Value| {
-        r.loops
-            .iter()
-            .map(|l| (l.name.clone(), f(l)))
-            .collect::<BTreeMap<_, _>>()
-    };
-    let exact = by_loop(&|l| json!(l.hinf));
-    let mut symmetry = BTreeMap::new();
-    let mut li_lo = BTreeMap::new();
-    for s in &r.symmetry {
-        let f = &s.figures;
-        li_lo.insert(s.name.clone(), f.li_minus_lo_max);
-        symmetry.insert(
-            s.name.clone(),
-            json!({
-                "li_minus_lo_max": f.li_minus_lo_max, "ti_minus_to_max": f.ti_minus_to_max,
-                "si_minus_so_max": f.si_minus_so_max, "lo_max": f.lo_max,
-                "offdiag_d1_p_d2": f.offdiag_d1_p_d2, "offdiag_d1_d2": f.offdiag_d1_d2,
-            }),
-        );
-    }
-    let (wc, n) = (r.crossover_rad_s, r.omega.len());
-    let table = json!({
-        "target": "chen2001-ch4",
-        "source": "Chen 2001 Chapter 4, Theorems 4.1-4.3, Remark 4.4, eqs. 4.1-4.6, 4.15-4.19, 4.32",
-        "seed": o.seed,
-        "plant": "uw quiet box: P = (K - w^2 Mp + j w B)^-1, f_m -> p_s",
-        "norm_method": "hamiltonian",
-        "weight": format!("W1 = w(s) I, w = 0.1 (s/{wc:.1} + 1)/(s/{:.1} + 1)", r.weight_pole_rad_s),
-        "crossover_rad_s": wc,
-        "channel_crossover_ratio": r.channel_crossover_ratio,
-        "grid": format!("{n} log points, {:.3}..{:.1} rad/s", r.omega[0], r.omega[n - 1]),
-        "hinf_weighted_t_o": exact,
-        "hinf_peak_omega": by_loop(&|l| json!(l.peak_omega)),
-        "hinf_tol": r.hinf_tol,
-        "hinf_states": by_loop(&|l| json!(l.system.nstates())),
-        "hinf_weighted_t_o_grid": by_loop(&|l| json!(l.grid_peak)),
-        "hinf_peak_omega_grid": by_loop(&|l| json!(l.grid_peak_omega)),
-        "hinf_weighted_t_o_dense_grid": by_loop(&|l| json!(l.dense_grid_peak)),
-        "grid_vs_exact_max_rel_gap": r.grid_vs_exact_max_rel_gap,
-        "dense_grid_vs_exact_max_rel_gap": r.dense_grid_vs_exact_max_rel_gap,
-        "spectral_radius_bound": r.spectral_radius_bound,
-        "li_minus_lo_max": li_lo,
-        "symmetry": symmetry,
-        "variant_stiffness_spread": r.variant_stiffness_spread,
-        "notes": chen2001_ch4::NOTES,
-    });
+    let table = flexhex_io::present::targets::chen2001_ch4_json(&o, &r);
     let hz: Vec<f64> = r
         .omega
         .iter()
@@ -98,8 +50,7 @@ pub fn run(args: &Args) -> CliResult<()> {
     std::fs::create_dir_all(&sys_dir)
         .map_err(|e| CliError::Runtime(format!("--out {}: {e}", sys_dir.display())))?;
     for l in &r.loops {
-        let s = &l.system;
-        let file = json!({"a": rows(&s.a), "b": rows(&s.b), "c": rows(&s.c), "d": rows(&s.d)});
+        let file = flexhex_io::present::targets::chen2001_ch4_system_json(l);
         write_json(&sys_dir.join(format!("{}.json", l.name)), &file)?;
     }
     let panel = Panel {

@@ -9,7 +9,6 @@ use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2001_pointing::{Options, run as reproduce};
 use flexhex_io::output::{to_json, write_json};
 use flexhex_io::plot::{Panel, Series, Style, write_svg};
-use serde_json::json;
 
 /// Run the reproduction.
 ///
@@ -22,14 +21,9 @@ pub fn run(args: &Args) -> CliResult<()> {
     };
     let res = reproduce(&opts, &NoProgress)
         .map_err(|e| CliError::input(format!("chen2001-pointing: {e}")))?;
-    let mut table = serde_json::Map::new();
     let mut panels = Vec::new();
     for v in &res.validations {
         let (name, sep, frf) = (v.name, v.separation_db, &v.frf);
-        table.insert(
-            name.to_string(),
-            json!({ "separation_db_1_20_hz": sep, "modes": v.decoupler.modes }),
-        );
         let keep: Vec<usize> = (1..frf.freq_hz.len())
             .filter(|&k| frf.freq_hz[k] <= 200.0)
             .collect();
@@ -64,7 +58,7 @@ pub fn run(args: &Args) -> CliResult<()> {
             bands: Vec::new(),
         });
     }
-    let doc = json!({ "separation": table, "paper": "about 20 dB between the two channels over 1-20 Hz for the new method (Fig. 2.5); strong coupling with the J columns (Fig. 2.4)", "mp_identified_samples": res.identification_samples });
+    let doc = flexhex_io::present::targets::pointing_json(&res);
     write_svg(&args.out.join("pointing.svg"), &panels, 900, 320)?;
     write_json(&args.out.join("pointing.json"), &doc)?;
     if args.json {

@@ -17,9 +17,10 @@ pub fn run(args: &Args) -> CliResult<()> {
     let r = compute(&Options::default(), &NoProgress)
         .map_err(super::scenario_error("chen2001-sec5-3"))?;
     let path = args.out.join("chen2001-sec5-3.json");
-    output::write_json(&path, &r.rows)?;
+    let doc = flexhex_io::present::targets::chen2001_sec5_3_json(&r)?;
+    output::write_json(&path, &doc)?;
     if args.json {
-        println!("{}", output::to_json(&r.rows)?);
+        println!("{}", output::to_json(&doc)?);
     } else {
         println!("{:<8} {:<52} {:>14}", "eq", "what", "max |error|");
         for c in &r.rows {

@@ -6,9 +6,10 @@
 use super::Args;
 use crate::error::{CliError, CliResult};
 use flexhex::scenario::NoProgress;
-use flexhex::scenario::chen2002_decoupling::{Options, PAPER_CLAIMS, run as reproduce};
+use flexhex::scenario::chen2002_decoupling::{Options, run as reproduce};
 use flexhex_io::calibrate_report::{ReportContext, experiment_rows, write_report_with};
 use flexhex_io::output::{to_json, write_json};
+use flexhex_io::present::targets::{CHEN2002_SOURCE, chen2002_json};
 
 /// Run the reproduction.
 ///
@@ -23,12 +24,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         experiment: experiment_rows(&sc),
         hexapod: Some(sc.design.clone()),
     };
-    let mut s = write_report_with(&args.out, &cal, "reproduce chen2002-decoupling", &ctx)?;
-    s["paper"] = PAPER_CLAIMS
-        .iter()
-        .map(|c| (c.decoupler.to_string(), serde_json::Value::from(c.claim)))
-        .collect::<serde_json::Map<_, _>>()
-        .into();
+    let s = chen2002_json(write_report_with(&args.out, &cal, CHEN2002_SOURCE, &ctx)?);
     write_json(&args.out.join("chen2002.json"), &s)?;
     if args.json {
         println!("{}", to_json(&s)?);

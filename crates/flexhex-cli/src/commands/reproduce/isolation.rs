@@ -7,30 +7,9 @@ use super::Args;
 use crate::error::{CliError, CliResult};
 use crate::progress::Bar;
 use flexhex::scenario::ScenarioError;
-use flexhex::scenario::isolation::{self, LoopFigures, ModePeak, Options, SigmaCurves};
+use flexhex::scenario::isolation::{self, LoopFigures, Options, SigmaCurves};
 use flexhex_io::output::{to_json, write_json};
 use flexhex_io::plot::{Panel, Series, Style, write_svg};
-use serde_json::{Value, json};
-
-/// A channel row: `row` with the loop figures flattened into it.
-fn with_figures(mut row: Value, f: &LoopFigures) -> Value {
-    let figs = json!({"gain_margin": f.gain_margin, "phase_margin_deg": f.phase_margin_deg,
-        "peak_sensitivity": f.peak_sensitivity, "phase_crossings_hz_deg": f.phase_crossings_hz_deg,
-        "phase_margin_min_deg": f.phase_margin_min_deg});
-    if let (Value::Object(m), Value::Object(f)) = (&mut row, figs) {
-        m.extend(f);
-    }
-    row
-}
-
-/// `[mode Hz, open-loop peak Hz, dB]` per mode.
-fn modes(m: &[ModePeak]) -> Value {
-    json!(
-        m.iter()
-            .map(|p| [p.mode_hz, p.open_peak_hz, p.attenuation_db])
-            .collect::<Vec<_>>()
-    )
-}
 
 /// A log-log panel of the open-loop (line) and closed-loop (dashed) `sigma_max` curves,
 /// dropping non-positive frequencies and non-finite values.
@@ -82,38 +61,7 @@ pub fn run(args: &Args) -> CliResult<()> {
         ScenarioError::Step { .. } => CliError::runtime(format!("reproduce isolation: {e}")),
     })?;
     let (d, q) = (&r.dirty, &r.quiet);
-    let margins: Vec<Value> = d.channels.iter().map(|c| {
-        with_figures(json!({"channel": c.channel, "suspension_hz": c.suspension_hz, "gain": c.gain,
-            "leak_rad_s": c.leak_rad_s, "closed_loop_damping_estimate": c.closed_loop_damping_estimate}), &c.figures)
-    }).collect();
-    let qmargins: Vec<Value> = q.channels.iter().map(|c| {
-        with_figures(json!({"channel": c.channel, "suspension_hz": c.suspension_hz, "open_loop_damping": c.open_loop_damping,
-            "skyhook_gain_n_s_per_m": c.skyhook_gain_n_s_per_m, "leak_rad_s": c.leak_rad_s}), &c.figures)
-    }).collect();
-    let table = json!({
-        "target": "isolation",
-        "plant": "uw nonlinear (RK4, gravity), 5 kHz, ChainConfig default DAC/ADC quantization and force noise",
-        "seed": o.seed, "sample_rate_hz": r.sample_rate_hz, "duration_s": o.duration_s,
-        "design_target_db": o.target_db, "band_hz": r.band_hz,
-        "attenuation_db": {"dirty": d.attenuation_db, "quiet": q.attenuation_db},
-        "attenuation_at_modes_db": {"dirty": modes(&r.modes.dirty), "quiet": modes(&r.modes.quiet),
-            "min_db": r.modes.min_db, "window": r.modes.window},
-        "target_met": d.target_met, "stable": r.stable, "max_stroke_fraction": r.max_stroke_fraction,
-        "controller_faults": d.closed.controller_faults, "max_stroke_fraction_open": d.open.max_stroke_fraction,
-        "margins": margins,
-        "quiet": {
-            "design_target_db": o.target_db, "target_met": q.target_met, "attenuation_db": q.attenuation_db,
-            "attenuation_at_open_peak_db": r.quiet_attenuation_at_open_peak_db,
-            "open_peak": [q.open_peak.freq_hz, q.open_peak.value],
-            "closed_peak": [q.closed_peak.freq_hz, q.closed_peak.value],
-            "base_acc_std_m_s2": o.base_acc_m_s2, "stable": q.stable,
-            "max_stroke_fraction": q.closed.max_stroke_fraction,
-            "max_stroke_fraction_open": q.open.max_stroke_fraction,
-            "max_command_n": q.closed.max_command_n, "controller_faults": q.closed.controller_faults,
-            "margins": qmargins,
-        },
-        "notes": isolation::notes(&o),
-    });
+    let table = flexhex_io::present::targets::isolation_json(&o, &r);
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::Runtime(format!("--out {}: {e}", args.out.display())))?;
     for (file, title, y_label, closed_label, curves) in [

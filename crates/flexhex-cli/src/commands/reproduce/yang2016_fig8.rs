@@ -8,7 +8,7 @@ use crate::error::{CliResult, input_err};
 use crate::progress::Bar;
 use flexhex::scenario::yang2016_fig8::{Options, run as fig8};
 use flexhex_io::output::{to_json, write_json};
-use flexhex_io::present::mvs::{fig8_json, fig8_svg, print_fig8};
+use flexhex_io::present::mvs::{fig8_svg, print_fig8};
 
 /// Run the target.
 pub fn run(args: &Args) -> CliResult<()> {
@@ -16,8 +16,7 @@ pub fn run(args: &Args) -> CliResult<()> {
     let t0 = std::time::Instant::now();
     let r = fig8(&o, &Bar::new(true)).map_err(input_err("yang2016-fig8"))?;
     let wall = t0.elapsed().as_secs_f64();
-    let mut j = fig8_json(&o, &r, wall);
-    j["real_time_factor_rk4_10khz_with_inverse_dynamics"] = serde_json::json!(1.0 / wall);
+    let j = flexhex_io::present::targets::yang2016_fig8_json(&o, &r, wall);
     write_json(&args.out.join("yang2016_fig8.json"), &j)?;
     fig8_svg(&args.out.join("yang2016_fig8.svg"), &r.cosimulation)?;
     if args.json {

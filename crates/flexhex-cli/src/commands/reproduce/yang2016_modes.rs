@@ -9,21 +9,12 @@ use crate::progress::Bar;
 use flexhex::reference::yang2016::FEM_FIG6_HZ;
 use flexhex::scenario::yang2016_modes::{Options, run as modes};
 use flexhex_io::output::{to_json, write_json};
-use flexhex_io::present::mvs::{modes_json, modes_svg};
-use serde_json::json;
+use flexhex_io::present::mvs::modes_svg;
 
 /// Run the target.
 pub fn run(args: &Args) -> CliResult<()> {
     let s = modes(&Options::default(), &Bar::new(true)).map_err(input_err("yang2016-modes"))?;
-    let mut j = modes_json(&s.comparison);
-    let mut sens = serde_json::Map::new();
-    for x in &s.log_sensitivity {
-        sens.insert(x.parameter.to_string(), json!(x.d_ln_f_d_ln_p));
-    }
-    j["log_sensitivity_d_ln_f_d_ln_p"] = serde_json::Value::Object(sens);
-    j["variant_membranes_only_hz"] = json!(s.membranes_only_hz);
-    j["variant_massless_legs_hz"] = json!(s.massless_legs_hz);
-    j["within_7_percent_of_fem"] = json!(s.within_7_percent_of_fem);
+    let j = flexhex_io::present::targets::yang2016_modes_json(&s);
     let f0 = s.comparison.modes.natural_frequencies_hz;
     write_json(&args.out.join("yang2016_modes.json"), &j)?;
     modes_svg(&args.out.join("yang2016_modes.svg"), &f0)?;
