@@ -64,13 +64,16 @@ def main():
         "flexhex": lambda: flexhex.identify(a, b),
         "numpy": lambda: spde_numpy(a, b),
         "flexhex_fortran": lambda: flexhex.identify(af, bf),
+        "numpy_fortran": lambda: spde_numpy(af, bf),
         "gram_streamed": streamed,
     }, 40)
     diff = np.abs(flexhex.identify(a, b).estimate - spde_numpy(a, b)).max()
     print(f"identify 262144x6 spde: flexhex {t['flexhex']*1e3:.2f} ms, numpy {t['numpy']*1e3:.2f} ms, "
           f"numpy/flexhex = {t['numpy']/t['flexhex']:.2f} (max |diff| {diff:.1e})")
-    print(f"  where the time goes: Fortran-order input (one copy) {t['flexhex_fortran']*1e3:.2f} ms, "
-          f"the library's streaming Gram.add (per-row push) + estimate {t['gram_streamed']*1e3:.2f} ms")
+    print(f"  Fortran-order input (read in place, column by column) {t['flexhex_fortran']*1e3:.2f} ms, "
+          f"fortran/C = {t['flexhex_fortran']/t['flexhex']:.2f}; numpy SPDE on the Fortran arrays "
+          f"{t['numpy_fortran']*1e3:.2f} ms")
+    print(f"  the library's streaming Gram.add (per-row push) + estimate {t['gram_streamed']*1e3:.2f} ms")
     h = flexhex.Hexapod.preset("uw")
     k = 2000
     t = min(timeit.repeat(lambda: h.model(), number=k, repeat=5)) / k

@@ -96,10 +96,17 @@ fn to_dmat(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<DMatrix<f64>> 
     Ok(m)
 }
 
-/// `numpy.ascontiguousarray(x, dtype=float64)` as a 2-D array (`x` itself when it already
-/// is one, else numpy's one copy: faster than a copy here, numpy's allocator asks for huge
-/// pages), naming the argument when `x` is not a 2-D numeric array.
+/// `x` as a 2-D float64 array: `x` itself when it already is one in C or Fortran order,
+/// else `numpy.ascontiguousarray(x, dtype=float64)` (numpy's one copy: faster than a copy
+/// here, numpy's allocator asks for huge pages), naming the argument when `x` is not a 2-D
+/// numeric array.
 fn c_f64<'py>(name: &str, x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray2<'py, f64>> {
+    // A float64 array already in C or Fortran order is read in place (see `layout_of`).
+    if let Ok(a) = x.extract::<PyReadonlyArray2<'py, f64>>() {
+        if a.is_c_contiguous() || a.is_fortran_contiguous() {
+            return Ok(a);
+        }
+    }
     let py = x.py();
     let kw = PyDict::new(py);
     kw.set_item("dtype", "float64")?;
@@ -118,24 +125,29 @@ fn c_f64<'py>(name: &str, x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray2<'p
     })
 }
 
-/// The rows of an N x n array as one row-major buffer (borrowed when C-contiguous).
-fn rows_of<'a>(
+/// The buffer of an N x n array of [`c_f64`], borrowed in its own order: rows when
+/// C-contiguous, columns when Fortran-contiguous (read in place, no copy); a copy in row
+/// order otherwise.
+fn layout_of<'a>(
     name: &str,
     a: &'a PyReadonlyArray2<'_, f64>,
     n: usize,
-) -> PyResult<std::borrow::Cow<'a, [f64]>> {
+    copy: &'a mut Vec<f64>,
+) -> PyResult<fastgram::Layout<'a>> {
     let shape = a.shape();
     if shape.len() != 2 || shape[1] != n {
         return Err(DataError::new_err(format!(
             "{name}: expected an N x {n} array, got shape {shape:?}"
         )));
     }
-    // `as_slice` also accepts Fortran order: borrow only a C-contiguous (row-major) array.
+    // `as_slice` accepts either order; the flags say which one the buffer has.
     match a.as_slice() {
-        Ok(s) if a.is_c_contiguous() => Ok(std::borrow::Cow::Borrowed(s)),
-        _ => Ok(std::borrow::Cow::Owned(
-            a.as_array().iter().copied().collect(),
-        )),
+        Ok(s) if a.is_c_contiguous() => Ok(fastgram::Layout::Rows(s)),
+        Ok(s) if a.is_fortran_contiguous() => Ok(fastgram::Layout::cols(s, n)),
+        _ => {
+            *copy = a.as_array().iter().copied().collect();
+            Ok(fastgram::Layout::Rows(copy))
+        }
     }
 }
 
@@ -751,12 +763,17 @@ fn estimate_from_gram(g: &LibGram, method: &str) -> PyResult<Identification> {
 
 fn push_rows(
     g: &mut LibGram,
-    a: &[f64],
-    b: &[f64],
+    a: fastgram::Layout<'_>,
+    b: fastgram::Layout<'_>,
     n: usize,
 ) -> Result<(), identify::IdentifyError> {
-    for (ra, rb) in a.chunks_exact(n).zip(b.chunks_exact(n)) {
-        g.push(ra, rb)?;
+    let (mut ra, mut rb) = (vec![0.0; n], vec![0.0; n]);
+    for k in 0..a.rows(n).min(b.rows(n)) {
+        for j in 0..n {
+            ra[j] = a.get(n, k, j);
+            rb[j] = b.get(n, k, j);
+        }
+        g.push(&ra, &rb)?;
     }
     Ok(())
 }
@@ -778,8 +795,9 @@ fn check_rows(acc: &PyReadonlyArray2<'_, f64>, fb: &PyReadonlyArray2<'_, f64>) -
 /// `method`: `"spde"` (symmetric positive definite estimate, the geometric mean `P^-1 # Q`
 /// of `P = A^T A` and `Q = B^T B`, Chen 2001 eq. 3.11), `"ols"` (`(A^T A)^-1 A^T B`, with
 /// standard errors) or `"procrustes"` (symmetric least squares, Chen 2001 Sec. 3.4). The Gram
-/// sums (Chen 2001 eq. 3.1) are read straight from C-contiguous float64 arrays (anything
-/// else goes through one `numpy.ascontiguousarray`) and accumulated in register blocks with the GIL released: on one
+/// sums (Chen 2001 eq. 3.1) are read straight from C- or Fortran-contiguous float64 arrays
+/// (the same sums, bit for bit; anything else goes through one `numpy.ascontiguousarray`)
+/// and accumulated in register blocks with the GIL released: on one
 /// thread below 2^20 rows, else on every core (`FLEXHEX_THREADS=k` overrides).
 #[pyfunction]
 #[pyo3(name = "identify", signature = (acc, fb, method="spde"))]
@@ -791,13 +809,13 @@ fn identify_py<'py>(
 ) -> PyResult<Identification> {
     let (acc, fb) = (c_f64("acc", acc)?, c_f64("fb", fb)?);
     let n = check_rows(&acc, &fb)?;
-    let a = rows_of("acc", &acc, n)?;
-    let b = rows_of("fb", &fb, n)?;
-    let (a, b): (&[f64], &[f64]) = (&a, &b);
+    let (mut ca, mut cb) = (Vec::new(), Vec::new());
+    let a = layout_of("acc", &acc, n, &mut ca)?;
+    let b = layout_of("fb", &fb, n, &mut cb)?;
     let method = method.to_string();
     py.detach(move || {
-        let threads = identify_threads(a.len() / n);
-        let g = fastgram::gram_rows(a, b, n, threads).map_err(identify_err)?;
+        let threads = identify_threads(a.rows(n));
+        let g = fastgram::gram(a, b, n, threads).map_err(identify_err)?;
         estimate_from_gram(&g, &method)
     })
 }
@@ -866,9 +884,9 @@ impl PyGram {
                 "Gram.add: rows of {n} columns, the accumulator has {got}"
             )));
         }
-        let a = rows_of("acc", &acc, n)?;
-        let b = rows_of("fb", &fb, n)?;
-        let (a, b): (&[f64], &[f64]) = (&a, &b);
+        let (mut ca, mut cb) = (Vec::new(), Vec::new());
+        let a = layout_of("acc", &acc, n, &mut ca)?;
+        let b = layout_of("fb", &fb, n, &mut cb)?;
         let (g, r) = py.detach(move || {
             let mut g = g;
             let r = push_rows(&mut g, a, b, n);

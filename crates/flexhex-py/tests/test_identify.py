@@ -55,6 +55,45 @@ def test_non_contiguous_input_gives_the_same_estimate(record):
     )
 
 
+@pytest.mark.parametrize("method", ["spde", "ols", "procrustes"])
+def test_fortran_order_is_read_in_place_and_equals_c_order_bit_for_bit(method):
+    """262,144 x 6 column-major arrays (read column by column, no copy) give the very same
+    estimate as their C-order copies: the same blocks, the same sums (Chen 2001 eq. 3.1)."""
+    rng = np.random.default_rng(11)
+    a = rng.normal(size=(262_144, 6))
+    b = a @ (np.diag([1.0, 2, 3, 4, 5, 6]) + 0.1) + 0.01 * rng.normal(size=a.shape)
+    af, bf = np.asfortranarray(a), np.asfortranarray(b)
+    assert af.flags.f_contiguous and not af.flags.c_contiguous
+    want = flexhex.identify(a, b, method=method)
+    for x, y in [(af, bf), (af, b), (a, bf)]:
+        got = flexhex.identify(x, y, method=method)
+        np.testing.assert_array_equal(got.estimate, want.estimate)
+        if want.standard_error is not None:
+            np.testing.assert_array_equal(got.standard_error, want.standard_error)
+    # Strided views (neither order) are copied once and still agree.
+    np.testing.assert_array_equal(flexhex.identify(a[::2], b[::2]).estimate,
+                                  flexhex.identify(np.ascontiguousarray(a[::2]), np.ascontiguousarray(b[::2])).estimate)
+    # The streaming Gram takes Fortran chunks too (same matrices as C chunks).
+    gc, gf = flexhex.Gram(), flexhex.Gram()
+    for k in range(0, 20_000, 7_000):
+        gc.add(a[k:k + 7_000], b[k:k + 7_000])
+        gf.add(np.asfortranarray(a[k:k + 7_000]), np.asfortranarray(b[k:k + 7_000]))
+    for m1, m2 in zip(gc.matrices(), gf.matrices()):
+        np.testing.assert_array_equal(m1, m2)
+
+
+def test_fortran_non_finite_entry_is_named_like_c_order():
+    a = np.ones((1000, 6)) + np.arange(6)
+    b = a.copy()
+    a[417, 4] = np.nan
+    with pytest.raises(flexhex.DataError) as c_err:
+        flexhex.identify(a, b)
+    with pytest.raises(flexhex.DataError) as f_err:
+        flexhex.identify(np.asfortranarray(a), np.asfortranarray(b))
+    assert str(c_err.value) == str(f_err.value)
+    assert "417" in str(f_err.value)
+
+
 @pytest.mark.parametrize("chunk", [1, 7, 4096, 100000])
 def test_chunked_gram_add_equals_one_call(record, chunk):
     a, b, _ = record
