@@ -350,6 +350,69 @@ pub fn calibrate<'py>(
     Ok((to_py(py, &summary)?, html))
 }
 
+/// A Monte Carlo of the calibration over seeds, as `flexhex calibrate --experiments N`
+/// (library `scenario::calibrate_sweep`): `experiments` simulated calibrations of `hexapod`
+/// (default `uw`), experiment i with the seed `experiment_rng(seed, i)` draws; returns the
+/// `sweep.json` document (the distribution of the separation per decoupler, dB, and of the
+/// relative Mp error: mean, std, min, max, p5..p95; every experiment's figures).
+/// `samples`, `nperseg`, `validation_samples`: the experiment's lengths (default: the CLI's
+/// for the hexapod). `shard=(k, n)` (1-based k) runs only that shard and returns its partial
+/// (the CLI's `partial-K-of-N.json`), for `merge`.
+#[pyfunction]
+#[pyo3(name = "_calibrate_sweep", signature = (hexapod=None, seed=1, plant="nonlinear", experiments=2, samples=None, nperseg=None, validation_samples=None, shard=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_sweep<'py>(
+    py: Python<'py>,
+    hexapod: Option<&PyHexapod>,
+    seed: u64,
+    plant: &str,
+    experiments: usize,
+    samples: Option<usize>,
+    nperseg: Option<usize>,
+    validation_samples: Option<usize>,
+    shard: Option<(usize, usize)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use flexhex::scenario::calibrate::Spec;
+    use flexhex::scenario::calibrate_sweep::Options;
+    let design = match hexapod {
+        Some(h) => h.inner.clone(),
+        None => {
+            flexhex_io::config::preset("uw")
+                .map_err(config_err)?
+                .hexapod
+        }
+    };
+    if let Some(n) = nperseg.filter(|&n| n < 64) {
+        return Err(ConfigError::new_err(format!(
+            "nperseg: must be at least 64, got {n}"
+        )));
+    }
+    let spec = Spec {
+        samples,
+        nperseg,
+        validation_samples,
+        ..Spec::default()
+    };
+    let o = Options::new(&design, plant_kind(plant)?, spec, experiments, seed);
+    let shard = shard
+        .map(|(k, n)| Shard::new(k, n).map_err(|e| ConfigError::new_err(e.to_string())))
+        .transpose()?;
+    let doc = py.detach(move || match shard {
+        Some(s) => {
+            let p = flexhex::scenario::shard::run_shard(&o, s, &NoProgress)
+                .map_err(|e| scenario_err("calibrate", e))?;
+            serde_json::to_value(&p).map_err(num_err)
+        }
+        None => {
+            let r = flexhex::scenario::calibrate_sweep::run(&o, &NoProgress)
+                .map_err(|e| scenario_err("calibrate", e))?;
+            serde_json::to_value(flexhex_io::present::calibrate_sweep::sweep_doc(&r))
+                .map_err(num_err)
+        }
+    })?;
+    to_py(py, &doc)
+}
+
 // ---------------------------------------------------------------------------------------
 // reproduce, shards, merge
 // ---------------------------------------------------------------------------------------
@@ -447,7 +510,7 @@ fn target_doc(name: &str, seed: u64) -> PyResult<Value> {
         }
         "chen2001-sec5-3" => {
             let r = chen2001_sec5_3::run(&Default::default(), &NoProgress).map_err(fail)?;
-            t::chen2001_sec5_3_json(&r).map_err(num_err)?
+            serde_json::to_value(t::chen2001_sec5_3_doc(&r)).map_err(num_err)?
         }
         "chen2001-ch4" => {
             let o = chen2001_ch4::Options {
@@ -585,6 +648,19 @@ where
     O: MonteCarlo + Send,
     O::Outcome: serde::Serialize + Send,
 {
+    merged_with::<O>(py, parts, |r| table(O::TARGET, r))
+}
+
+/// Merge `parts` as partials of `O` and make the document of the outcome with `doc`.
+fn merged_with<O>(
+    py: Python<'_>,
+    parts: Vec<Value>,
+    doc: impl FnOnce(&O::Outcome) -> PyResult<Value> + Send,
+) -> PyResult<Value>
+where
+    O: MonteCarlo + Send,
+    O::Outcome: Send,
+{
     let partials = parts
         .into_iter()
         .enumerate()
@@ -602,7 +678,7 @@ where
             ShardError::Scenario(ScenarioError::Step { .. }) => num_err(e),
             _ => data_err(e),
         })?;
-        table(O::TARGET, &r)
+        doc(&r)
     })
 }
 
@@ -639,9 +715,15 @@ pub fn merge<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<B
         <chen2001_fig3_3::Options as MonteCarlo>::TARGET => {
             merged::<chen2001_fig3_3::Options>(py, parts)?
         }
+        flexhex::scenario::calibrate_sweep::TARGET => {
+            merged_with::<flexhex::scenario::calibrate_sweep::Options>(py, parts, |r| {
+                serde_json::to_value(flexhex_io::present::calibrate_sweep::sweep_doc(r))
+                    .map_err(num_err)
+            })?
+        }
         other => {
             return Err(DataError::new_err(format!(
-                "merge: target {other:?} has no shards; known: chen2001-fig3.2, chen2001-fig3.3"
+                "merge: target {other:?} has no shards; known: chen2001-fig3.2, chen2001-fig3.3, calibrate"
             )));
         }
     };
@@ -653,6 +735,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(decouple_doc, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     Ok(())

@@ -109,6 +109,15 @@ pub struct Args {
     /// channel's samples at its extreme values); reported as a warning.
     #[arg(long)]
     pub allow_clipping: bool,
+    /// Run a Monte Carlo of N simulated calibrations, experiment i with the seed drawn from
+    /// `experiment_rng(--seed, i)`, and write the distribution of the separation per
+    /// decoupler and of the Mp error (`sweep.json`, `sweep.csv`) into --out.
+    #[arg(long, value_name = "N")]
+    pub experiments: Option<usize>,
+    /// With --experiments: run only shard K/N (or `slurm`) and write `partial-K-of-N.json`
+    /// into --out, for `flexhex merge`.
+    #[arg(long, value_name = "K/N|slurm", requires = "experiments")]
+    pub shard: Option<String>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -184,6 +193,28 @@ pub fn run(args: Args) -> CliResult<()> {
         return Err(CliError::input(format!(
             "--nperseg must be at least 64, got {n}"
         )));
+    }
+    if let Some(n) = args.experiments {
+        if args.data.is_some() {
+            return Err(CliError::input(
+                "--experiments: simulated sweeps only, not with --data",
+            ));
+        }
+        let o =
+            flexhex::scenario::calibrate_sweep::Options::new(&design, plant, spec, n, args.seed);
+        if let Some(shard) = crate::present::shard::requested(args.shard.as_deref())? {
+            return crate::present::shard::run_and_write(&o, shard, &args.out, args.json);
+        }
+        let r =
+            flexhex::scenario::calibrate_sweep::run(&o, &Bar::new(args.json)).map_err(
+                |e| match e {
+                    flexhex::scenario::ScenarioError::Step { .. } => {
+                        CliError::runtime(format!("calibrate: {e}"))
+                    }
+                    _ => CliError::input(format!("calibrate: {e}")),
+                },
+            )?;
+        return flexhex_io::present::calibrate_sweep::write_outputs(&args.out, args.json, &r);
     }
     let t0 = std::time::Instant::now();
     let bar = Bar::new(args.json);

@@ -1,5 +1,6 @@
 //! `flexhex merge PATH... --out DIR`: combine the `partial-K-of-N.json` files written by
-//! `flexhex reproduce TARGET --shard K/N` or `flexhex tolerance --shard K/N` into the
+//! `flexhex reproduce TARGET --shard K/N`, `flexhex tolerance --shard K/N` or `flexhex
+//! calibrate --experiments N --shard K/N` into the
 //! target's outputs (JSON, SVG, CSV), byte for byte those of a single run. A PATH is a partial file or a directory, whose
 //! `partial-*.json` files are taken. Missing, duplicate or mismatched shards (another
 //! target, seed or options) are input errors (exit 2) naming the shard.
@@ -7,7 +8,7 @@
 use crate::error::{CliError, CliResult};
 use crate::present::shard::parse;
 use flexhex::scenario::shard::{MonteCarlo, ShardError, merge};
-use flexhex::scenario::{chen2001_fig3_2, chen2001_fig3_3, tolerance};
+use flexhex::scenario::{calibrate_sweep, chen2001_fig3_2, chen2001_fig3_3, tolerance};
 use std::path::PathBuf;
 
 /// Arguments of `flexhex merge`.
@@ -128,8 +129,12 @@ pub fn run(args: Args) -> CliResult<()> {
             let (_, r) = merged::<tolerance::Options>(&files)?;
             flexhex_io::present::tolerance::write_outputs(&args.out, args.json, &r)
         }
+        <calibrate_sweep::Options as MonteCarlo>::TARGET => {
+            let (_, r) = merged::<calibrate_sweep::Options>(&files)?;
+            flexhex_io::present::calibrate_sweep::write_outputs(&args.out, args.json, &r)
+        }
         other => Err(CliError::input(format!(
-            "merge: target {other:?} has no shards; known: chen2001-fig3.2, chen2001-fig3.3, tolerance"
+            "merge: target {other:?} has no shards; known: chen2001-fig3.2, chen2001-fig3.3, tolerance, calibrate"
         ))),
     }
 }

@@ -1,4 +1,5 @@
-//! `--shard K/N` of the Monte Carlo `reproduce` targets and of `flexhex tolerance`, and the
+//! `--shard K/N` of the Monte Carlo `reproduce` targets, `flexhex tolerance` and `flexhex
+//! calibrate --experiments N`, and the
 //! partial files `flexhex merge` reads: `partial-K-of-N.json` in `--out`, the library's
 //! [`Partial`](flexhex::scenario::shard::Partial) (target name, shard, seed, options, the
 //! shard's per-experiment results).
@@ -77,7 +78,7 @@ pub fn requested(spec: Option<&str>) -> CliResult<Option<Shard>> {
 pub fn run_and_write<O: MonteCarlo>(o: &O, shard: Shard, out: &Path, json: bool) -> CliResult<()> {
     // The verb that runs the target: `tolerance` is a verb of its own, the others are
     // `reproduce` targets.
-    let verb = if O::TARGET == "tolerance" {
+    let verb = if ["tolerance", "calibrate"].contains(&O::TARGET) {
         O::TARGET.to_string()
     } else {
         format!("reproduce {}", O::TARGET)

@@ -4,6 +4,7 @@ mod analysis;
 mod browser;
 mod calibrate;
 mod calibrate_any_hexapod;
+mod calibrate_sweep_shards;
 mod control;
 mod control_c_step;
 mod control_disk;

@@ -3,6 +3,7 @@
 //! tolerance study (shared by the CLI verbs, `flexhex merge` and the Python package).
 //! Nothing here computes physics.
 
+pub mod calibrate_sweep;
 pub mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;
 pub mod frf_csv;

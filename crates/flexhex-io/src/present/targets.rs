@@ -111,13 +111,10 @@ pub fn yang2016_gains_json(o: &yang2016_gains::Options, s: &GainStudy) -> Value 
 }
 
 /// `chen2001-sec5-3.json` (Chen 2001 Sec. 5.3, eqs. 5.74-5.79): the library's comparison
-/// rows, each computed matrix beside the printed one.
-///
-/// # Errors
-/// A row that cannot be serialized ([`crate::error::Error::Runtime`]).
-pub fn chen2001_sec5_3_json(r: &chen2001_sec5_3::Outcome) -> crate::error::Result<Value> {
-    serde_json::to_value(&r.rows)
-        .map_err(|e| crate::error::Error::runtime(format!("cannot serialize JSON: {e}")))
+/// rows, each computed matrix beside the printed one, serialized as they are (field order
+/// kept in the CLI's file; the Python package converts the same rows).
+pub fn chen2001_sec5_3_doc(r: &chen2001_sec5_3::Outcome) -> &[chen2001_sec5_3::Comparison] {
+    &r.rows
 }
 
 /// `ch4.json` (Chen 2001 Ch. 4, Theorems 4.1-4.3): the exact and grid `||W1 T_o||_inf` per

@@ -99,7 +99,7 @@ class Calibration:
         return isinstance(other, Calibration) and self.summary == other.summary and self.html == other.html
 
 
-def calibrate(hexapod=None, seed: int = 1, **options) -> Calibration:
+def calibrate(hexapod=None, seed: int = 1, **options):
     """The calibration pipeline (``flexhex calibrate``): excite -> measure -> identify Mp
     (SPDE, Chen 2001 eq. 3.11) -> decouple (J^T, design V, identified V; Chen & McInroy
     Figs. 2-4) -> validate.
@@ -109,7 +109,23 @@ def calibrate(hexapod=None, seed: int = 1, **options) -> Calibration:
     ``"linear"``), ``samples`` (identification samples at 5 kHz, default 262,144),
     ``nperseg`` (Welch segment of the validation FRFs, default 8192), or ``data`` (a dataset
     path: calibrate from a measurement) with ``rate_hz`` (Hz) if the file lacks it.
+
+    With ``experiments=N`` (``flexhex calibrate --experiments N``): a Monte Carlo of N
+    simulated calibrations, experiment i seeded from ``experiment_rng(seed, i)``; returns the
+    ``sweep.json`` dict (distribution of the separation per decoupler, dB, and of the relative
+    Mp error: mean, std, min, max, p5..p95; each experiment's figures). Options then:
+    ``plant``, ``samples``, ``nperseg``, ``validation_samples`` (default: the CLI's for the
+    hexapod), and ``shard=(k, n)`` (1-based k) to run only that shard and return its partial
+    for :func:`flexhex.merge`.
     """
+    if "experiments" in options:
+        known = {"plant", "samples", "nperseg", "validation_samples", "experiments", "shard"}
+        unknown = set(options) - known
+        if unknown:
+            raise _flexhex.ConfigError(
+                f"calibrate: unknown sweep option(s) {sorted(unknown)}; known: {sorted(known)}")
+        shard = options.pop("shard", None)
+        return _flexhex._calibrate_sweep(hexapod, seed, shard=None if shard is None else tuple(shard), **options)
     known = {"plant", "samples", "nperseg", "data", "rate_hz"}
     unknown = set(options) - known
     if unknown:

@@ -1,7 +1,7 @@
 """Type stubs of flexhex._experiments (units in the docstrings of the module)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 
@@ -40,6 +40,7 @@ class Calibration:
     def mp_identified(self) -> np.ndarray: ...
     def _repr_html_(self) -> str: ...
 
+@overload
 def calibrate(
     hexapod: Optional[Hexapod] = None,
     seed: int = 1,
@@ -50,6 +51,18 @@ def calibrate(
     data: Optional[Union[str, PathLike[str]]] = None,
     rate_hz: Optional[float] = None,
 ) -> Calibration: ...
+@overload
+def calibrate(
+    hexapod: Optional[Hexapod] = None,
+    seed: int = 1,
+    *,
+    experiments: int,
+    plant: str = "nonlinear",
+    samples: Optional[int] = None,
+    nperseg: Optional[int] = None,
+    validation_samples: Optional[int] = None,
+    shard: Optional[Tuple[int, int]] = None,
+) -> Dict[str, Any]: ...
 TARGETS: Tuple[str, ...]
 
 def reproduce(name: str, shard: Optional[Tuple[int, int]] = None, **options: Any) -> Dict[str, Any]: ...

@@ -148,6 +148,16 @@ def _calibrate(
     data: Optional[Union[str, PathLike[str]]] = None,
     rate_hz: Optional[float] = None,
 ) -> tuple[dict[str, Any], str]: ...
+def _calibrate_sweep(
+    hexapod: Optional[Hexapod] = None,
+    seed: int = 1,
+    plant: str = "nonlinear",
+    experiments: int = 2,
+    samples: Optional[int] = None,
+    nperseg: Optional[int] = None,
+    validation_samples: Optional[int] = None,
+    shard: Optional[Tuple[int, int]] = None,
+) -> dict[str, Any]: ...
 def _reproduce(
     name: str, options: dict[str, Any], shard: Optional[Tuple[int, int]] = None
 ) -> dict[str, Any]: ...

@@ -17,6 +17,7 @@
 //! [`crate::reference`]; nothing below it imports it.
 
 pub mod calibrate;
+pub mod calibrate_sweep;
 pub mod chen2001_ch4;
 pub mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;

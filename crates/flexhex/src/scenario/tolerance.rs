@@ -741,7 +741,7 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
 }
 
 /// Linear-interpolation percentile `q` (%) of ascending `sorted` (non-empty).
-fn percentile(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn percentile(sorted: &[f64], q: f64) -> f64 {
     let pos = q / 100.0 * (sorted.len() - 1) as f64;
     let lo = pos.floor() as usize;
     let hi = (lo + 1).min(sorted.len() - 1);

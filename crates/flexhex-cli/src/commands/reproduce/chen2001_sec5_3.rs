@@ -17,7 +17,7 @@ pub fn run(args: &Args) -> CliResult<()> {
     let r = compute(&Options::default(), &NoProgress)
         .map_err(super::scenario_error("chen2001-sec5-3"))?;
     let path = args.out.join("chen2001-sec5-3.json");
-    let doc = flexhex_io::present::targets::chen2001_sec5_3_json(&r)?;
+    let doc = flexhex_io::present::targets::chen2001_sec5_3_doc(&r);
     output::write_json(&path, &doc)?;
     if args.json {
         println!("{}", output::to_json(&doc)?);

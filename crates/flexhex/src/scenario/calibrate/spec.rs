@@ -46,7 +46,7 @@ pub const COUNTERWEIGHT_DISTANCE_RG: f64 = 1.348;
 
 /// The parts of a calibration experiment a user may set (`None`: the default of the rules
 /// in the module doc). Units SI; channels 0-based.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Spec {
     /// Sample rate (Hz).
     pub rate_hz: Option<f64>,
