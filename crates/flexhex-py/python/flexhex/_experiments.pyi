@@ -65,4 +65,6 @@ def calibrate(
 ) -> Dict[str, Any]: ...
 TARGETS: Tuple[str, ...]
 
-def reproduce(name: str, shard: Optional[Tuple[int, int]] = None, **options: Any) -> Dict[str, Any]: ...
+def reproduce(
+    name: str, shard: Optional[Tuple[int, int]] = None, **options: Any
+) -> Any: ...  # a dict; chen2001-sec5-3: the list of its rows, as the CLI's JSON
