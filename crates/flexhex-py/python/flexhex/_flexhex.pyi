@@ -88,7 +88,8 @@ class Identification:
 def identify(acc: _F64, fb: _F64, method: str = "spde") -> Identification:
     """X in acc X ~ fb (N x n each; acc m/s^2, fb N -> X kg); spde = P^-1 # Q (Chen 2001
     eq. 3.11), ols = (A^T A)^-1 A^T B (with standard errors), procrustes = symmetric LS
-    (Sec. 3.4). Reads C-contiguous float64 arrays without a copy; GIL released; one thread
+    (Sec. 3.4). Reads C- or Fortran-contiguous float64 arrays in place, without a copy (the
+    same estimate bit for bit in either order); GIL released; one thread
     below 2^20 rows (FLEXHEX_THREADS=k overrides)."""
 
 class Gram:
