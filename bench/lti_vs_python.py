@@ -8,7 +8,8 @@
    (target: >= 50x faster).
 2. H-infinity norm: our hinf_norm (tol 1e-10, and 1e-6) vs control.norm(sys, 'inf')
    (slycot AB13DD, python-control's default tol 1e-6) and control.linfnorm(sys, 1e-10) on
-   the 24-state 6x6 system `hinf_24` (target: at least as fast).
+   the 24-state 6x6 system `hinf_24` (target: >= 1.5x at tol 1e-10), ours and slycot
+   interleaved in ROUNDS (default 7) rounds.
 
 Our side is timed by the example binary crates/flexhex/examples/lti_timing.rs (built here
 with `cargo build --release --example lti_timing`), best of several repetitions; the Python
@@ -55,17 +56,31 @@ def main():
                           cwd=ROOT, env=env)
     target = env.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
     exe = os.path.join(target, "release", "examples", "lti_timing")
-    ours = json.loads(subprocess.check_output([exe, path, str(steps), "5"]).decode())
-
     s = bench["dlsim_12"]
     a, b, c, d = (np.array(s[k]) for k in "abcd")
     u = np.sin(np.arange(steps * 6, dtype=float) * 0.6180339887).reshape(steps, 6)
     t_dlsim, (_, y, _) = best_of(lambda: sig.dlsim((a, b, c, d, s["dt"]), u), 3)
 
+    # H-infinity: ours and slycot interleaved, ROUNDS rounds (each side best-of-20 per
+    # round), so that both see the same machine load; the best over all rounds for each
+    # side, and the ratio of every round (on a shared machine they show the noise).
     s = bench["hinf_24"]
     sys24 = control.ss(*(np.array(s[k]) for k in "abcd"))
-    t_norm, h_norm = best_of(lambda: control.norm(sys24, "inf"), 20)
-    t_linf, (h_linf, w_linf) = best_of(lambda: control.linfnorm(sys24, 1e-10), 20)
+    rounds = int(os.environ.get("ROUNDS", "7"))
+    ours = None
+    t_norm = t_linf = float("inf")
+    round_ratios = []
+    for _ in range(rounds):
+        o = json.loads(subprocess.check_output([exe, path, str(steps), "5"]).decode())
+        if ours is None:
+            ours = o
+        else:
+            for k in ("lsim_s", "hinf_s", "hinf_tol1e6_s"):
+                ours[k] = min(ours[k], o[k])
+        tn, h_norm = best_of(lambda: control.norm(sys24, "inf"), 20)
+        tl, (h_linf, w_linf) = best_of(lambda: control.linfnorm(sys24, 1e-10), 20)
+        t_norm, t_linf = min(t_norm, tn), min(t_linf, tl)
+        round_ratios.append(tl / o["hinf_s"])
 
     res = {
         "dlsim_steps": steps,
@@ -82,6 +97,8 @@ def main():
         "ours_hinf": ours["hinf"],
         "slycot_hinf": float(h_linf),
         "hinf_rel_diff": abs(ours["hinf"] - h_linf) / h_linf,
+        "hinf_rounds": rounds,
+        "hinf_speedup_same_tol_1e-10_per_round": round_ratios,
         "ours_peak_hz": ours["peak_frequency_hz"],
         "slycot_peak_hz": float(w_linf) / (2 * np.pi),
     }
@@ -92,7 +109,8 @@ def main():
           f"{t_norm*1e3:.3f} ms (tol 1e-6), control.linfnorm(tol 1e-10) {t_linf*1e3:.3f} ms")
     print(f"  ratios: vs control.norm {res['hinf_speedup_vs_control_norm']:.2f}x, "
           f"same tol 1e-6 {res['hinf_speedup_same_tol_1e-6']:.2f}x, "
-          f"same tol 1e-10 {res['hinf_speedup_same_tol_1e-10']:.2f}x (target >= 1x)")
+          f"same tol 1e-10 {res['hinf_speedup_same_tol_1e-10']:.2f}x (target >= 1.5x); "
+          f"per round at 1e-10: {', '.join(f'{r:.2f}' for r in round_ratios)}")
     print(f"  values: ours {ours['hinf']:.12g} at {ours['peak_frequency_hz']:.6g} Hz, "
           f"slycot {h_linf:.12g} at {res['slycot_peak_hz']:.6g} Hz (rel diff {res['hinf_rel_diff']:.1e})")
     with open(os.path.join(ROOT, "bench", "lti_vs_python.json"), "w") as fh:

@@ -379,24 +379,37 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Result<(), Ei
                     z = r / s;
                     q /= p;
                     r /= p;
-                    for j in k..=nn {
-                        p = a[ix(k, j)] + q * a[ix(k + 1, j)];
-                        if k != nn - 1 {
-                            p += r * a[ix(k + 2, j)];
-                            a[ix(k + 2, j)] -= p * z;
-                        }
-                        a[ix(k + 1, j)] -= p * y;
-                        a[ix(k, j)] -= p * x;
-                    }
+                    // Rows k, k+1 (and k+2) of the active block: contiguous slices.
+                    let (rk, rest) = a[k * w..].split_at_mut(w);
+                    let (rk1, rest) = rest.split_at_mut(w);
                     let mmin = if nn < k + 3 { nn } else { k + 3 };
-                    for i in l..=mmin {
-                        p = x * a[ix(i, k)] + y * a[ix(i, k + 1)];
-                        if k != nn - 1 {
-                            p += z * a[ix(i, k + 2)];
-                            a[ix(i, k + 2)] -= p * r;
+                    if k != nn - 1 {
+                        let rk2 = &mut rest[..w];
+                        for j in k..=nn {
+                            let pj = rk[j] + q * rk1[j] + r * rk2[j];
+                            rk2[j] -= pj * z;
+                            rk1[j] -= pj * y;
+                            rk[j] -= pj * x;
                         }
-                        a[ix(i, k + 1)] -= p * q;
-                        a[ix(i, k)] -= p;
+                        for i in l..=mmin {
+                            let row = &mut a[i * w + k..i * w + k + 3];
+                            let pi = x * row[0] + y * row[1] + z * row[2];
+                            row[2] -= pi * r;
+                            row[1] -= pi * q;
+                            row[0] -= pi;
+                        }
+                    } else {
+                        for j in k..=nn {
+                            let pj = rk[j] + q * rk1[j];
+                            rk1[j] -= pj * y;
+                            rk[j] -= pj * x;
+                        }
+                        for i in l..=mmin {
+                            let row = &mut a[i * w + k..i * w + k + 2];
+                            let pi = x * row[0] + y * row[1];
+                            row[1] -= pi * q;
+                            row[0] -= pi;
+                        }
                     }
                 }
                 k += 1;

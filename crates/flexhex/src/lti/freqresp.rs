@@ -13,14 +13,29 @@ use nalgebra::{DMatrix, DVector, Hessenberg};
 use num_complex::Complex64;
 
 /// Reusable workspace for evaluating `G` at many points (Hessenberg form of `A` computed once).
+/// The matrices are stored row-major so that the per-frequency Hessenberg LU and the
+/// triangular solves run over contiguous rows.
 #[derive(Debug, Clone)]
 pub struct FreqRespWorkspace<T> {
-    h: DMatrix<f64>,
-    bq: DMatrix<Complex64>,
-    cq: DMatrix<Complex64>,
-    d: DMatrix<f64>,
-    work: DMatrix<Complex64>,
-    x: DMatrix<Complex64>,
+    n: usize,
+    m: usize,
+    p: usize,
+    /// Hessenberg form `H` of `A`, row-major n x n.
+    h: Vec<f64>,
+    /// `max |H_ij|` (the scale of the pole test).
+    hmax: f64,
+    /// `Q^T B`, row-major n x m.
+    bq: Vec<Complex64>,
+    /// `C Q`, row-major p x n.
+    cq: Vec<Complex64>,
+    /// `D`, row-major p x m.
+    d: Vec<f64>,
+    /// `s I - H` and its LU factors, row-major n x n.
+    work: Vec<Complex64>,
+    /// Right-hand sides / solution, row-major n x m.
+    x: Vec<Complex64>,
+    /// One row of accumulators (length m).
+    acc: Vec<Complex64>,
     time: T,
 }
 
@@ -249,20 +264,28 @@ impl<T: TimeDomain> FreqRespWorkspace<T> {
     pub(crate) fn new_balanced(sys: &StateSpace<T>) -> Self {
         let n = sys.nstates();
         let m = sys.ninputs();
+        let p = sys.noutputs();
         let (q, h) = if n > 0 {
             Hessenberg::new(sys.a.clone()).unpack()
         } else {
             (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
         };
-        let bq = (q.transpose() * &sys.b).map(|v| Complex64::new(v, 0.0));
-        let cq = (&sys.c * &q).map(|v| Complex64::new(v, 0.0));
+        let bq = q.transpose() * &sys.b;
+        let cq = &sys.c * &q;
+        let zero = Complex64::new(0.0, 0.0);
+        let cplx = |v: f64| Complex64::new(v, 0.0);
         Self {
-            h,
-            bq,
-            cq,
-            d: sys.d.clone(),
-            work: DMatrix::zeros(n, n),
-            x: DMatrix::zeros(n, m),
+            n,
+            m,
+            p,
+            hmax: h.amax(),
+            h: (0..n * n).map(|k| h[(k / n, k % n)]).collect(),
+            bq: (0..n * m).map(|k| cplx(bq[(k / m, k % m)])).collect(),
+            cq: (0..p * n).map(|k| cplx(cq[(k / n, k % n)])).collect(),
+            d: (0..p * m).map(|k| sys.d[(k / m, k % m)]).collect(),
+            work: vec![zero; n * n],
+            x: vec![zero; n * m],
+            acc: vec![zero; m],
             time: sys.time,
         }
     }
@@ -273,72 +296,83 @@ impl<T: TimeDomain> FreqRespWorkspace<T> {
     /// # Errors
     /// [`LtiError::Singular`] when `s` is (numerically) an eigenvalue of `A`.
     pub fn eval_at(&mut self, s: Complex64, out: &mut DMatrix<Complex64>) -> Result<(), LtiError> {
-        let n = self.h.nrows();
-        let m = self.bq.ncols();
-        let p = self.cq.nrows();
+        let (n, m, p) = (self.n, self.m, self.p);
         if out.shape() != (p, m) {
             *out = DMatrix::zeros(p, m);
         }
-        // work = s I - H (upper Hessenberg), x = Q^T B
-        for j in 0..n {
-            for i in 0..n {
-                self.work[(i, j)] = Complex64::new(-self.h[(i, j)], 0.0);
+        // work = s I - H on and above the subdiagonal (the LU reads nothing below it),
+        // x = Q^T B
+        for i in 0..n {
+            let wr = &mut self.work[i * n..(i + 1) * n];
+            let hr = &self.h[i * n..(i + 1) * n];
+            for j in i.saturating_sub(1)..n {
+                wr[j] = Complex64::new(-hr[j], 0.0);
             }
-            self.work[(j, j)] += s;
+            wr[i] += s;
         }
-        self.x.copy_from(&self.bq);
-        let scale = self.h.amax().max(s.norm()).max(f64::MIN_POSITIVE);
+        self.x.copy_from_slice(&self.bq);
+        let scale = self.hmax.max(s.norm()).max(f64::MIN_POSITIVE);
         // Hessenberg LU with partial pivoting between rows k and k+1.
         for k in 0..n {
-            if k + 1 < n {
-                let sub = self.work[(k + 1, k)];
-                if sub.norm() > self.work[(k, k)].norm() {
-                    for j in k..n {
-                        self.work.swap((k, j), (k + 1, j));
-                    }
-                    for j in 0..m {
-                        self.x.swap((k, j), (k + 1, j));
-                    }
-                }
+            if k + 1 < n && self.work[(k + 1) * n + k].norm() > self.work[k * n + k].norm() {
+                let (r0, r1) = self.work.split_at_mut((k + 1) * n);
+                r0[k * n + k..].swap_with_slice(&mut r1[k..n]);
+                let (x0, x1) = self.x.split_at_mut((k + 1) * m);
+                x0[k * m..].swap_with_slice(&mut x1[..m]);
             }
-            let piv = self.work[(k, k)];
+            let piv = self.work[k * n + k];
             if piv.norm() <= 1e-14 * scale {
                 return Err(LtiError::Singular {
                     what: format!("(s I - A) at s = {s}: s is a pole"),
                 });
             }
             if k + 1 < n {
-                let l = self.work[(k + 1, k)] / piv;
+                let l = self.work[(k + 1) * n + k] / piv;
                 if l != Complex64::new(0.0, 0.0) {
-                    for j in (k + 1)..n {
-                        let w = self.work[(k, j)];
-                        self.work[(k + 1, j)] -= l * w;
+                    let (r0, r1) = self.work.split_at_mut((k + 1) * n);
+                    for (a, &w) in r1[k + 1..n].iter_mut().zip(&r0[k * n + k + 1..]) {
+                        *a -= l * w;
                     }
-                    for j in 0..m {
-                        let w = self.x[(k, j)];
-                        self.x[(k + 1, j)] -= l * w;
+                    let (x0, x1) = self.x.split_at_mut((k + 1) * m);
+                    for (a, &w) in x1[..m].iter_mut().zip(&x0[k * m..]) {
+                        *a -= l * w;
                     }
                 }
             }
         }
-        // Back substitution, U x = rhs.
-        for j in 0..m {
-            for i in (0..n).rev() {
-                let mut acc = self.x[(i, j)];
-                for k in (i + 1)..n {
-                    acc -= self.work[(i, k)] * self.x[(k, j)];
+        // Back substitution U x = rhs, a row at a time (every entry sees the same
+        // operations in the same order as a column-by-column solve).
+        for i in (0..n).rev() {
+            let (head, tail) = self.x.split_at_mut((i + 1) * m);
+            let xi = &mut head[i * m..];
+            self.acc.copy_from_slice(xi);
+            let wr = &self.work[i * n..(i + 1) * n];
+            for (xk, &wik) in tail.chunks_exact(m.max(1)).zip(&wr[i + 1..]) {
+                for (a, &v) in self.acc.iter_mut().zip(xk) {
+                    *a -= wik * v;
                 }
-                self.x[(i, j)] = acc / self.work[(i, i)];
+            }
+            let piv = wr[i];
+            for (xv, &a) in xi.iter_mut().zip(&self.acc) {
+                *xv = a / piv;
             }
         }
         // out = C Q x + D
-        for j in 0..m {
-            for i in 0..p {
-                let mut acc = Complex64::new(self.d[(i, j)], 0.0);
-                for k in 0..n {
-                    acc += self.cq[(i, k)] * self.x[(k, j)];
+        for i in 0..p {
+            for (a, &dv) in self.acc.iter_mut().zip(&self.d[i * m..(i + 1) * m]) {
+                *a = Complex64::new(dv, 0.0);
+            }
+            for (xk, &c) in self
+                .x
+                .chunks_exact(m.max(1))
+                .zip(&self.cq[i * n..(i + 1) * n])
+            {
+                for (a, &v) in self.acc.iter_mut().zip(xk) {
+                    *a += c * v;
                 }
-                out[(i, j)] = acc;
+            }
+            for (j, &a) in self.acc.iter().enumerate() {
+                out[(i, j)] = a;
             }
         }
         Ok(())

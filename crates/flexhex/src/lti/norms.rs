@@ -194,16 +194,22 @@ fn hinf_core(
     {
         try_freq(w, &mut best, &mut peak, &mut g)?;
     }
-    // Refine the best resonance to its local maximum (Brent's parabolic / golden-section
-    // search on sigma_max over [w - 3 |Re p|, w + 3 |Re p|]) so that, when it is the global
+    // Refine the best resonance to its local maximum (successive parabolic interpolation,
+    // `parabolic_max`, falling back to Brent's parabolic / golden-section search, on
+    // sigma_max over [w - 3 |Re p|, w + 3 |Re p|]) so that, when it is the global
     // peak, the first Hamiltonian test at (1 + 2 tol) best already certifies it and one
     // eigenvalue computation suffices. Only attained values of sigma_max enter `best`.
     if width > 0.0 && peak.is_finite() && peak > 0.0 {
         let lo = (peak - 3.0 * width).max(0.0);
         let hi = peak + 3.0 * width;
-        let xtol = 0.1 * tol.sqrt() * width;
         let mut f = |w: f64, g: &mut DMatrix<Complex64>| eval(&mut ws, w, g);
-        let (w, s) = brent_max(&mut f, &mut g, lo, peak, best, hi, xtol)?;
+        let (w, s) = match parabolic_max(&mut f, &mut g, (lo, hi), (peak, best), width, tol)? {
+            Some(found) => found,
+            None => {
+                let xtol = 0.1 * tol.sqrt() * width;
+                brent_max(&mut f, &mut g, lo, peak, best, hi, xtol)?
+            }
+        };
         if s > best {
             best = s;
             peak = w;
@@ -316,6 +322,75 @@ fn hinf_core(
         }
     }
     Ok((best, peak, iterations))
+}
+
+/// Successive parabolic interpolation (Brent 1973, *Algorithms for Minimization without
+/// Derivatives*, ch. 5, without the golden-section safeguard) for the local maximum of
+/// `f > 0` near `x0` (value `f0`) on `bounds = [lo, hi]`: it minimises `h = 1 / f^2`, which
+/// near a single resonance `|G| ~ 1/|j w - p|` is exactly the parabola
+/// `(w - Im p)^2 + (Re p)^2` (`width = |Re p|`), so the vertex of the parabola through
+/// `x0` and `x0 -+ width / 2` is the peak after one step. Each step fits the parabola
+/// `h(b) + B (x - b) + K (x - b)^2` through the three lowest points (`b` the lowest) and
+/// evaluates its vertex `b - B / (2 K)`; it stops when the predicted decrease `B^2 / (4 K)`
+/// is below `0.05 tol h(b)` (a relative gain in `f` below `0.025 tol`), after 40 steps, or
+/// when the vertex coincides with an evaluated point. Returns the best evaluated
+/// `(x, f(x))`, or `None` when the three points admit no convex parabola (then the caller
+/// falls back to [`brent_max`]). Only attained values are returned, so a poor model costs
+/// at most an extra Hamiltonian test, never a wrong norm.
+fn parabolic_max<F>(
+    f: &mut F,
+    g: &mut DMatrix<Complex64>,
+    (lo, hi): (f64, f64),
+    (x0, f0): (f64, f64),
+    width: f64,
+    tol: f64,
+) -> Result<Option<(f64, f64)>, LtiError>
+where
+    F: FnMut(f64, &mut DMatrix<Complex64>) -> Result<f64, LtiError>,
+{
+    let inv2 = |s: f64| {
+        if s > 0.0 {
+            1.0 / (s * s)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut best = (x0, f0);
+    let mut pts = [(x0, inv2(f0)); 3];
+    let d = 0.5 * width;
+    let xl = if x0 - d > lo { x0 - d } else { 0.5 * (lo + x0) };
+    for (slot, x) in [(1, xl), (2, (x0 + d).min(hi))] {
+        let s = f(x, g)?;
+        if s > best.1 {
+            best = (x, s);
+        }
+        pts[slot] = (x, inv2(s));
+    }
+    for _ in 0..40 {
+        pts.sort_by(|p, q| p.1.total_cmp(&q.1));
+        let [(b, hb), (a, ha), (c, hc)] = pts;
+        let sa = (ha - hb) / (a - b);
+        let sc = (hc - hb) / (c - b);
+        let curv = (sa - sc) / (a - c);
+        let slope = sa - curv * (a - b);
+        if !(curv > 0.0 && curv.is_finite() && slope.is_finite() && hb.is_finite()) {
+            return Ok(None);
+        }
+        let u = (b - slope / (2.0 * curv)).clamp(lo, hi);
+        let gain = slope * slope / (4.0 * curv);
+        let coincides = pts
+            .iter()
+            .any(|&(x, _)| (u - x).abs() <= 1e-14 * u.abs().max(x.abs()));
+        if gain <= 0.05 * tol * hb || coincides {
+            break;
+        }
+        let s = f(u, g)?;
+        if s > best.1 {
+            best = (u, s);
+        }
+        pts[2] = (u, inv2(s));
+    }
+    Ok(Some(best))
 }
 
 /// Brent's method (golden section with parabolic steps, Numerical Recipes `brent`) for a
