@@ -240,8 +240,10 @@ fn sign(a: f64, b: f64) -> f64 {
 }
 
 /// Francis double-shift QR on an upper Hessenberg matrix (EISPACK `hqr`), eigenvalues only.
+/// `a` is row-major 1-based with a padding row/column (`(n + 1)^2` entries, index 0
+/// unused); the eigenvalues go to `wr[1..=n]`, `wi[1..=n]`.
 #[allow(clippy::many_single_char_names)]
-fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Result<(), EigError> {
+pub(crate) fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Result<(), EigError> {
     let w = n + 1;
     let ix = |i: usize, j: usize| i * w + j;
     let mut anorm = 0.0;

@@ -16,7 +16,7 @@
 
 use super::freqresp::sigma_max;
 use super::{Continuous, Discrete, FreqRespWorkspace, LtiError, StateSpace, TimeDomain};
-use crate::linalg::EigenvalueWorkspace;
+use crate::linalg::{EigenvalueWorkspace, HamiltonianWorkspace};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
@@ -91,6 +91,10 @@ fn require_stable_poles<T: TimeDomain>(time: &T, poles: &[Complex64]) -> Result<
 /// M(gamma) = [ A + B R^-1 D^T C          B R^-1 B^T          ]
 ///            [ -C^T (I + D R^-1 D^T) C   -(A + B R^-1 D^T C)^T ],   R = gamma^2 I - D^T D.
 /// ```
+/// The eigenvalues of `M` come from Van Loan's square-reduced method
+/// ([`crate::linalg::hamiltonian`]: `n x n` QR work instead of `2n x 2n`), or from the
+/// unstructured solver ([`crate::linalg::eig`]) when that method's a-priori accuracy test
+/// fails (eigenvalues small compared with `||M||`).
 /// The system is balanced first ([`StateSpace::balanced`], an exact diagonal similarity),
 /// and both the frequency-response evaluations and the Hamiltonian use the balanced
 /// matrices. Start from a lower bound `gamma_lb` (frequencies 0, infinity and the resonances of the
@@ -220,6 +224,7 @@ fn hinf_core(
     }
     let dtd = sys.d.transpose() * &sys.d;
     let mut ham = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    let mut ham_ws = HamiltonianWorkspace::new(n);
     let mut eig_ws = EigenvalueWorkspace::new(2 * n);
     let mut eigs = Vec::with_capacity(2 * n);
     let mut omegas: Vec<f64> = Vec::with_capacity(2 * n + 1);
@@ -243,12 +248,17 @@ fn hinf_core(
         let g12 = &brinv * sys.b.transpose();
         let q = DMatrix::<f64>::identity(p, p) + &sys.d * &rinv * sys.d.transpose();
         let g21 = -(sys.c.transpose() * q * &sys.c);
-        ham.view_mut((0, 0), (n, n)).copy_from(&ae);
-        ham.view_mut((0, n), (n, n)).copy_from(&g12);
-        ham.view_mut((n, 0), (n, n)).copy_from(&g21);
-        ham.view_mut((n, n), (n, n)).copy_from(&(-ae.transpose()));
-        eig_ws.compute(&ham, &mut eigs)?;
-        let hscale = ham.amax();
+        // Van Loan's square-reduced method (n x n QR); the unstructured 2n x 2n solver when
+        // its a-priori accuracy test fails or it does not converge.
+        if !matches!(ham_ws.compute(&ae, &g12, &g21, &mut eigs), Ok(true)) {
+            ham.view_mut((0, 0), (n, n)).copy_from(&ae);
+            ham.view_mut((0, n), (n, n)).copy_from(&g12);
+            ham.view_mut((n, 0), (n, n)).copy_from(&g21);
+            ham.view_mut((n, n), (n, n)).copy_from(&(-ae.transpose()));
+            eig_ws.compute(&ham, &mut eigs)?;
+        }
+        // max |M_ij| (the (2, 2) block -ae^T has the entries of ae)
+        let hscale = ae.amax().max(g12.amax()).max(g21.amax());
         omegas.clear();
         near.clear();
         near_re.clear();

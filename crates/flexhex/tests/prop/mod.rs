@@ -1,6 +1,7 @@
 //! Property tests of invariants (proptest).
 
 mod foundation;
+mod linalg_hamiltonian_vs_eig;
 mod lti_norm_scaling;
 mod model_scene;
 mod prioritized;
