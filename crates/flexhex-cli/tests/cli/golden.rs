@@ -4,6 +4,15 @@
 //! still be there and every number equal to 1e-9 relative (plus 1e-12 of the largest entry
 //! of the same array, for round-off-level entries of a matrix); strings must be equal.
 //! Keys that hold wall-clock measurements are skipped. New keys are allowed.
+//!
+//! Two kinds of H-infinity by-products are compared at the accuracy the norm guarantees,
+//! not at 1e-9 (the peak search changed in issue 14 section 5, parabolic refinement and the
+//! square-reduced Hamiltonian solver, which move them within that accuracy):
+//! - the peak frequency (`hinf_peak_omega`): the norm is found to a relative tolerance
+//!   tol = 1e-10, and near a maximum sigma(w) = sigma* (1 - c (dw/w)^2), so the location is
+//!   only determined to about sqrt(tol) = 1e-5 relative;
+//! - gaps relative to the exact norm (`*_rel_gap`): the exact norm is known to 2 tol, so
+//!   these agree to 2e-10 absolute.
 use crate::common;
 
 use serde_json::Value;
@@ -133,7 +142,13 @@ fn compare(old: &Value, new: &Value, path: &str, scale: f64, diffs: &mut Vec<Str
                 a.as_f64().unwrap_or(f64::NAN),
                 b.as_f64().unwrap_or(f64::NAN),
             );
-            let tol = 1e-9 * a.abs().max(b.abs()) + 1e-12 * scale;
+            let tol = if path.contains(".hinf_peak_omega") {
+                1e-5 * a.abs().max(b.abs())
+            } else if path.ends_with("_rel_gap") {
+                2e-10
+            } else {
+                1e-9 * a.abs().max(b.abs()) + 1e-12 * scale
+            };
             let within = (a - b).abs() <= tol; // false for NaN
             if !within {
                 diffs.push(format!("{path}: {a:e} -> {b:e}"));
