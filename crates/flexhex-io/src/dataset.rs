@@ -429,6 +429,39 @@ pub struct Excitation {
 /// [`Error::Input`] naming the file, row, line and column: missing columns, non-numeric or
 /// non-finite cells, ragged rows, fewer than 2 rows, a time that does not increase, no rate.
 pub fn read_excitation(path: &Path) -> Result<Excitation> {
+    let mut fm = vec![Vec::new(); 6];
+    let info = for_each_excitation(path, |row| {
+        for (ch, &v) in fm.iter_mut().zip(row) {
+            ch.push(v);
+        }
+        Ok(())
+    })?;
+    Ok(Excitation {
+        rate_hz: info.rate_hz,
+        fm,
+    })
+}
+
+/// What a pass over an excitation file found ([`for_each_excitation`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExcitationInfo {
+    /// Sample rate (Hz), as [`Excitation::rate_hz`].
+    pub rate_hz: f64,
+    /// Number of rows (samples).
+    pub rows: u64,
+}
+
+/// Stream the rows `[fm1, ..., fm6]` (N) of an excitation CSV through `f`, in file order and
+/// constant memory (the blocks of [`crate::numcsv::Table::for_each_row`]), with every check
+/// of [`read_excitation`]; the rate is known only at the end (it comes from the time column),
+/// so a caller that needs it first makes two passes.
+///
+/// # Errors
+/// As [`read_excitation`]; any error `f` returns, unchanged.
+pub fn for_each_excitation(
+    path: &Path,
+    mut f: impl FnMut(&[f64; 6]) -> Result<()>,
+) -> Result<ExcitationInfo> {
     let name = format!("--excitation {}", path.display());
     let table = crate::numcsv::Table::open(path, name.clone())?;
     let names = table.names.clone();
@@ -458,7 +491,6 @@ pub fn read_excitation(path: &Path) -> Result<Excitation> {
             *p = true;
         }
     }
-    let mut fm = vec![Vec::new(); 6];
     let (mut t_first, mut t_last) = (f64::NAN, f64::NAN);
     let rows = table.for_each_row(&parse, crate::numcsv::threads(), |r| {
         for &c in fi.iter().chain(ti.iter()) {
@@ -486,12 +518,12 @@ pub fn read_excitation(path: &Path) -> Result<Excitation> {
             }
             t_last = t;
         }
-        for (k, &c) in fi.iter().enumerate() {
-            if let Some(ch) = fm.get_mut(k) {
-                ch.push(r.values.get(c).copied().unwrap_or(f64::NAN));
-            }
-        }
-        Ok(())
+        let row: [f64; 6] = std::array::from_fn(|k| {
+            fi.get(k)
+                .and_then(|&c| r.values.get(c).copied())
+                .unwrap_or(f64::NAN)
+        });
+        f(&row)
     })?;
     if rows < 2 {
         return Err(Error::input(format!(
@@ -515,7 +547,7 @@ pub fn read_excitation(path: &Path) -> Result<Excitation> {
         }
     }
     let rate_hz = time_rate.or(meta_rate).unwrap_or(f64::NAN);
-    Ok(Excitation { rate_hz, fm })
+    Ok(ExcitationInfo { rate_hz, rows })
 }
 
 /// The NPY header: shape and order.
@@ -804,6 +836,201 @@ pub fn write_npy(path: &Path, d: &Record) -> Result<()> {
     )
 }
 
+/// A table written row by row, in constant memory, into a staged temporary of
+/// [`crate::output::Staged`] (renamed into place by the set's commit, removed if the run
+/// fails): the streaming form of [`write_csv`] and [`write_npy`], byte for byte the same file
+/// for the same columns and values.
+///
+/// * CSV ([`RowWriter::csv`]): an optional `# rate_hz=R` comment, the header, one line per
+///   row, values in shortest round-trip form (`{}`), comma separated.
+/// * NPY ([`RowWriter::npy`]): a C-order float64 array whose row count is given up front (a
+///   run that writes another count fails at [`RowWriter::finish`]), and its sidecar
+///   `FILE.npy.json` staged in the same set.
+///
+/// Every value is checked: a non-finite one is refused (naming the file, row and column),
+/// so no `NaN`/`inf` ever reaches a dataset.
+#[derive(Debug)]
+pub struct RowWriter {
+    w: std::io::BufWriter<File>,
+    path: PathBuf,
+    names: Vec<String>,
+    npy_rows: Option<u64>,
+    rows: u64,
+    line: String,
+}
+
+impl RowWriter {
+    fn create(staged: &mut crate::output::Staged, path: &Path, names: &[String]) -> Result<Self> {
+        let tmp = staged.path(path)?;
+        let f = File::create(&tmp)
+            .map_err(|e| Error::runtime(format!("cannot write {}: {e}", path.display())))?;
+        Ok(Self {
+            w: std::io::BufWriter::with_capacity(1 << 16, f),
+            path: path.to_path_buf(),
+            names: names.to_vec(),
+            npy_rows: None,
+            rows: 0,
+            line: String::new(),
+        })
+    }
+
+    fn io(&self, e: std::io::Error) -> Error {
+        Error::runtime(format!("cannot write {}: {e}", self.path.display()))
+    }
+
+    /// A CSV table with columns `names` at `path` (staged in `staged`), starting with the
+    /// comment `# rate_hz=R` when `rate_hz` is given (as [`write_csv`] does).
+    ///
+    /// # Errors
+    /// [`Error::Runtime`] when the temporary cannot be created or written.
+    pub fn csv(
+        staged: &mut crate::output::Staged,
+        path: &Path,
+        rate_hz: Option<f64>,
+        names: &[String],
+    ) -> Result<Self> {
+        use std::io::Write as _;
+        let mut me = Self::create(staged, path, names)?;
+        let mut head = String::new();
+        if let Some(r) = rate_hz {
+            head.push_str(&format!("# rate_hz={r}\n"));
+        }
+        head.push_str(&names.join(","));
+        head.push('\n');
+        me.w.write_all(head.as_bytes()).map_err(|e| me.io(e))?;
+        Ok(me)
+    }
+
+    /// A C-order float64 NPY array of `rows` rows and the columns `names` at `path`, with its
+    /// sidecar `{"columns": names, "rate_hz": rate_hz}` (pretty JSON, ending in a newline when
+    /// `sidecar_newline`, as [`write_npy`] writes it), both staged in `staged`.
+    ///
+    /// # Errors
+    /// [`Error::Input`] for a non-finite rate; [`Error::Runtime`] when a temporary cannot
+    /// be created or written.
+    pub fn npy(
+        staged: &mut crate::output::Staged,
+        path: &Path,
+        rows: u64,
+        names: &[String],
+        rate_hz: f64,
+        sidecar_newline: bool,
+    ) -> Result<Self> {
+        use std::io::Write as _;
+        let mut text = crate::output::to_json(&Sidecar {
+            columns: names.to_vec(),
+            rate_hz: Some(rate_hz),
+        })?;
+        if sidecar_newline {
+            text.push('\n');
+        }
+        let side = sidecar_path(path);
+        let side_tmp = staged.path(&side)?;
+        std::fs::write(&side_tmp, text)
+            .map_err(|e| Error::runtime(format!("cannot write {}: {e}", side.display())))?;
+        let mut me = Self::create(staged, path, names)?;
+        let mut header = format!(
+            "{{'descr': '<f8', 'fortran_order': False, 'shape': ({rows}, {}), }}",
+            names.len()
+        );
+        while (10 + header.len() + 1) % 64 != 0 {
+            header.push(' ');
+        }
+        header.push('\n');
+        let len = u16::try_from(header.len()).map_err(|_| {
+            Error::input(format!(
+                "{}: {} columns make an NPY header over 65535 bytes",
+                path.display(),
+                names.len()
+            ))
+        })?;
+        let mut b = b"\x93NUMPY\x01\x00".to_vec();
+        b.extend_from_slice(&len.to_le_bytes());
+        b.extend_from_slice(header.as_bytes());
+        me.w.write_all(&b).map_err(|e| me.io(e))?;
+        me.npy_rows = Some(rows);
+        Ok(me)
+    }
+
+    /// Append one row (one value per column).
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming the file, row (1-based) and column when a value is not finite;
+    /// [`Error::Runtime`] for a row of the wrong width or an IO failure.
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        use std::fmt::Write as _;
+        use std::io::Write as _;
+        if values.len() != self.names.len() {
+            return Err(Error::runtime(format!(
+                "{}: row {} has {} values for {} columns",
+                self.path.display(),
+                self.rows + 1,
+                values.len(),
+                self.names.len()
+            )));
+        }
+        if let Some((c, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::input(format!(
+                "{}: row {}, column {} ({}): the result {v} is not finite; the inputs are out of the range this computation can represent (nothing written)",
+                self.path.display(),
+                self.rows + 1,
+                c + 1,
+                self.names.get(c).map_or("?", String::as_str)
+            )));
+        }
+        self.rows += 1;
+        let res = if self.npy_rows.is_some() {
+            values
+                .iter()
+                .try_for_each(|v| self.w.write_all(&v.to_le_bytes()))
+        } else {
+            self.line.clear();
+            for (j, v) in values.iter().enumerate() {
+                if j > 0 {
+                    self.line.push(',');
+                }
+                let _ = write!(self.line, "{v}");
+            }
+            self.line.push('\n');
+            self.w.write_all(self.line.as_bytes())
+        };
+        res.map_err(|e| self.io(e))
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Flush and sync the temporary (the staged set still has to be committed); returns the
+    /// number of rows.
+    ///
+    /// # Errors
+    /// [`Error::Runtime`] on IO failure, or when an NPY array got another number of rows
+    /// than its header states.
+    pub fn finish(self) -> Result<u64> {
+        use std::io::Write as _;
+        if let Some(n) = self.npy_rows
+            && n != self.rows
+        {
+            return Err(Error::runtime(format!(
+                "{}: the NPY header states {n} rows, {} were written",
+                self.path.display(),
+                self.rows
+            )));
+        }
+        let (path, rows) = (self.path.clone(), self.rows);
+        let f = self
+            .w
+            .into_inner()
+            .map_err(|e| Error::runtime(format!("cannot write {}: {e}", path.display())))?;
+        f.sync_all()
+            .map_err(|e| Error::runtime(format!("cannot write {}: {e}", path.display())))?;
+        let _ = (&f).flush();
+        Ok(rows)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -822,6 +1049,60 @@ mod tests {
             fm: with_fm.then(|| std::array::from_fn(|k| ch(k + 12))),
             clips: None,
         }
+    }
+
+    #[test]
+    fn row_writer_is_byte_identical_to_write_csv_and_write_npy() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = sample_dataset(257, true);
+        let cols = columns(&d).unwrap();
+        let names: Vec<String> = cols.iter().map(|(n, _)| n.to_string()).collect();
+        let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+        let (c, e) = (dir.path().join("a.npy"), dir.path().join("b.npy"));
+        write_csv(&a, &d).unwrap();
+        write_npy(&c, &d).unwrap();
+        let mut staged = crate::output::Staged::new();
+        let mut wc = RowWriter::csv(&mut staged, &b, Some(d.rate_hz), &names).unwrap();
+        let mut wn =
+            RowWriter::npy(&mut staged, &e, d.len() as u64, &names, d.rate_hz, true).unwrap();
+        for k in 0..d.len() {
+            let row: Vec<f64> = cols.iter().map(|(_, c)| c[k]).collect();
+            wc.row(&row).unwrap();
+            wn.row(&row).unwrap();
+        }
+        assert!(!b.exists(), "staged output visible before the commit");
+        assert_eq!(wc.finish().unwrap(), 257);
+        assert_eq!(wn.finish().unwrap(), 257);
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+        assert_eq!(std::fs::read(&c).unwrap(), std::fs::read(&e).unwrap());
+        assert_eq!(
+            std::fs::read(sidecar_path(&c)).unwrap(),
+            std::fs::read(sidecar_path(&e)).unwrap()
+        );
+    }
+
+    #[test]
+    fn row_writer_refuses_non_finite_and_a_short_npy_and_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let names = vec!["time".to_string(), "fb1".to_string()];
+        let p = dir.path().join("x.csv");
+        {
+            let mut staged = crate::output::Staged::new();
+            let mut w = RowWriter::csv(&mut staged, &p, None, &names).unwrap();
+            w.row(&[0.0, 1.0]).unwrap();
+            let err = w.row(&[1.0, f64::INFINITY]).unwrap_err().to_string();
+            assert!(err.contains("row 2, column 2 (fb1)"), "{err}");
+        }
+        let q = dir.path().join("x.npy");
+        {
+            let mut staged = crate::output::Staged::new();
+            let mut w = RowWriter::npy(&mut staged, &q, 3, &names, 10.0, true).unwrap();
+            w.row(&[0.0, 1.0]).unwrap();
+            assert!(w.finish().unwrap_err().to_string().contains("3 rows"));
+        }
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert!(left.is_empty(), "left {left:?}");
     }
 
     #[test]

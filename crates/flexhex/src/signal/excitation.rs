@@ -202,28 +202,8 @@ fn finish(
 /// 4 s of filtering; a longer one (`cutoff_hz` tiny against `rate_hz`) is refused.
 pub const MAX_WARMUP_SAMPLES: usize = 4_000_000;
 
-/// Six independent channels of Gaussian white noise through an order-`order` Butterworth
-/// low-pass at `cutoff_hz` ([`butter`]), each scaled to `amplitude`.
-///
-/// The filter runs over `ceil(20 rate_hz / cutoff_hz)` extra leading samples that are
-/// discarded, so the output starts in the filter's stationary regime (no start transient).
-///
-/// # Errors
-/// [`SignalError::Rate`], [`SignalError::Frequency`] (cutoff not in (0, Nyquist)),
-/// [`SignalError::Order`], [`SignalError::Count`] (fewer than 2 samples),
-/// [`SignalError::Parameter`] (amplitude not positive, or a warm-up longer than
-/// [`MAX_WARMUP_SAMPLES`]).
-///
-/// # Example
-/// ```
-/// use flexhex::signal::excitation::{band_limited_noise, NoiseConfig, Amplitude};
-/// let cfg = NoiseConfig { samples: 10_000, amplitude: Amplitude::Rms(2.0), seed: 7,
-///                         ..NoiseConfig::default() };
-/// let e = band_limited_noise(&cfg).unwrap();
-/// assert_eq!(e.channels[5].len(), 10_000);
-/// assert!((e.rms[0] - 2.0).abs() < 1e-12);
-/// ```
-pub fn band_limited_noise(cfg: &NoiseConfig) -> Result<Excitation, SignalError> {
+/// The checks of [`band_limited_noise`] and its filter and warm-up length (samples).
+fn noise_setup(cfg: &NoiseConfig) -> Result<(super::SosCascade, usize), SignalError> {
     check_rate(cfg.rate_hz)?;
     check_freq("cutoff_hz", cfg.cutoff_hz, cfg.rate_hz)?;
     if cfg.samples < 2 {
@@ -250,6 +230,32 @@ pub fn band_limited_noise(cfg: &NoiseConfig) -> Result<Excitation, SignalError> 
         });
     }
     let warmup = warmup as usize;
+    Ok((sos, warmup))
+}
+
+/// Six independent channels of Gaussian white noise through an order-`order` Butterworth
+/// low-pass at `cutoff_hz` ([`butter`]), each scaled to `amplitude`.
+///
+/// The filter runs over `ceil(20 rate_hz / cutoff_hz)` extra leading samples that are
+/// discarded, so the output starts in the filter's stationary regime (no start transient).
+///
+/// # Errors
+/// [`SignalError::Rate`], [`SignalError::Frequency`] (cutoff not in (0, Nyquist)),
+/// [`SignalError::Order`], [`SignalError::Count`] (fewer than 2 samples),
+/// [`SignalError::Parameter`] (amplitude not positive, or a warm-up longer than
+/// [`MAX_WARMUP_SAMPLES`]).
+///
+/// # Example
+/// ```
+/// use flexhex::signal::excitation::{band_limited_noise, NoiseConfig, Amplitude};
+/// let cfg = NoiseConfig { samples: 10_000, amplitude: Amplitude::Rms(2.0), seed: 7,
+///                         ..NoiseConfig::default() };
+/// let e = band_limited_noise(&cfg).unwrap();
+/// assert_eq!(e.channels[5].len(), 10_000);
+/// assert!((e.rms[0] - 2.0).abs() < 1e-12);
+/// ```
+pub fn band_limited_noise(cfg: &NoiseConfig) -> Result<Excitation, SignalError> {
+    let (sos, warmup) = noise_setup(cfg)?;
     let channels: [Vec<f64>; CHANNELS] = std::array::from_fn(|i| {
         let mut rng = rng_for(cfg.seed, i);
         let mut f = sos.filter();
@@ -286,6 +292,24 @@ pub fn band_limited_noise(cfg: &NoiseConfig) -> Result<Excitation, SignalError> 
 /// positive), [`SignalError::Count`] (period under 4 samples, zero periods, or no DFT line
 /// inside the band).
 pub fn multisine(cfg: &MultisineConfig) -> Result<Excitation, SignalError> {
+    let (periods, band_hz) = multisine_periods(cfg)?;
+    let p = cfg.period_samples;
+    let channels = periods.map(|period| {
+        let mut x = Vec::with_capacity(p * cfg.periods);
+        for _ in 0..cfg.periods {
+            x.extend_from_slice(&period);
+        }
+        x
+    });
+    finish(cfg.rate_hz, channels, cfg.amplitude, band_hz, Some(p))
+}
+
+/// One unscaled period of each channel and the band of the lines used (Hz).
+type Periods = ([Vec<f64>; CHANNELS], (f64, f64));
+
+/// The checks of [`multisine`] and one unscaled period of each channel, with the band of the
+/// lines used `(k_lo df, k_hi df)` (Hz).
+fn multisine_periods(cfg: &MultisineConfig) -> Result<Periods, SignalError> {
     check_rate(cfg.rate_hz)?;
     check_freq("high_hz", cfg.high_hz, cfg.rate_hz)?;
     if !(cfg.low_hz.is_finite() && cfg.low_hz >= 0.0 && cfg.low_hz <= cfg.high_hz) {
@@ -326,8 +350,8 @@ pub fn multisine(cfg: &MultisineConfig) -> Result<Excitation, SignalError> {
     let mut spec = c2r.make_input_vec();
     let mut period = c2r.make_output_vec();
     let mut scratch = c2r.make_scratch_vec();
-    let mut channels: [Vec<f64>; CHANNELS] = Default::default();
-    for (i, ch) in channels.iter_mut().enumerate() {
+    let mut periods: [Vec<f64>; CHANNELS] = Default::default();
+    for (i, ch) in periods.iter_mut().enumerate() {
         let mut rng = rng_for(cfg.seed, i);
         spec.iter_mut().for_each(|c| *c = Complex64::new(0.0, 0.0));
         for c in &mut spec[k_lo..=k_hi] {
@@ -345,17 +369,282 @@ pub fn multisine(cfg: &MultisineConfig) -> Result<Excitation, SignalError> {
                 min: 4,
             });
         }
-        let mut x = Vec::with_capacity(p * cfg.periods);
-        for _ in 0..cfg.periods {
-            x.extend_from_slice(&period);
-        }
-        *ch = x;
+        *ch = period.clone();
     }
-    finish(
-        cfg.rate_hz,
-        channels,
-        cfg.amplitude,
-        (k_lo as f64 * df, k_hi as f64 * df),
-        Some(p),
-    )
+    Ok((periods, (k_lo as f64 * df, k_hi as f64 * df)))
+}
+
+/// The statistics of a streamed excitation ([`ExcitationStream`]): the fields of
+/// [`Excitation`] without the samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExcitationStats {
+    /// Sample rate (Hz).
+    pub rate_hz: f64,
+    /// Samples per channel.
+    pub samples: usize,
+    /// The nominal band `(low_hz, high_hz)` (for noise: `(0, cutoff_hz)`).
+    pub band_hz: (f64, f64),
+    /// RMS of each channel (N).
+    pub rms: [f64; CHANNELS],
+    /// Peak absolute value of each channel (N).
+    pub peak: [f64; CHANNELS],
+    /// Crest factor `peak / rms` of each channel.
+    pub crest_factor: [f64; CHANNELS],
+    /// Exact period in samples (multisine), `None` for noise.
+    pub period_samples: Option<usize>,
+}
+
+impl ExcitationStats {
+    /// Samples per channel.
+    pub fn len(&self) -> usize {
+        self.samples
+    }
+    /// True when there are no samples (never for a generated excitation).
+    pub fn is_empty(&self) -> bool {
+        self.samples == 0
+    }
+}
+
+/// Where the samples of an [`ExcitationStream`] come from.
+#[derive(Debug)]
+enum Source {
+    /// The filter, warm-up length and seed, and per channel the random stream and the
+    /// filter state after the samples taken so far.
+    Noise {
+        sos: super::SosCascade,
+        warmup: usize,
+        seed: u64,
+        state: Box<[(ChaCha8Rng, super::SosFilter); CHANNELS]>,
+    },
+    /// One unscaled period per channel.
+    Multisine([Vec<f64>; CHANNELS]),
+}
+
+/// Channel `i`'s random stream and filter right after the warm-up of [`band_limited_noise`].
+fn noise_start(
+    sos: &super::SosCascade,
+    warmup: usize,
+    seed: u64,
+    i: usize,
+) -> (ChaCha8Rng, super::SosFilter) {
+    let mut rng = rng_for(seed, i);
+    let mut f = sos.filter();
+    for _ in 0..warmup {
+        let w: f64 = rng.sample(StandardNormal);
+        f.process(w);
+    }
+    (rng, f)
+}
+
+/// An excitation generated row by row, in memory that does not grow with its length: the
+/// samples of [`band_limited_noise`] or [`multisine`] for the same configuration, bit for
+/// bit, one row `[fm1, ..., fm6]` (N) per [`Iterator::next`].
+///
+/// The scaling to the requested amplitude needs each channel's RMS or peak over the whole
+/// record, so construction makes a first pass over the signal (generating and discarding
+/// it, accumulating `sum x^2` and `max |x|` in sample order, exactly as the batch functions
+/// do) and the iterator a second one with the gain applied. Noise holds the six random
+/// streams and filters (constant memory); a multisine holds one period per channel
+/// (`48 period_samples` bytes).
+#[derive(Debug)]
+pub struct ExcitationStream {
+    source: Source,
+    gain: [f64; CHANNELS],
+    stats: ExcitationStats,
+    next: usize,
+}
+
+/// Per-channel statistics in sample order: `(sum x^2, max |x|)`, as `stats` of a vector.
+#[derive(Clone, Copy)]
+struct Accum {
+    sum_sq: f64,
+    peak: f64,
+}
+
+impl Accum {
+    const ZERO: Accum = Accum {
+        sum_sq: 0.0,
+        peak: 0.0,
+    };
+    #[inline]
+    fn push(&mut self, v: f64) {
+        self.sum_sq += v * v;
+        self.peak = self.peak.max(v.abs());
+    }
+}
+
+impl ExcitationStream {
+    /// The stream of [`band_limited_noise`]`(cfg)`: the same samples, bit for bit.
+    ///
+    /// # Errors
+    /// As [`band_limited_noise`].
+    pub fn noise(cfg: &NoiseConfig) -> Result<Self, SignalError> {
+        let (sos, warmup) = noise_setup(cfg)?;
+        let mut acc = [Accum::ZERO; CHANNELS];
+        for (i, a) in acc.iter_mut().enumerate() {
+            let (mut rng, mut f) = noise_start(&sos, warmup, cfg.seed, i);
+            for _ in 0..cfg.samples {
+                let w: f64 = rng.sample(StandardNormal);
+                a.push(f.process(w));
+            }
+        }
+        let state = Box::new(std::array::from_fn(|i| {
+            noise_start(&sos, warmup, cfg.seed, i)
+        }));
+        Self::scaled(
+            Source::Noise {
+                sos,
+                warmup,
+                seed: cfg.seed,
+                state,
+            },
+            acc,
+            cfg.rate_hz,
+            cfg.samples,
+            cfg.amplitude,
+            (0.0, cfg.cutoff_hz),
+            None,
+        )
+    }
+
+    /// The stream of [`multisine`]`(cfg)`: the same samples, bit for bit.
+    ///
+    /// # Errors
+    /// As [`multisine`].
+    pub fn multisine(cfg: &MultisineConfig) -> Result<Self, SignalError> {
+        let (periods, band_hz) = multisine_periods(cfg)?;
+        let mut acc = [Accum::ZERO; CHANNELS];
+        for (a, period) in acc.iter_mut().zip(&periods) {
+            for _ in 0..cfg.periods {
+                period.iter().for_each(|&v| a.push(v));
+            }
+        }
+        let samples = cfg
+            .period_samples
+            .checked_mul(cfg.periods)
+            .ok_or(SignalError::Count {
+                name: "periods (periods * period_samples overflows)",
+                value: cfg.periods,
+                min: 1,
+            })?;
+        Self::scaled(
+            Source::Multisine(periods),
+            acc,
+            cfg.rate_hz,
+            samples,
+            cfg.amplitude,
+            band_hz,
+            Some(cfg.period_samples),
+        )
+    }
+
+    /// The gains and statistics of `finish` from the accumulated sums.
+    fn scaled(
+        source: Source,
+        acc: [Accum; CHANNELS],
+        rate_hz: f64,
+        samples: usize,
+        amplitude: Amplitude,
+        band_hz: (f64, f64),
+        period_samples: Option<usize>,
+    ) -> Result<Self, SignalError> {
+        let n = samples.max(1) as f64;
+        let mut gain = [0.0; CHANNELS];
+        let mut rms = [0.0; CHANNELS];
+        let mut peak = [0.0; CHANNELS];
+        let mut crest_factor = [0.0; CHANNELS];
+        for (i, a) in acc.iter().enumerate() {
+            let (r, p) = ((a.sum_sq / n).sqrt(), a.peak);
+            if !(r > 0.0 && r.is_finite()) {
+                return Err(SignalError::Parameter {
+                    name: "channel rms before scaling",
+                    value: r,
+                    rule: "the generated signal is zero or not finite (band too narrow?)",
+                });
+            }
+            let g = match amplitude {
+                Amplitude::Rms(v) => v / r,
+                Amplitude::Peak(v) => v / p,
+            };
+            gain[i] = g;
+            rms[i] = r * g;
+            peak[i] = p * g;
+            crest_factor[i] = p / r;
+        }
+        Ok(Self {
+            source,
+            gain,
+            stats: ExcitationStats {
+                rate_hz,
+                samples,
+                band_hz,
+                rms,
+                peak,
+                crest_factor,
+                period_samples,
+            },
+            next: 0,
+        })
+    }
+
+    /// The statistics of the whole excitation (known before the first sample).
+    pub fn stats(&self) -> &ExcitationStats {
+        &self.stats
+    }
+
+    /// The first non-finite sample of the lowest channel that has one, `(channel index 0..5,
+    /// value)`, scanning a fresh copy of the whole stream; `None` when every sample is
+    /// finite. A channel holds a non-finite sample exactly when its scaled peak is not
+    /// finite, so nothing is scanned then.
+    pub fn first_non_finite(&self) -> Option<(usize, f64)> {
+        let i = self.stats.peak.iter().position(|p| !p.is_finite())?;
+        let source = match &self.source {
+            Source::Noise {
+                sos, warmup, seed, ..
+            } => Source::Noise {
+                sos: sos.clone(),
+                warmup: *warmup,
+                seed: *seed,
+                state: Box::new(std::array::from_fn(|c| noise_start(sos, *warmup, *seed, c))),
+            },
+            Source::Multisine(p) => Source::Multisine(p.clone()),
+        };
+        let mut fresh = Self {
+            source,
+            gain: self.gain,
+            stats: self.stats.clone(),
+            next: 0,
+        };
+        fresh.find_map(|row| (!row[i].is_finite()).then_some((i, row[i])))
+    }
+}
+
+impl Iterator for ExcitationStream {
+    type Item = [f64; CHANNELS];
+
+    /// The next row `[fm1, ..., fm6]` (N), `None` after `stats().samples` rows.
+    fn next(&mut self) -> Option<[f64; CHANNELS]> {
+        if self.next >= self.stats.samples {
+            return None;
+        }
+        let k = self.next;
+        self.next += 1;
+        let g = &self.gain;
+        Some(match &mut self.source {
+            Source::Noise { state, .. } => std::array::from_fn(|i| {
+                let (rng, f) = &mut state[i];
+                let w: f64 = rng.sample(StandardNormal);
+                f.process(w) * g[i]
+            }),
+            Source::Multisine(periods) => std::array::from_fn(|i| {
+                let p = &periods[i];
+                p[k % p.len()] * g[i]
+            }),
+        })
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = self.stats.samples - self.next;
+        (left, Some(left))
+    }
 }

@@ -297,6 +297,122 @@ pub(super) struct RunMode {
     pub ideal: bool,
 }
 
+/// The measurement chain's per-sample work, shared by [`run`] and [`Simulator`]: the DAC,
+/// the plant step, the sensor noise and ADCs, the clip counts.
+struct Stepper {
+    chain: ChainConfig,
+    mode: RunMode,
+    dt: f64,
+    rng: ChaCha8Rng,
+    input: PlantInput,
+    out: PlantOutput,
+    clips: ClipCounts,
+    k: usize,
+}
+
+impl Stepper {
+    /// Check the plant's `dt` against the chain (the chain is checked by the caller), reset
+    /// the plant and start at sample 0 with the base at rest at [`Plant::rest_base`].
+    fn new<P: Plant + ?Sized>(
+        plant: &mut P,
+        chain: &ChainConfig,
+        mode: RunMode,
+    ) -> Result<Self, SimError> {
+        let chain_dt = 1.0 / chain.sample_rate_hz;
+        if ((plant.dt() - chain_dt) / chain_dt).abs() > 1e-9 {
+            return Err(SimError::SampleRate {
+                plant_dt: plant.dt(),
+                rate_hz: chain.sample_rate_hz,
+                chain_dt,
+            });
+        }
+        plant.reset();
+        Ok(Self {
+            chain: *chain,
+            mode,
+            dt: chain_dt,
+            rng: ChaCha8Rng::seed_from_u64(mode.seed),
+            input: PlantInput {
+                base: plant.rest_base(),
+                ..PlantInput::default()
+            },
+            out: PlantOutput::default(),
+            clips: ClipCounts::default(),
+            k: 0,
+        })
+    }
+
+    /// One sample `k`: the command through the DAC (or as is, ideal), `inputs(k, &mut
+    /// input)`, the plant step, the sensors; the measured values go to `m`, the truth stays
+    /// in `self.out`.
+    fn step<P, F>(
+        &mut self,
+        plant: &mut P,
+        fm_cmd: &[f64; 6],
+        inputs: F,
+        m: &mut SimSample,
+    ) -> Result<(), SimError>
+    where
+        P: Plant + ?Sized,
+        F: FnOnce(usize, &mut PlantInput),
+    {
+        let (chain, k) = (&self.chain, self.k);
+        let sat = &mut self.clips;
+        for i in 0..6 {
+            if self.mode.ideal {
+                self.input.f_m[i] = fm_cmd[i];
+            } else {
+                let (f, clip) = chain.dac.apply(fm_cmd[i]);
+                sat.dac[i] += clip as usize;
+                self.input.f_m[i] = f;
+            }
+        }
+        inputs(k, &mut self.input);
+        plant.step(&self.input, &mut self.out)?;
+        let out = &self.out;
+        m.t = k as f64 * self.dt;
+        for i in 0..6 {
+            m.fm[i] = self.input.f_m[i];
+        }
+        if self.mode.ideal {
+            for i in 0..6 {
+                m.fb[i] = out.f_b[i];
+                m.acc[i] = out.acc[i];
+                let e = out.extension[i].abs();
+                sat.stroke[i] += (e > chain.stroke_m) as usize;
+                if !(e <= sat.max_abs_extension_m[i]) {
+                    sat.max_abs_extension_m[i] = e;
+                }
+            }
+        } else {
+            for i in 0..6 {
+                let noise: f64 = self.rng.sample(StandardNormal);
+                let (f, clip) = chain
+                    .force_adc
+                    .apply(out.f_b[i] + chain.force_noise_rms * noise);
+                sat.force_adc[i] += clip as usize;
+                m.fb[i] = f;
+            }
+            for i in 0..6 {
+                let noise: f64 = self.rng.sample(StandardNormal);
+                let (a, clip) = chain
+                    .acc_adc
+                    .apply(out.acc[i] + chain.acc_noise_rms * noise);
+                sat.acc_adc[i] += clip as usize;
+                m.acc[i] = a;
+                let e = out.extension[i].abs();
+                sat.stroke[i] += (e > chain.stroke_m) as usize;
+                if !(e <= sat.max_abs_extension_m[i]) {
+                    sat.max_abs_extension_m[i] = e;
+                }
+            }
+        }
+        m.truth = *out;
+        self.k += 1;
+        Ok(())
+    }
+}
+
 /// The experiment loop of [`run_experiment_with`]; `observe(k, &input, &output)` sees the
 /// plant's true signals of every sample. With `mode.ideal` the chain is bypassed: the motor
 /// force is the command, the recorded `fb`/`acc` are the plant's true `f_b`/`acc`, no noise is
@@ -316,82 +432,26 @@ where
     F: FnMut(usize, &mut PlantInput),
     O: FnMut(usize, &PlantInput, &PlantOutput),
 {
-    let seed = mode.seed;
     chain.check()?;
     let n = check_excitation(fm_cmd)?;
-    let chain_dt = 1.0 / chain.sample_rate_hz;
-    if ((plant.dt() - chain_dt) / chain_dt).abs() > 1e-9 {
-        return Err(SimError::SampleRate {
-            plant_dt: plant.dt(),
-            rate_hz: chain.sample_rate_hz,
-            chain_dt,
-        });
-    }
-    plant.reset();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut st = Stepper::new(plant, chain, mode)?;
     let col = || Vec::with_capacity(n);
     let cols = || std::array::from_fn::<Vec<f64>, 6, _>(|_| col());
     let mut t = col();
     let mut fm = cols();
     let mut fb = cols();
     let mut acc = cols();
-    let mut input = PlantInput {
-        base: plant.rest_base(),
-        ..PlantInput::default()
-    };
-    let mut out = PlantOutput::default();
-    let mut clips = ClipCounts::default();
-    let sat = &mut clips;
+    let mut m = SimSample::default();
     for k in 0..n {
+        let cmd: [f64; 6] = std::array::from_fn(|i| fm_cmd[i][k]);
+        st.step(plant, &cmd, &mut inputs, &mut m)?;
+        t.push(m.t);
         for i in 0..6 {
-            if mode.ideal {
-                input.f_m[i] = fm_cmd[i][k];
-            } else {
-                let (f, clip) = chain.dac.apply(fm_cmd[i][k]);
-                sat.dac[i] += clip as usize;
-                input.f_m[i] = f;
-            }
+            fm[i].push(m.fm[i]);
+            fb[i].push(m.fb[i]);
+            acc[i].push(m.acc[i]);
         }
-        inputs(k, &mut input);
-        plant.step(&input, &mut out)?;
-        t.push(k as f64 * chain_dt);
-        if mode.ideal {
-            for i in 0..6 {
-                fm[i].push(input.f_m[i]);
-                fb[i].push(out.f_b[i]);
-                acc[i].push(out.acc[i]);
-                let e = out.extension[i].abs();
-                sat.stroke[i] += (e > chain.stroke_m) as usize;
-                if !(e <= sat.max_abs_extension_m[i]) {
-                    sat.max_abs_extension_m[i] = e;
-                }
-            }
-            observe(k, &input, &out);
-            continue;
-        }
-        for i in 0..6 {
-            fm[i].push(input.f_m[i]);
-            let noise: f64 = rng.sample(StandardNormal);
-            let (f, clip) = chain
-                .force_adc
-                .apply(out.f_b[i] + chain.force_noise_rms * noise);
-            sat.force_adc[i] += clip as usize;
-            fb[i].push(f);
-        }
-        for i in 0..6 {
-            let noise: f64 = rng.sample(StandardNormal);
-            let (a, clip) = chain
-                .acc_adc
-                .apply(out.acc[i] + chain.acc_noise_rms * noise);
-            sat.acc_adc[i] += clip as usize;
-            acc[i].push(a);
-            let e = out.extension[i].abs();
-            sat.stroke[i] += (e > chain.stroke_m) as usize;
-            if !(e <= sat.max_abs_extension_m[i]) {
-                sat.max_abs_extension_m[i] = e;
-            }
-        }
-        observe(k, &input, &out);
+        observe(k, &st.input, &st.out);
     }
     Ok(Record {
         rate_hz: chain.sample_rate_hz,
@@ -399,8 +459,114 @@ where
         fm: Some(fm),
         fb,
         acc,
-        clips: Some(clips),
+        clips: Some(st.clips),
     })
+}
+
+/// One simulated sample of a [`Simulator`]: what the measurement chain recorded (the
+/// columns of a [`Record`]) and the plant's true signals.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SimSample {
+    /// Sample time `t_k = k / sample_rate_hz` (s), computed as `k * (1 / sample_rate_hz)`.
+    pub t: f64,
+    /// The applied motor forces (N): the DAC's output, or the command with ideal sensors.
+    pub fm: [f64; 6],
+    /// Measured base forces `fb1..6` (N): noise and force ADC, or the true `f_b` (ideal).
+    pub fb: [f64; 6],
+    /// Measured strut-axis accelerations `acc1..6` (m/s^2): noise and accelerometer ADC, or
+    /// the true `acc` (ideal).
+    pub acc: [f64; 6],
+    /// The plant's true signals of this sample ([`PlantOutput`]).
+    pub truth: PlantOutput,
+}
+
+/// A simulated experiment stepped sample by sample or block by block, in memory that does
+/// not grow with its length: the loop of [`run_experiment`] (and of
+/// [`super::simulate`]) with its state (plant, noise stream, clip counts) held between
+/// calls. Feeding the commands of `fm_cmd` in order through [`Simulator::step_block`] (in
+/// blocks of any sizes) gives, sample for sample and bit for bit, the record
+/// [`super::simulate`] returns for the same options; the base is at rest and there is no
+/// exogenous wrench.
+pub struct Simulator {
+    plant: Box<dyn Plant>,
+    st: Stepper,
+}
+
+impl std::fmt::Debug for Simulator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulator")
+            .field("samples", &self.st.k)
+            .field("rate_hz", &self.st.chain.sample_rate_hz)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Simulator {
+    /// A simulator of `plant` through `chain` (noise seed `seed`; `ideal` bypasses the DAC,
+    /// the noise and the ADCs as [`super::SimulateOptions::ideal_sensors`]). The plant is reset.
+    ///
+    /// # Errors
+    /// [`SimError::BadConfig`] for a bad chain; [`SimError::SampleRate`] when the plant's
+    /// `dt` is not `1 / sample_rate_hz` (to 1e-9 relative).
+    pub fn new(
+        mut plant: Box<dyn Plant>,
+        chain: &ChainConfig,
+        seed: u64,
+        ideal: bool,
+    ) -> Result<Self, SimError> {
+        chain.check()?;
+        let st = Stepper::new(plant.as_mut(), chain, RunMode { seed, ideal })?;
+        Ok(Self { plant, st })
+    }
+
+    /// Simulate one sample with the motor force commands `fm_cmd` (N, struts 1..6), held
+    /// over the sample period, into `out`.
+    ///
+    /// # Errors
+    /// [`SimError::Excitation`] for a non-finite command (naming channel and sample); the
+    /// plant's errors ([`SimError::Diverged`]).
+    pub fn step(&mut self, fm_cmd: &[f64; 6], out: &mut SimSample) -> Result<(), SimError> {
+        if let Some((c, v)) = fm_cmd.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SimError::Excitation(format!(
+                "channel {} sample {} is not finite ({v})",
+                c + 1,
+                self.st.k
+            )));
+        }
+        self.st.step(self.plant.as_mut(), fm_cmd, |_, _| {}, out)
+    }
+
+    /// Simulate `fm_cmd.len()` samples (rows `[fm1..fm6]`, N) into `out[..fm_cmd.len()]`
+    /// (resized to that length; no other allocation once it has the capacity).
+    ///
+    /// # Errors
+    /// As [`Simulator::step`]; the samples before the failing one are in `out`.
+    pub fn step_block(
+        &mut self,
+        fm_cmd: &[[f64; 6]],
+        out: &mut Vec<SimSample>,
+    ) -> Result<(), SimError> {
+        out.resize(fm_cmd.len(), SimSample::default());
+        for (cmd, o) in fm_cmd.iter().zip(out.iter_mut()) {
+            self.step(cmd, o)?;
+        }
+        Ok(())
+    }
+
+    /// Samples simulated so far.
+    pub fn samples(&self) -> usize {
+        self.st.k
+    }
+
+    /// Sample rate (Hz) of the chain.
+    pub fn rate_hz(&self) -> f64 {
+        self.st.chain.sample_rate_hz
+    }
+
+    /// DAC/ADC clipping and stroke counts so far (those of the record's `clips`).
+    pub fn clips(&self) -> &ClipCounts {
+        &self.st.clips
+    }
 }
 
 /// Measured Coriolis energy ratios of an experiment (for comparison with the bound of

@@ -5,7 +5,7 @@
 use super::chain::{RunMode, run};
 use super::{
     ChainConfig, LinearPlant, NonlinearConfig, NonlinearPlant, Plant, PlantInput, PlantKind,
-    PlantOutput, SimError,
+    PlantOutput, SimError, Simulator,
 };
 use crate::Vector6;
 use crate::data::Record;
@@ -111,6 +111,21 @@ impl SimulateOptions {
                 Ok(Box::new(p))
             }
         }
+    }
+}
+
+impl SimulateOptions {
+    /// The streaming form of [`simulate`]: a [`Simulator`] of the plant these options
+    /// describe, through their chain (or ideal sensors) with their seed. Stepping it through
+    /// the commands of `fm_cmd` in order gives the record [`simulate`] returns, bit for bit,
+    /// and [`Simulator::step_block`]'s [`super::SimSample::truth`] is what `observe` sees.
+    ///
+    /// # Errors
+    /// As [`SimulateOptions::build_plant`] and [`Simulator::new`].
+    pub fn simulator(&self, hex: &Hexapod) -> Result<Simulator, SimError> {
+        self.chain.check()?;
+        let plant = self.build_plant(hex)?;
+        Simulator::new(plant, &self.chain, self.seed, self.ideal_sensors)
     }
 }
 

@@ -23,7 +23,10 @@
 //!
 //! [`simulate`] runs a plant built from [`SimulateOptions`] (plant kind, gravity, substeps,
 //! initial state, real or ideal sensors) on a force excitation: the library side of
-//! `flexhex simulate`, a reference simulator with gravity off and ideal sensors.
+//! `flexhex simulate`, a reference simulator with gravity off and ideal sensors. Its
+//! streaming form, [`Simulator`] ([`SimulateOptions::simulator`]), holds the state between
+//! blocks of samples ([`Simulator::step_block`]), so a record of any length is simulated in
+//! constant memory, with the same samples bit for bit.
 //!
 //! ## Closed loop
 //!
@@ -54,8 +57,8 @@ mod nonlinear;
 mod perturb;
 
 pub use chain::{
-    ChainConfig, CoriolisRatio, Experiment, ExperimentTruth, Quantizer, coriolis_energy_ratio,
-    run_experiment, run_experiment_with, run_experiment_with_truth,
+    ChainConfig, CoriolisRatio, Experiment, ExperimentTruth, Quantizer, SimSample, Simulator,
+    coriolis_energy_ratio, run_experiment, run_experiment_with, run_experiment_with_truth,
 };
 pub use closed_loop::{
     ClosedLoopConfig, ClosedLoopRun, Disturbance, DriftingBaseAcceleration, Feedback, WhiteWrench,
