@@ -7,13 +7,11 @@ use flexhex::reference::{UW_STROKE, UW_STRUT_LENGTH};
 use flexhex::signal::coriolis::{
     SIGMA_UNIFORM, band_for_ratio, energy_ratio_bound, energy_ratio_stationary,
 };
-use flexhex::signal::excitation::{
-    Amplitude, Excitation, MultisineConfig, NoiseConfig, band_limited_noise, multisine,
-};
-use flexhex_io::output::{to_json, write_atomic};
+use flexhex::signal::excitation::{Amplitude, ExcitationStream, MultisineConfig, NoiseConfig};
+use flexhex_io::dataset::RowWriter;
+use flexhex_io::output::{Staged, to_json};
 use serde_json::json;
 use std::f64::consts::PI;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Which excitation.
@@ -183,14 +181,14 @@ fn check(args: &Args) -> CliResult<usize> {
     Ok(samples)
 }
 
-fn generate(args: &Args, samples: usize) -> CliResult<Excitation> {
+fn generate(args: &Args, samples: usize) -> CliResult<ExcitationStream> {
     let amplitude = match (args.rms, args.peak) {
         (_, Some(p)) => Amplitude::Peak(p),
         (Some(r), None) => Amplitude::Rms(r),
         (None, None) => Amplitude::Rms(1.0),
     };
     match args.kind {
-        Kind::Noise => band_limited_noise(&NoiseConfig {
+        Kind::Noise => ExcitationStream::noise(&NoiseConfig {
             rate_hz: args.rate,
             samples,
             cutoff_hz: args.cutoff,
@@ -212,7 +210,7 @@ fn generate(args: &Args, samples: usize) -> CliResult<Excitation> {
                 None if samples % 4096 == 0 => 4096,
                 None => samples,
             };
-            multisine(&MultisineConfig {
+            ExcitationStream::multisine(&MultisineConfig {
                 rate_hz: args.rate,
                 period_samples: period,
                 periods: samples / period,
@@ -226,21 +224,6 @@ fn generate(args: &Args, samples: usize) -> CliResult<Excitation> {
     }
 }
 
-/// The CSV text: header `time,fm1,...,fm6`, one row per sample.
-fn csv_text(e: &Excitation) -> String {
-    let n = e.len();
-    let mut s = String::with_capacity(n * 7 * 22 + 64);
-    s.push_str("time,fm1,fm2,fm3,fm4,fm5,fm6\n");
-    for k in 0..n {
-        let _ = write!(s, "{}", k as f64 / e.rate_hz);
-        for ch in &e.channels {
-            let _ = write!(s, ",{}", ch[k]);
-        }
-        s.push('\n');
-    }
-    s
-}
-
 /// Run `flexhex excite`.
 ///
 /// # Errors
@@ -248,13 +231,9 @@ fn csv_text(e: &Excitation) -> String {
 /// [`CliError::Runtime`].
 pub fn run(args: Args) -> CliResult<()> {
     let samples = check(&args)?;
-    let e = generate(&args, samples)?;
-    if let Some((i, v)) = e
-        .channels
-        .iter()
-        .enumerate()
-        .find_map(|(i, ch)| ch.iter().find(|v| !v.is_finite()).map(|v| (i, *v)))
-    {
+    let stream = generate(&args, samples)?;
+    let e = stream.stats().clone();
+    if let Some((i, v)) = stream.first_non_finite() {
         let (flag, val) = match (args.peak, args.rms) {
             (Some(p), _) => ("--peak", p),
             (None, Some(r)) => ("--rms", r),
@@ -275,7 +254,16 @@ pub fn run(args: Args) -> CliResult<()> {
     for f in TABLE_BANDS_HZ {
         table.push((f, bound_at(f).map_err(input_err("eq. (28)"))?));
     }
-    write_atomic(&args.out, csv_text(&e).as_bytes())?;
+    // written row by row (the CSV: header `time,fm1,...,fm6`, time `k / rate`) into a staged
+    // temporary, renamed into place when complete
+    let mut staged = Staged::new();
+    let names = ["time", "fm1", "fm2", "fm3", "fm4", "fm5", "fm6"].map(String::from);
+    let mut w = RowWriter::csv(&mut staged, &args.out, None, &names)?;
+    for (k, r) in stream.enumerate() {
+        w.row(&[k as f64 / e.rate_hz, r[0], r[1], r[2], r[3], r[4], r[5]])?;
+    }
+    w.finish()?;
+    staged.commit()?;
     let kind = match args.kind {
         Kind::Noise => "noise",
         Kind::Multisine => "multisine",

@@ -7,13 +7,11 @@
 use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
 use flexhex::Vector6;
-use flexhex::sim::{
-    ChainConfig, Experiment, ExperimentTruth, PlantInput, PlantOutput, SimulateOptions, simulate,
-};
-use flexhex_io::dataset::{write_csv, write_npy};
-use flexhex_io::output::write_atomic;
+use flexhex::sim::{ChainConfig, SimSample, SimulateOptions};
+use flexhex_io::dataset::{RowWriter, for_each_excitation};
+use flexhex_io::output::Staged;
 use nalgebra::Vector3;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The column groups of `--columns`, in the order of the help text.
 const GROUPS: [&str; 8] = ["fb", "acc", "fm", "dl", "ld", "pose", "twist", "acc_home"];
@@ -94,55 +92,6 @@ pub struct Args {
     truth: Option<PathBuf>,
 }
 
-fn truth_csv(exp: &Experiment) -> CliResult<String> {
-    use std::fmt::Write as _;
-    let (rec, tr) = (&exp.record, &exp.truth);
-    let fm = rec
-        .fm
-        .as_ref()
-        .ok_or_else(|| CliError::runtime("simulate: the applied forces were not recorded"))?;
-    let mut s = String::from("time");
-    for p in ["fm", "fb", "acc", "dl"] {
-        for i in 1..=6 {
-            let _ = write!(s, ",{p}{i}");
-        }
-    }
-    s.push('\n');
-    for k in 0..rec.len() {
-        let _ = write!(s, "{}", rec.t[k]);
-        for cols in [fm, &tr.fb, &tr.acc, &tr.extension] {
-            for c in cols.iter() {
-                let _ = write!(s, ",{}", c[k]);
-            }
-        }
-        s.push('\n');
-    }
-    Ok(s)
-}
-
-/// A six-channel excitation read from CSV: the rate and the channels `fm1..fm6`.
-pub struct ExcitationFile {
-    /// Sample rate (Hz), from the `time` column.
-    pub rate_hz: f64,
-    /// Motor force commands, six channels (N).
-    pub fm: Vec<Vec<f64>>,
-}
-
-/// Read an excitation CSV through the one CSV front end
-/// ([`flexhex_io::dataset::read_excitation`]: header with `time` (or a `# rate_hz` comment)
-/// and `fm1..fm6`; BOM, quotes and comments as for datasets).
-///
-/// # Errors
-/// [`CliError::Input`] naming the file, row, line and column for missing columns, non-numeric
-/// or non-finite cells, ragged rows, too few rows or a non-increasing time.
-pub fn read_excitation(path: &Path) -> CliResult<ExcitationFile> {
-    let e = flexhex_io::dataset::read_excitation(path)?;
-    Ok(ExcitationFile {
-        rate_hz: e.rate_hz,
-        fm: e.fm,
-    })
-}
-
 /// Parse `--columns`: the known group names, each at most once.
 fn parse_columns(list: &str) -> CliResult<Vec<&'static str>> {
     let mut out: Vec<&'static str> = Vec::new();
@@ -205,155 +154,50 @@ fn options(args: &Args, rate_hz: f64) -> CliResult<SimulateOptions> {
     Ok(o)
 }
 
-/// The truth columns of the groups beyond the record, filled sample by sample.
-struct Extra {
-    groups: Vec<&'static str>,
-    cols: Vec<Vec<f64>>,
-}
-
-impl Extra {
-    fn names(g: &str) -> Vec<String> {
-        let six = |p: &str| (1..=6).map(|i| format!("{p}{i}")).collect();
-        match g {
-            "pose" => ["x", "y", "z", "qw", "qx", "qy", "qz"]
-                .map(String::from)
-                .to_vec(),
-            "twist" => ["vx", "vy", "vz", "wx", "wy", "wz"]
-                .map(String::from)
-                .to_vec(),
-            other => six(other),
-        }
-    }
-
-    fn new(groups: &[&'static str], n: usize) -> Self {
-        let groups: Vec<&'static str> = groups
-            .iter()
-            .copied()
-            .filter(|g| !matches!(*g, "fb" | "acc" | "fm"))
-            .collect();
-        let width: usize = groups.iter().map(|g| Self::names(g).len()).sum();
-        Self {
-            groups,
-            cols: (0..width).map(|_| Vec::with_capacity(n)).collect(),
-        }
-    }
-
-    fn push(&mut self, out: &PlantOutput) {
-        let mut c = 0;
-        let mut put = |cols: &mut Vec<Vec<f64>>, v: f64| {
-            cols[c].push(v);
-            c += 1;
-        };
-        for g in &self.groups {
-            match *g {
-                "dl" => out.extension.iter().for_each(|&v| put(&mut self.cols, v)),
-                "ld" => out
-                    .extension_rate
-                    .iter()
-                    .for_each(|&v| put(&mut self.cols, v)),
-                "acc_home" => out.acc_fixed.iter().for_each(|&v| put(&mut self.cols, v)),
-                "pose" => {
-                    let q = out.rotation_from_home();
-                    for v in [out.chi[3], out.chi[4], out.chi[5], q.w, q.i, q.j, q.k] {
-                        put(&mut self.cols, v);
-                    }
-                }
-                _ => {
-                    // twist: [v; omega] from [omega; v]
-                    let r = &out.chi_rate;
-                    for v in [r[3], r[4], r[5], r[0], r[1], r[2]] {
-                        put(&mut self.cols, v);
-                    }
-                }
-            }
-        }
+/// The names of a column group (`pose` and `twist` are named by component).
+fn names(g: &str) -> Vec<String> {
+    match g {
+        "pose" => ["x", "y", "z", "qw", "qx", "qy", "qz"]
+            .map(String::from)
+            .to_vec(),
+        "twist" => ["vx", "vy", "vz", "wx", "wy", "wz"]
+            .map(String::from)
+            .to_vec(),
+        other => (1..=6).map(|i| format!("{other}{i}")).collect(),
     }
 }
 
-/// All output columns in file order: `time`, then the groups as listed.
-fn table<'a>(
-    rec: &'a flexhex::data::Record,
-    groups: &[&'static str],
-    extra: &'a Extra,
-) -> CliResult<Vec<(String, &'a [f64])>> {
-    let mut cols: Vec<(String, &[f64])> = vec![("time".into(), &rec.t)];
-    let mut e = extra.cols.iter();
+/// The values of one output row: `time`, then the groups as listed.
+fn row_values(groups: &[&str], s: &SimSample, row: &mut Vec<f64>) {
+    let tr = &s.truth;
+    row.clear();
+    row.push(s.t);
     for g in groups {
-        let rec_cols: Option<&[Vec<f64>; 6]> = match *g {
-            "fb" => Some(&rec.fb),
-            "acc" => Some(&rec.acc),
-            "fm" => Some(rec.fm.as_ref().ok_or_else(|| {
-                CliError::runtime("simulate: the applied forces were not recorded")
-            })?),
-            _ => None,
-        };
-        for (i, name) in Extra::names(g).into_iter().enumerate() {
-            let col: &[f64] = match rec_cols {
-                Some(c) => &c[i],
-                None => e
-                    .next()
-                    .ok_or_else(|| CliError::runtime("simulate: a truth column is missing"))?,
-            };
-            cols.push((name, col));
+        match *g {
+            "fb" => row.extend_from_slice(&s.fb),
+            "acc" => row.extend_from_slice(&s.acc),
+            "fm" => row.extend_from_slice(&s.fm),
+            "dl" => row.extend(tr.extension.iter()),
+            "ld" => row.extend(tr.extension_rate.iter()),
+            "acc_home" => row.extend(tr.acc_fixed.iter()),
+            "pose" => {
+                let q = tr.rotation_from_home();
+                row.extend([tr.chi[3], tr.chi[4], tr.chi[5], q.w, q.i, q.j, q.k]);
+            }
+            // twist: [v; omega] from [omega; v]
+            _ => row.extend([3, 4, 5, 0, 1, 2].map(|i| tr.chi_rate[i])),
         }
     }
-    Ok(cols)
 }
 
-/// Write the columns as CSV (the dataset format: `# rate_hz=` comment, header, shortest
-/// round-trip values) or NPY with its `.npy.json` sidecar, atomically.
-fn write_table(path: &Path, npy: bool, rate_hz: f64, cols: &[(String, &[f64])]) -> CliResult<()> {
-    use std::fmt::Write as _;
-    let n = cols.first().map_or(0, |c| c.1.len());
-    if npy {
-        let mut header = format!(
-            "{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {}), }}",
-            cols.len()
-        );
-        while (10 + header.len() + 1) % 64 != 0 {
-            header.push(' ');
-        }
-        header.push('\n');
-        let mut bytes = Vec::with_capacity(10 + header.len() + n * cols.len() * 8);
-        bytes.extend_from_slice(b"\x93NUMPY\x01\x00");
-        bytes.extend_from_slice(&(header.len() as u16).to_le_bytes());
-        bytes.extend_from_slice(header.as_bytes());
-        for k in 0..n {
-            for (_, c) in cols {
-                bytes.extend_from_slice(&c.get(k).copied().unwrap_or(f64::NAN).to_le_bytes());
-            }
-        }
-        let sidecar = serde_json::json!({
-            "columns": cols.iter().map(|c| c.0.as_str()).collect::<Vec<_>>(),
-            "rate_hz": rate_hz,
-        });
-        let side = flexhex_io::dataset::sidecar_path(path);
-        let text = serde_json::to_string_pretty(&sidecar)
-            .map_err(|e| CliError::runtime(format!("{}: {e}", side.display())))?;
-        write_atomic(path, &bytes)?;
-        return write_atomic(&side, text.as_bytes());
-    }
-    let mut s = String::with_capacity(n * cols.len() * 20 + 200);
-    let _ = writeln!(s, "# rate_hz={rate_hz}");
-    let names: Vec<&str> = cols.iter().map(|c| c.0.as_str()).collect();
-    s.push_str(&names.join(","));
-    s.push('\n');
-    for k in 0..n {
-        for (j, (_, c)) in cols.iter().enumerate() {
-            if j > 0 {
-                s.push(',');
-            }
-            let _ = write!(s, "{}", c.get(k).copied().unwrap_or(f64::NAN));
-        }
-        s.push('\n');
-    }
-    write_atomic(path, s.as_bytes())
-}
-
-/// Run `flexhex simulate`.
+/// Run `flexhex simulate`: a first pass over the excitation checks it and gives its rate and
+/// length, the second streams it through the [`flexhex::sim::Simulator`] and the rows out into
+/// staged temporaries (data file, NPY sidecar, `--truth`), renamed into place only when the
+/// whole run succeeded. Memory does not grow with the record length.
 ///
 /// # Errors
-/// Bad arguments or files: [`CliError::Input`]; IO: [`CliError::Runtime`].
+/// Bad arguments or files, a divergence or a non-finite result: [`CliError::Input`] (and no
+/// output is left); IO: [`CliError::Runtime`].
 pub fn run(args: Args) -> CliResult<()> {
     flexhex_io::output::refuse_same_path(
         &[("--excitation", args.excitation.as_path())],
@@ -368,57 +212,66 @@ pub fn run(args: Args) -> CliResult<()> {
         )));
     }
     let groups = parse_columns(&args.columns)?;
-    let exc = read_excitation(&args.excitation)?;
-    let opts = options(&args, exc.rate_hz)?;
+    let info = for_each_excitation(&args.excitation, |_| Ok(()))?;
+    let opts = options(&args, info.rate_hz)?;
     let sim_err = |e: flexhex::sim::SimError| CliError::input(format!("simulate: {e}"));
-    let kind = opts.plant;
-    let n = exc.fm.first().map_or(0, Vec::len);
-    let mut extra = Extra::new(&groups, n);
-    let mut truth = args.truth.as_ref().map(|_| ExperimentTruth::default());
-    let record = simulate(
-        &hex,
-        &exc.fm,
-        &opts,
-        |_, _: &PlantInput, out: &PlantOutput| {
-            extra.push(out);
-            if let Some(tr) = truth.as_mut() {
-                for i in 0..6 {
-                    tr.fb[i].push(out.f_b[i]);
-                    tr.acc[i].push(out.acc[i]);
-                    tr.acc_fixed[i].push(out.acc_fixed[i]);
-                    tr.coriolis[i].push(out.coriolis[i]);
-                    tr.extension[i].push(out.extension[i]);
-                }
-            }
-        },
-    )
-    .map_err(sim_err)?;
-    let exp = Experiment {
-        record,
-        truth: truth.unwrap_or_default(),
-    };
-    let truth_text = args.truth.as_ref().map(|_| truth_csv(&exp)).transpose()?;
-    let rec = exp.record;
-    if groups == ["fb", "acc", "fm"] {
-        // the dataset writers of identify/frf/calibrate (today's output, byte for byte)
-        if ext == "npy" {
-            write_npy(&args.out, &rec)?
-        } else {
-            write_csv(&args.out, &rec)?
-        }
+    let mut sim = opts.simulator(&hex).map_err(sim_err)?;
+    let mut cols = vec!["time".to_string()];
+    groups.iter().for_each(|g| cols.extend(names(g)));
+    let mut staged = Staged::new();
+    let mut out = if ext == "npy" {
+        let default = groups == ["fb", "acc", "fm"]; // write_npy's sidecar ends in a newline
+        RowWriter::npy(
+            &mut staged,
+            &args.out,
+            info.rows,
+            &cols,
+            info.rate_hz,
+            default,
+        )?
     } else {
-        let cols = table(&rec, &groups, &extra)?;
-        write_table(&args.out, ext == "npy", rec.rate_hz, &cols)?;
-    }
-    if let (Some(p), Some(text)) = (&args.truth, truth_text) {
-        write_atomic(p, text.as_bytes())?;
-    }
-    let s = rec.clips.unwrap_or_default();
+        RowWriter::csv(&mut staged, &args.out, Some(info.rate_hz), &cols)?
+    };
+    let truth_cols: Vec<String> = ["fm", "fb", "acc", "dl"]
+        .iter()
+        .flat_map(|g| names(g))
+        .collect();
+    let mut truth = match &args.truth {
+        Some(p) => Some(RowWriter::csv(
+            &mut staged,
+            p,
+            None,
+            &[vec!["time".into()], truth_cols].concat(),
+        )?),
+        None => None,
+    };
+    let (mut s, mut row) = (SimSample::default(), Vec::with_capacity(cols.len()));
+    for_each_excitation(&args.excitation, |fm| {
+        sim.step(fm, &mut s).map_err(sim_err)?;
+        row_values(&groups, &s, &mut row);
+        out.row(&row)?;
+        if let Some(w) = truth.as_mut() {
+            row_values(&["fm"], &s, &mut row);
+            row.extend(
+                s.truth
+                    .f_b
+                    .iter()
+                    .chain(&s.truth.acc)
+                    .chain(&s.truth.extension),
+            );
+            w.row(&row)?;
+        }
+        Ok(())
+    })?;
+    out.finish()?;
+    truth.map(RowWriter::finish).transpose()?;
+    staged.commit()?;
+    let s = sim.clips();
     println!(
         "{} samples at {} Hz on the {} plant of {} -> {}; saturation: DAC {}, force ADC {}, accelerometer ADC {}, stroke {} (max |extension| {:.3e} m)",
-        rec.t.len(),
-        exc.rate_hz,
-        kind.name(),
+        sim.samples(),
+        info.rate_hz,
+        opts.plant.name(),
         hex.name,
         args.out.display(),
         s.dac.iter().sum::<usize>(),
