@@ -32,5 +32,6 @@ mod reproduce_chen2001_fig3_3;
 mod reproduce_isolation_outputs;
 mod shard_merge;
 mod simulate_reference;
+mod stream_simulate_excite;
 mod stroke_dehaeze;
 mod tolerance;

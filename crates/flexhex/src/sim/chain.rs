@@ -345,6 +345,8 @@ impl Stepper {
     /// One sample `k`: the command through the DAC (or as is, ideal), `inputs(k, &mut
     /// input)`, the plant step, the sensors; the measured values go to `m`, the truth stays
     /// in `self.out`.
+    // the six struts index several arrays in lockstep
+    #[allow(clippy::needless_range_loop)]
     fn step<P, F>(
         &mut self,
         plant: &mut P,
