@@ -77,8 +77,10 @@ pub struct Args {
 /// Bands (Hz) at which the eq. (28) bound is tabulated, besides the chosen one.
 const TABLE_BANDS_HZ: [f64; 6] = [20.0, 40.0, 80.0, 160.0, 320.0, 640.0];
 
-/// Memory estimate per sample: 6 f64 channels (48 B) plus the CSV text (7 fields of up to
-/// 24 characters, 168 B).
+/// Size estimate per sample, from when the signal and its CSV text were held in memory (6
+/// f64 channels, 48 B, plus 7 fields of up to 24 characters, 168 B). The rows are now
+/// streamed (noise in constant memory, a multisine holds one period); the estimate stays as
+/// the cap on the output size and run time.
 const BYTES_PER_SAMPLE: u64 = 216;
 
 use flexhex::signal::excitation::MAX_WARMUP_SAMPLES;

@@ -111,8 +111,9 @@ fn stream_excite_and_simulate_peak_rss_bounded_and_flat_1e5_1e6() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// Run once (2-core machine under load, release): excite 1e6 7.6 MB / 1e7 MEASURE_E7;
-/// simulate --plant linear 1e7 rows: CSV MEASURE_SC, NPY MEASURE_SN.
+/// Run once (2-core machine under load, release; `/usr/bin/time -f %M`): excite 1e6 7.6 MB,
+/// 1e7 7.5 MB (78 s, 1.27 GB CSV); simulate --plant linear 1e6 rows 16.6 MB, 1e7 rows: CSV
+/// 16.6 MB (263 s, 2.9 GB), NPY 16.8 MB (120 s, 1.5 GB).
 #[test]
 #[ignore = "1e7 samples: minutes on 2 cores"]
 fn stream_peak_rss_1e7_samples() {
