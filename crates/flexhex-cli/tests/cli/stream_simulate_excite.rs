@@ -225,10 +225,18 @@ fn write_excitation(p: &Path, f: impl Fn(usize) -> String) {
     std::fs::write(p, t).unwrap();
 }
 
+/// A failing case: excitation file name, extra flags, cell of row k, stderr needle.
+type Case = (
+    &'static str,
+    Vec<&'static str>,
+    fn(usize) -> String,
+    &'static str,
+);
+
 #[test]
 fn stream_simulate_failed_run_leaves_no_output_and_keeps_the_old_set() {
     let d = tmpdir("stream-fail");
-    let cases: [(&str, Vec<&str>, fn(usize) -> String, &str); 3] = [
+    let cases: [Case; 3] = [
         // a bad cell midway: refused by the first pass, before anything is written
         (
             "bad.csv",
