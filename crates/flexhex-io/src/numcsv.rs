@@ -21,18 +21,23 @@
 //!
 //! Reading streams in blocks of [`BLOCK`] bytes split at line ends: memory is constant in the
 //! record length. With more than one thread (the `RAYON_NUM_THREADS` variable, else the
-//! available parallelism, at most 4) blocks are parsed in parallel, round robin, and handed
-//! to the caller in file order, so the rows, their order and every error are those of a
-//! sequential read.
+//! available parallelism, at most 4) blocks are read (a regular file: by position, each
+//! worker its own byte range) and parsed in parallel, round robin, and handed to the caller
+//! in file order, so the rows, their order and every error are those of a sequential read.
+//! Plain lines (numbers and commas) are parsed in one pass by a fast path that declines any
+//! other line to the general path (see the `numcsv_fast.rs` module doc).
 
 use crate::error::{Error, Result};
 use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
+#[path = "numcsv_fast.rs"]
+mod fast;
+
 /// Bytes per block read and parsed at once (blocks end at a line end, so a block holds
 /// whole lines; a longer line grows its block).
-pub const BLOCK: usize = 1 << 20;
+pub const BLOCK: usize = 1 << 18;
 
 const BOM: &[u8] = b"\xEF\xBB\xBF";
 
@@ -64,23 +69,13 @@ pub struct Row<'a> {
 }
 
 fn read_more(file: &mut File, buf: &mut Vec<u8>, want: usize, what: &str) -> Result<bool> {
-    let start = buf.len();
-    buf.resize(start + want, 0);
-    let mut filled = start;
-    let mut eof = false;
-    while filled < buf.len() {
-        match file.read(&mut buf[filled..]) {
-            Ok(0) => {
-                eof = true;
-                break;
-            }
-            Ok(n) => filled += n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(Error::input(format!("{what}: cannot read: {e}"))),
-        }
-    }
-    buf.truncate(filled);
-    Ok(eof)
+    // read_to_end fills the spare capacity without zeroing it first (a reused block buffer
+    // was memset on every block before) and retries on `Interrupted`
+    buf.reserve(want);
+    let n = Read::take(&mut *file, want as u64)
+        .read_to_end(buf)
+        .map_err(|e| Error::input(format!("{what}: cannot read: {e}")))?;
+    Ok(n < want)
 }
 
 /// Split a line into fields at commas outside double quotes (the raw bytes of each field).
@@ -277,24 +272,44 @@ impl Table {
         };
         if threads <= 1 {
             let mut out = Parsed::default();
-            while let Some(block) = self.next_block(Vec::new())? {
+            let mut buf = Vec::new();
+            while let Some(block) = self.next_block(buf)? {
                 parse_block(&block, &parse, &mut out);
                 consumer.consume(&out, ncols, &mut f)?;
+                buf = block;
             }
             return Ok(consumer.rows);
         }
         let workers = threads.min(4);
         let parse = &parse;
+        // a regular file is read by the workers themselves, each its own byte range (the
+        // reads run in parallel and the consumer only consumes); anything else (a pipe) is
+        // read here and handed over in blocks
+        let chunks = self.chunks()?;
+        let file = self
+            .file
+            .try_clone()
+            .map_err(|e| Error::input(format!("{what}: cannot read: {e}")))?;
+        let file = &file;
         std::thread::scope(|scope| {
             let mut to_w = Vec::new();
             let mut from_w = Vec::new();
             for _ in 0..workers {
-                let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, Parsed)>(2);
-                let (rtx, rrx) = std::sync::mpsc::sync_channel::<(Vec<u8>, Parsed)>(2);
+                let (tx, rx) = std::sync::mpsc::sync_channel::<Job>(2);
+                let (rtx, rrx) = std::sync::mpsc::sync_channel::<Job>(2);
                 scope.spawn(move || {
-                    while let Ok((block, mut out)) = rx.recv() {
-                        parse_block(&block, parse, &mut out);
-                        if rtx.send((block, out)).is_err() {
+                    while let Ok((chunk, mut block, mut out)) = rx.recv() {
+                        match chunk.map(|(c, k)| c.read(file, k, &mut block)) {
+                            None => parse_block(&block, parse, &mut out),
+                            Some(Ok(r)) => {
+                                parse_block(block.get(r).unwrap_or(&[]), parse, &mut out);
+                            }
+                            Some(Err(e)) => {
+                                parse_block(&[], parse, &mut out);
+                                out.stop = Some(Stop::Io(e.to_string()));
+                            }
+                        }
+                        if rtx.send((chunk, block, out)).is_err() {
                             return;
                         }
                     }
@@ -309,12 +324,19 @@ impl Table {
                 loop {
                     while !finished && sent - done < 2 * workers {
                         let (buf, out) = spare.pop().unwrap_or_default();
-                        match self.next_block(buf)? {
-                            Some(block) => {
+                        let job = match chunks {
+                            Some(c) if (sent as u64) < c.count => {
+                                Some((Some((c, sent as u64)), buf, out))
+                            }
+                            Some(_) => None,
+                            None => self.next_block(buf)?.map(|b| (None, b, out)),
+                        };
+                        match job {
+                            Some(job) => {
                                 let Some(tx) = to_w.get(sent % workers) else {
                                     break;
                                 };
-                                if tx.send((block, out)).is_err() {
+                                if tx.send(job).is_err() {
                                     return Err(Error::input(format!(
                                         "{what}: a parse worker stopped"
                                     )));
@@ -330,7 +352,7 @@ impl Table {
                     let Some(rx) = from_w.get(done % workers) else {
                         break Ok(());
                     };
-                    let Ok((block, out)) = rx.recv() else {
+                    let Ok((_, block, out)) = rx.recv() else {
                         return Err(Error::input(format!("{what}: a parse worker stopped")));
                     };
                     done += 1;
@@ -343,6 +365,31 @@ impl Table {
             result
         })?;
         Ok(consumer.rows)
+    }
+
+    /// The data of a regular file as [`Chunks`] for the workers to read by position; `None`
+    /// for anything else (a pipe, a FIFO) or on a platform without positional reads.
+    fn chunks(&mut self) -> Result<Option<Chunks>> {
+        if !cfg!(unix) {
+            return Ok(None);
+        }
+        let meta = self
+            .file
+            .metadata()
+            .map_err(|e| Error::input(format!("{}: cannot read: {e}", self.what)))?;
+        if !meta.is_file() {
+            return Ok(None);
+        }
+        let at = std::io::Seek::stream_position(&mut self.file)
+            .map_err(|e| Error::input(format!("{}: cannot read: {e}", self.what)))?;
+        let start = at.saturating_sub(self.carry.len() as u64);
+        let end = meta.len().max(at);
+        let block = BLOCK as u64;
+        Ok(Some(Chunks {
+            start,
+            end,
+            count: (end - start).div_ceil(block),
+        }))
     }
 
     /// The next block of whole lines (reusing `buf`), `None` at the end of the file.
@@ -386,6 +433,105 @@ enum Stop {
     Quote { line: u32, col: usize },
     /// A `rate_hz` comment on line `line`, after the header.
     LateRate { line: u32 },
+    /// Reading the block failed (the IO error's text).
+    Io(String),
+}
+
+/// A worker's job: the chunk to read itself (see [`Chunks`]) or `None` for the block in the
+/// buffer, and the [`Parsed`] to fill.
+type Job = (Option<(Chunks, u64)>, Vec<u8>, Parsed);
+
+/// The data bytes `start..end` of a regular file in chunks of [`BLOCK`] bytes. Chunk `k`
+/// holds the lines that begin in `start + k BLOCK .. start + (k + 1) BLOCK` (a line begins
+/// after a `\n` or at `start`), whole: the chunks are the file's lines, each once, in order,
+/// so the rows, their lines and the errors are those of a sequential read.
+#[derive(Debug, Clone, Copy)]
+struct Chunks {
+    start: u64,
+    end: u64,
+    count: u64,
+}
+
+impl Chunks {
+    /// Read chunk `k` into `buf` (reused) by positional reads; returns the range of its lines
+    /// in `buf` (empty when no line begins in it: a longer line from before covers it).
+    #[cfg(unix)]
+    fn read(
+        &self,
+        file: &File,
+        k: u64,
+        buf: &mut Vec<u8>,
+    ) -> std::io::Result<std::ops::Range<usize>> {
+        use std::os::unix::fs::FileExt;
+        let block = BLOCK as u64;
+        let lo = self.start + k * block;
+        let hi = (lo + block).min(self.end);
+        // from the byte before `lo`: whether a line begins at `lo`
+        let from = if k == 0 { lo } else { lo - 1 };
+        buf.clear();
+        // bytes from + buf.len() .. from + buf.len() + want appended (fewer at the end)
+        let more = |buf: &mut Vec<u8>, want: u64| -> std::io::Result<bool> {
+            let at = from + buf.len() as u64;
+            let want = usize::try_from(want.min(self.end.saturating_sub(at))).unwrap_or(0);
+            if want == 0 {
+                return Ok(false);
+            }
+            let old = buf.len();
+            buf.resize(old + want, 0);
+            let mut got = 0;
+            while got < want {
+                match file.read_at(buf.get_mut(old + got..).unwrap_or(&mut []), at + got as u64) {
+                    Ok(0) => break,
+                    Ok(n) => got += n,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => return Err(e),
+                }
+            }
+            buf.truncate(old + got);
+            Ok(got > 0)
+        };
+        // the first `\n` at or after index `i` of buf, reading on as needed
+        let find = |buf: &mut Vec<u8>, i: usize| -> std::io::Result<Option<usize>> {
+            let mut scanned = i;
+            loop {
+                if let Some(p) = buf
+                    .get(scanned..)
+                    .and_then(|rest| memchr::memchr(b'\n', rest))
+                {
+                    return Ok(Some(scanned + p));
+                }
+                scanned = scanned.max(buf.len());
+                if !more(buf, block)? {
+                    return Ok(None);
+                }
+            }
+        };
+        more(buf, hi - from + 4096)?;
+        let first = if k == 0 {
+            0
+        } else {
+            find(buf, 0)?.map_or(buf.len(), |p| p + 1)
+        };
+        let nominal = usize::try_from(hi - from).unwrap_or(usize::MAX);
+        if first >= nominal {
+            return Ok(0..0);
+        }
+        let last = find(buf, nominal - 1)?.map_or(buf.len(), |p| p + 1);
+        Ok(first..last)
+    }
+
+    /// Positional reads are Unix-only; [`Table::chunks`] gives no chunks elsewhere.
+    #[cfg(not(unix))]
+    fn read(
+        &self,
+        _file: &File,
+        _k: u64,
+        _buf: &mut Vec<u8>,
+    ) -> std::io::Result<std::ops::Range<usize>> {
+        Err(std::io::Error::other(
+            "no positional reads on this platform",
+        ))
+    }
 }
 
 /// What a block parsed to: the rows' values (row-major), the line offset of each row, the
@@ -409,6 +555,14 @@ fn parse_block(block: &[u8], parse: &[bool], out: &mut Parsed) {
     let mut pos = 0usize;
     let mut line_idx = 0u32;
     while pos < block.len() {
+        let base = out.values.len();
+        if let Some(next) = fast::line(block, pos, parse, &mut out.values) {
+            out.lines.push(line_idx);
+            line_idx += 1;
+            pos = next;
+            continue;
+        }
+        out.values.truncate(base);
         let rest = block.get(pos..).unwrap_or(&[]);
         let len = memchr::memchr(b'\n', rest).unwrap_or(rest.len());
         let raw = rest.get(..len).unwrap_or(&[]);
@@ -678,6 +832,7 @@ impl Consumer<'_> {
                     col + 1,
                     name(*col)
                 ),
+                Stop::Io(e) => format!("{what}: cannot read: {e}"),
                 Stop::LateRate { line } => format!(
                     "{what}: line {}: a rate_hz comment after the header row is not read: put it before the header",
                     at(*line)
@@ -791,6 +946,67 @@ mod tests {
             for ((v, _, _), w) in rows.iter().zip(&want) {
                 assert_eq!(v[0].to_bits(), w.to_bits(), "{w}");
             }
+        }
+    }
+
+    /// Workers reading their own byte ranges (two threads, a regular file) give the rows,
+    /// values, physical lines and errors of the sequential read (one thread), whatever falls
+    /// on a chunk boundary: CRLF split across it, comments, empty lines, lines longer than
+    /// two blocks, no newline at the end, an error many chunks in.
+    #[test]
+    fn chunked_reads_equal_the_sequential_read() {
+        let mut text = b"# rate_hz=10\na,b,c\n".to_vec();
+        let mut x = 0x0123_4567_89AB_CDEFu64;
+        let (mut k, mut long) = (0u64, 0);
+        while text.len() < 9 * BLOCK {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            k += 1;
+            match x % 50 {
+                0 => text.extend_from_slice(b"# a comment\n"),
+                1 => text.extend_from_slice(b"\r\n"),
+                2 => text.extend_from_slice(b"\n"),
+                3 if long < 2 && k > 20_000 * (long + 1) => {
+                    // a line longer than two blocks, in the column not parsed
+                    long += 1;
+                    text.extend_from_slice(b"1.5,");
+                    text.extend(std::iter::repeat_n(b'x', 2 * BLOCK + 17));
+                    text.extend_from_slice(b",2\r\n");
+                }
+                4 => text.extend_from_slice(format!("\"{k}\", zz ,  -{k}e-3\n").as_bytes()),
+                _ => text.extend_from_slice(
+                    format!("{:.9},q{},{}e-5\r\n", (k as f64).sqrt(), x % 97, x % 1000).as_bytes(),
+                ),
+            }
+        }
+        text.extend_from_slice(b"7,8,9");
+        assert_eq!(long, 2);
+        let parse = [true, false, true];
+        let one = rows_of(&text, &parse, 1).unwrap();
+        assert!(one.2.len() > 30_000);
+        for threads in [2, 3, 4] {
+            let many = rows_of(&text, &parse, threads).unwrap();
+            assert_eq!(one.2.len(), many.2.len());
+            for (a, b) in one.2.iter().zip(&many.2) {
+                assert_eq!((a.1, a.2), (b.1, b.2));
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a.0), bits(&b.0), "row {}", a.1);
+            }
+        }
+        // an error near the end names the same row and line on every thread count
+        let at = text.len() - 5 * BLOCK / 2;
+        let nl = at
+            + text
+                .get(at..)
+                .and_then(|r| r.iter().position(|&b| b == b'\n'))
+                .unwrap();
+        let mut bad = text.clone();
+        bad.splice(nl + 1..nl + 1, b"1,2,oops\n".iter().copied());
+        let e1 = rows_of(&bad, &parse, 1).unwrap_err().to_string();
+        assert!(e1.contains("cannot parse \"oops\""), "{e1}");
+        for threads in [2, 4] {
+            assert_eq!(rows_of(&bad, &parse, threads).unwrap_err().to_string(), e1);
         }
     }
 
