@@ -25,6 +25,11 @@
 //! conj(U_j)]` (p x m), `H = S_yu S_uu^{-1}` at every frequency, the estimator that is
 //! unbiased for noise on the outputs. Solved by a Cholesky factorization of `S_uu`.
 //!
+//! **Streaming**: [`WelchAccumulator`], [`H1Accumulator`] and [`H1RecordAccumulator`] take
+//! the samples in chunks of any size, keep one segment per channel and the spectral sums,
+//! and finish into the same results as [`csd`]/[`welch`], [`h1`] and [`h1_record`] of the
+//! whole record, bit for bit (those functions are one-chunk uses of them).
+//!
 //! The estimate is the crate's one frequency-response type [`FreqResponse`] (from `lti`),
 //! with its [`Coherence`] filled in.
 //!
@@ -35,11 +40,13 @@
 //! MIMO model to output `i` is the *multiple* coherence [`Coherence::multiple`],
 //! `S_yu[i] S_uu^{-1} S_yu[i]^H / S_yy[i][i]`, which is 1 for noise-free linear data.
 
+mod stream;
 mod welch;
 
 use crate::lti::{Coherence, FreqResponse};
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
+pub use stream::{H1Accumulator, H1RecordAccumulator, WelchAccumulator};
 use welch::{Engine, validate};
 
 /// Errors of the `frf` module.
@@ -162,19 +169,11 @@ pub struct Csd {
 /// [`FrfError::Rate`], [`FrfError::NonFinite`], [`FrfError::Config`] (nperseg < 2, overlap
 /// >= nperseg, nperseg above the record length).
 pub fn welch(x: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Result<Psd, FrfError> {
-    let n = validate(&[("signal", 0, x)], rate_hz, cfg)?;
-    let mut e = Engine::new(n, 1, cfg);
-    let acc = e.cross_spectra(&[x], &[(0, 0)]);
-    let density = acc[0]
-        .iter()
-        .enumerate()
-        .map(|(k, v)| v.re * e.density_scale(k, rate_hz) / e.nseg as f64)
-        .collect();
-    Ok(Psd {
-        freq_hz: e.freq_hz(rate_hz),
-        density,
-        segments: e.nseg,
-    })
+    validate(&[("signal", 0, x)], rate_hz, cfg)?;
+    let mut a = WelchAccumulator::new(1, vec![(0, 0)], cfg)?;
+    a.stream.push(&[x]);
+    let mut psd = a.finish_psd(rate_hz)?;
+    Ok(psd.swap_remove(0))
 }
 
 /// One-sided cross spectral density `P_xy = E[conj(X) Y]` (as `scipy.signal.csd(x, y, ...)`).
@@ -182,19 +181,11 @@ pub fn welch(x: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Result<Psd, FrfError
 /// # Errors
 /// As [`welch`], plus [`FrfError::Length`] when `x` and `y` differ in length.
 pub fn csd(x: &[f64], y: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Result<Csd, FrfError> {
-    let n = validate(&[("x", 0, x), ("y", 0, y)], rate_hz, cfg)?;
-    let mut e = Engine::new(n, 2, cfg);
-    let acc = e.cross_spectra(&[x, y], &[(0, 1)]);
-    let density = acc[0]
-        .iter()
-        .enumerate()
-        .map(|(k, v)| v * (e.density_scale(k, rate_hz) / e.nseg as f64))
-        .collect();
-    Ok(Csd {
-        freq_hz: e.freq_hz(rate_hz),
-        density,
-        segments: e.nseg,
-    })
+    validate(&[("x", 0, x), ("y", 0, y)], rate_hz, cfg)?;
+    let mut a = WelchAccumulator::new(2, vec![(0, 1)], cfg)?;
+    a.stream.push(&[x, y]);
+    let mut csd = a.finish_csd(rate_hz)?;
+    Ok(csd.swap_remove(0))
 }
 
 /// Ordinary coherence `|P_xy|^2 / (P_xx P_yy)` (as `scipy.signal.coherence`); NaN where
@@ -206,8 +197,7 @@ pub fn coherence(x: &[f64], y: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Resul
     let frf = h1(&[x], &[y], rate_hz, cfg).or_else(|e| match e {
         // A dead x has an undefined coherence everywhere, not an error of the caller.
         FrfError::DeadInput(_) | FrfError::DependentInputs(_) => {
-            let n = x.len();
-            let e = Engine::new(n, 1, cfg);
+            let e = Engine::new(1, cfg);
             let nan = Complex64::new(f64::NAN, f64::NAN);
             Ok(FreqResponse {
                 freq_hz: e.freq_hz(rate_hz),
@@ -216,7 +206,7 @@ pub fn coherence(x: &[f64], y: &[f64], rate_hz: f64, cfg: &WelchConfig) -> Resul
                     ordinary: vec![DMatrix::from_element(1, 1, f64::NAN); e.nfreq],
                     multiple: vec![DVector::from_element(1, f64::NAN); e.nfreq],
                     singular_bins: (0..e.nfreq).collect(),
-                    segments: e.nseg,
+                    segments: e.segments_of(x.len()),
                 }),
             })
         }
@@ -267,139 +257,17 @@ pub fn h1(
     if outputs.is_empty() {
         return Err(FrfError::NoChannels("output"));
     }
-    let m = inputs.len();
-    let p = outputs.len();
     let named: Vec<(&str, usize, &[f64])> = inputs
         .iter()
         .enumerate()
         .map(|(j, x)| ("input", j, *x))
         .chain(outputs.iter().enumerate().map(|(i, x)| ("output", i, *x)))
         .collect();
-    let n = validate(&named, rate_hz, cfg)?;
+    validate(&named, rate_hz, cfg)?;
+    let mut a = H1Accumulator::new(inputs.len(), outputs.len(), cfg)?;
     let all: Vec<&[f64]> = inputs.iter().chain(outputs.iter()).copied().collect();
-    let mut e = Engine::new(n, m + p, cfg);
-    let nf = e.nfreq;
-    let zero = Complex64::new(0.0, 0.0);
-    // One pass over the data for every spectrum: input pairs (j, l >= j), output-input
-    // pairs, output autos. Channel indices: inputs 0..m, outputs m..m+p.
-    let mut pairs = Vec::with_capacity(m * (m + 1) / 2 + p * (m + 1));
-    for j in 0..m {
-        for l in j..m {
-            pairs.push((j, l));
-        }
-    }
-    for i in 0..p {
-        for j in 0..m {
-            pairs.push((j, m + i));
-        }
-        pairs.push((m + i, m + i));
-    }
-    let mut sums = e.cross_spectra(&all, &pairs).into_iter();
-    // guu[j][l] for l >= j holds sum conj(U_j) U_l = conj(S_uu[j][l]).
-    let mut guu: Vec<Vec<Vec<Complex64>>> = vec![vec![Vec::new(); m]; m];
-    for j in 0..m {
-        for l in j..m {
-            guu[j][l] = sums.next().unwrap_or_default();
-        }
-    }
-    // gyu[i][j] holds sum conj(U_j) Y_i = S_yu[i][j]; gyy[i] sum |Y_i|^2.
-    let mut gyu = vec![Vec::with_capacity(m); p];
-    let mut gyy = Vec::with_capacity(p);
-    for row in gyu.iter_mut() {
-        for _ in 0..m {
-            row.push(sums.next().unwrap_or_default());
-        }
-        let auto: Vec<f64> = sums
-            .next()
-            .unwrap_or_default()
-            .iter()
-            .map(|c| c.re)
-            .collect();
-        gyy.push(auto);
-    }
-    for (j, row) in guu.iter().enumerate() {
-        if row[j].iter().all(|c| c.re == 0.0) {
-            return Err(FrfError::DeadInput(j));
-        }
-    }
-    let mut h = vec![DMatrix::from_element(p, m, zero); nf];
-    let mut coh = vec![DMatrix::from_element(p, m, 0.0); nf];
-    let mut mcoh = vec![DVector::from_element(p, 0.0); nf];
-    let mut singular_bins = Vec::new();
-    let mut g = vec![zero; m * m];
-    let mut x = vec![zero; m * p];
-    let mut d = vec![0.0; m];
-    for k in 0..nf {
-        for i in 0..p {
-            for j in 0..m {
-                let num = gyu[i][j][k].norm_sqr();
-                let den = guu[j][j][k].re * gyy[i][k];
-                coh[k][(i, j)] = if den > 0.0 { num / den } else { f64::NAN };
-            }
-        }
-        // Normalized input matrix G = D^-1/2 S_uu D^-1/2 (unit diagonal), row-major.
-        for j in 0..m {
-            d[j] = guu[j][j][k].re.sqrt();
-        }
-        let ok = d.iter().all(|&v| v > 0.0) && {
-            for j in 0..m {
-                for l in 0..m {
-                    // S_uu[j][l] = E[U_j conj(U_l)] = conj(guu[j][l]) for l >= j.
-                    let v = if l >= j {
-                        guu[j][l][k].conj()
-                    } else {
-                        guu[l][j][k]
-                    };
-                    g[j * m + l] = v / (d[j] * d[l]);
-                }
-            }
-            cholesky_in_place(&mut g, m)
-        };
-        if !ok {
-            singular_bins.push(k);
-            for i in 0..p {
-                for j in 0..m {
-                    h[k][(i, j)] = Complex64::new(f64::NAN, f64::NAN);
-                }
-                mcoh[k][i] = f64::NAN;
-            }
-            continue;
-        }
-        // Solve G X = R^H with R = S_yu D^-1/2 scaled: X[:, i] = G^-1 (D^-1/2 S_yu[i]^H).
-        for i in 0..p {
-            for j in 0..m {
-                x[j * p + i] = gyu[i][j][k].conj() / d[j];
-            }
-        }
-        cholesky_solve(&g, m, &mut x, p);
-        for i in 0..p {
-            let mut fit = 0.0;
-            for j in 0..m {
-                // H = S_yu S_uu^-1 = (D^-1/2 X)^H.
-                let hij = (x[j * p + i] / d[j]).conj();
-                h[k][(i, j)] = hij;
-                fit += (hij * gyu[i][j][k].conj()).re;
-            }
-            mcoh[k][i] = if gyy[i][k] > 0.0 {
-                fit / gyy[i][k]
-            } else {
-                f64::NAN
-            };
-        }
-    }
-    if singular_bins.len() == nf {
-        return Err(FrfError::DependentInputs(nf));
-    }
-    Ok(FreqResponse {
-        freq_hz: e.freq_hz(rate_hz),
-        h,
-        coherence: Some(Coherence {
-            ordinary: coh,
-            multiple: mcoh,
-            singular_bins,
-            segments: e.nseg,
-        }),
-    })
+    a.stream.push(&all);
+    a.finish(rate_hz)
 }
 
 /// Threshold on the smallest squared pivot of the unit-diagonal input matrix.

@@ -10,7 +10,6 @@ use std::sync::Arc;
 pub(crate) struct Engine {
     pub nperseg: usize,
     pub step: usize,
-    pub nseg: usize,
     pub nfreq: usize,
     detrend_mean: bool,
     window: Vec<f64>,
@@ -29,6 +28,35 @@ pub(crate) struct Engine {
 const BATCH: usize = 8;
 /// Frequency bins per block of the accumulation loop (keeps the block in cache).
 const CHUNK: usize = 128;
+
+/// Check the segmenting parameters: `nperseg >= 2`, `noverlap < nperseg`.
+pub(crate) fn check_config(cfg: &WelchConfig) -> Result<(), FrfError> {
+    if cfg.nperseg < 2 {
+        return Err(FrfError::Config {
+            name: "nperseg",
+            value: cfg.nperseg,
+            rule: "must be at least 2".into(),
+        });
+    }
+    let noverlap = cfg.noverlap();
+    if noverlap >= cfg.nperseg {
+        return Err(FrfError::Config {
+            name: "noverlap",
+            value: noverlap,
+            rule: format!("must be below nperseg = {}", cfg.nperseg),
+        });
+    }
+    Ok(())
+}
+
+/// The error of a record of `n` samples shorter than one segment.
+pub(crate) fn too_short(cfg: &WelchConfig, n: usize) -> FrfError {
+    FrfError::Config {
+        name: "nperseg",
+        value: cfg.nperseg,
+        rule: format!("must not exceed the number of samples, {n}"),
+    }
+}
 
 pub(crate) fn validate(
     channels: &[(&str, usize, &[f64])],
@@ -55,37 +83,18 @@ pub(crate) fn validate(
             });
         }
     }
-    if cfg.nperseg < 2 {
-        return Err(FrfError::Config {
-            name: "nperseg",
-            value: cfg.nperseg,
-            rule: "must be at least 2".into(),
-        });
-    }
-    let noverlap = cfg.noverlap();
-    if noverlap >= cfg.nperseg {
-        return Err(FrfError::Config {
-            name: "noverlap",
-            value: noverlap,
-            rule: format!("must be below nperseg = {}", cfg.nperseg),
-        });
-    }
+    check_config(cfg)?;
     if n < cfg.nperseg {
-        return Err(FrfError::Config {
-            name: "nperseg",
-            value: cfg.nperseg,
-            rule: format!("must not exceed the number of samples, {n}"),
-        });
+        return Err(too_short(cfg, n));
     }
     Ok(n)
 }
 
 impl Engine {
-    pub fn new(n: usize, nchannels: usize, cfg: &WelchConfig) -> Self {
+    pub fn new(nchannels: usize, cfg: &WelchConfig) -> Self {
         let nfreq = cfg.nperseg / 2 + 1;
         let nperseg = cfg.nperseg;
         let step = nperseg - cfg.noverlap();
-        let nseg = (n - cfg.noverlap()) / step;
         let mut planner = RealFftPlanner::<f64>::new();
         let r2c = planner.plan_fft_forward(nperseg);
         let inbuf = r2c.make_input_vec();
@@ -94,7 +103,6 @@ impl Engine {
         Self {
             nperseg,
             step,
-            nseg,
             nfreq,
             detrend_mean: cfg.detrend_mean,
             window: hann(nperseg),
@@ -104,6 +112,15 @@ impl Engine {
             inbuf,
             scratch,
             spec,
+        }
+    }
+
+    /// Segments of `n` samples: `floor((n - noverlap) / step)` (0 below `nperseg`).
+    pub fn segments_of(&self, n: usize) -> usize {
+        if n < self.nperseg {
+            0
+        } else {
+            (n - self.nperseg) / self.step + 1
         }
     }
 
@@ -120,12 +137,12 @@ impl Engine {
         if k == 0 || nyquist { base } else { 2.0 * base }
     }
 
-    /// Transform segment `s` of every channel into batch slot `slot`.
-    fn transform(&mut self, s: usize, slot: usize, channels: &[&[f64]]) {
-        let start = s * self.step;
+    /// Transform one segment (`segs[c]`, `nperseg` samples of channel `c`) of every channel
+    /// into batch slot `slot`.
+    fn transform(&mut self, slot: usize, segs: &[Vec<f64>]) {
         let nf = self.nfreq;
-        for (c, x) in channels.iter().enumerate() {
-            let seg = &x[start..start + self.nperseg];
+        for (c, seg) in segs.iter().enumerate() {
+            let seg = &seg[..self.nperseg];
             let mean = if self.detrend_mean {
                 seg.iter().sum::<f64>() / self.nperseg as f64
             } else {
@@ -150,65 +167,164 @@ impl Engine {
         }
     }
 
-    /// Sums over all segments of `conj(X_a[k]) X_b[k]` for each pair `(a, b)` of channel
-    /// indices (scipy's `csd(a, b)` convention; `a == b` gives the auto spectrum with a
-    /// zero imaginary part). Unscaled: multiply by [`Engine::density_scale`] / `nseg`.
-    pub fn cross_spectra(
-        &mut self,
-        channels: &[&[f64]],
+    /// Add `conj(X_a[k]) X_b[k]` of the first `count` batch slots to the sums of each pair
+    /// `(a, b)` of channel indices (scipy's `csd(a, b)` convention; `a == b` gives the auto
+    /// spectrum with a zero imaginary part), slot by slot in segment order. Unscaled:
+    /// multiply by [`Engine::density_scale`] / segments.
+    fn accumulate(
+        &self,
+        count: usize,
         pairs: &[(usize, usize)],
-    ) -> Vec<Vec<Complex64>> {
+        acc_re: &mut [f64],
+        acc_im: &mut [f64],
+    ) {
         let nf = self.nfreq;
-        let mut acc_re = vec![0.0; pairs.len() * nf];
-        let mut acc_im = vec![0.0; pairs.len() * nf];
-        let mut s0 = 0;
-        while s0 < self.nseg {
-            let count = BATCH.min(self.nseg - s0);
-            for slot in 0..count {
-                self.transform(s0 + slot, slot, channels);
-            }
-            for k0 in (0..nf).step_by(CHUNK) {
-                let k1 = (k0 + CHUNK).min(nf);
-                for (q, &(a, b)) in pairs.iter().enumerate() {
-                    let sr = &mut acc_re[q * nf + k0..q * nf + k1];
-                    let si = &mut acc_im[q * nf + k0..q * nf + k1];
-                    for slot in 0..count {
-                        let oa = (a * BATCH + slot) * nf;
-                        let ob = (b * BATCH + slot) * nf;
-                        let ar = &self.re[oa + k0..oa + k1];
-                        let ai = &self.im[oa + k0..oa + k1];
-                        let br = &self.re[ob + k0..ob + k1];
-                        let bi = &self.im[ob + k0..ob + k1];
-                        for (((((r, i), &xr), &xi), &yr), &yi) in sr
-                            .iter_mut()
-                            .zip(si.iter_mut())
-                            .zip(ar)
-                            .zip(ai)
-                            .zip(br)
-                            .zip(bi)
-                        {
-                            *r += xr * yr + xi * yi;
-                            *i += xr * yi - xi * yr;
-                        }
+        for k0 in (0..nf).step_by(CHUNK) {
+            let k1 = (k0 + CHUNK).min(nf);
+            for (q, &(a, b)) in pairs.iter().enumerate() {
+                let sr = &mut acc_re[q * nf + k0..q * nf + k1];
+                let si = &mut acc_im[q * nf + k0..q * nf + k1];
+                for slot in 0..count {
+                    let oa = (a * BATCH + slot) * nf;
+                    let ob = (b * BATCH + slot) * nf;
+                    let ar = &self.re[oa + k0..oa + k1];
+                    let ai = &self.im[oa + k0..oa + k1];
+                    let br = &self.re[ob + k0..ob + k1];
+                    let bi = &self.im[ob + k0..ob + k1];
+                    for (((((r, i), &xr), &xi), &yr), &yi) in sr
+                        .iter_mut()
+                        .zip(si.iter_mut())
+                        .zip(ar)
+                        .zip(ai)
+                        .zip(br)
+                        .zip(bi)
+                    {
+                        *r += xr * yr + xi * yi;
+                        *i += xr * yi - xi * yr;
                     }
                 }
             }
-            s0 += count;
         }
-        (0..pairs.len())
-            .map(|q| {
-                acc_re[q * nf..(q + 1) * nf]
-                    .iter()
-                    .zip(&acc_im[q * nf..(q + 1) * nf])
-                    .map(|(&r, &i)| Complex64::new(r, i))
-                    .collect()
-            })
-            .collect()
     }
 
     pub fn freq_hz(&self, rate_hz: f64) -> Vec<f64> {
         (0..self.nfreq)
             .map(|k| k as f64 * rate_hz / self.nperseg as f64)
+            .collect()
+    }
+}
+
+/// The streaming core of every Welch estimate: a buffer of one segment per channel (the
+/// samples since the current segment's start, at most `nperseg`), a batch of transformed
+/// segments and the unscaled pair sums. A segment is transformed as soon as its last sample
+/// arrives and its products are added in segment order, so the sums are bit-identical
+/// whatever the chunking of the input. Memory: `channels x nperseg` samples, `channels x
+/// BATCH x nfreq` spectra and `pairs x nfreq` sums, independent of the record length.
+pub(crate) struct Stream {
+    pub engine: Engine,
+    pairs: Vec<(usize, usize)>,
+    ring: Vec<Vec<f64>>,
+    pending: usize,
+    /// Complete segments seen.
+    pub segments: usize,
+    /// Samples seen (per channel).
+    pub samples: usize,
+    acc_re: Vec<f64>,
+    acc_im: Vec<f64>,
+}
+
+impl Stream {
+    /// A stream of `nchannels` channels accumulating `pairs`; `cfg` checked by the caller
+    /// ([`check_config`]).
+    pub fn new(nchannels: usize, pairs: Vec<(usize, usize)>, cfg: &WelchConfig) -> Self {
+        let engine = Engine::new(nchannels, cfg);
+        let nf = engine.nfreq;
+        let np = cfg.nperseg;
+        Self {
+            ring: (0..nchannels).map(|_| Vec::with_capacity(np)).collect(),
+            acc_re: vec![0.0; pairs.len() * nf],
+            acc_im: vec![0.0; pairs.len() * nf],
+            pairs,
+            engine,
+            pending: 0,
+            segments: 0,
+            samples: 0,
+        }
+    }
+
+    /// Number of channels.
+    pub fn channels(&self) -> usize {
+        self.ring.len()
+    }
+
+    /// Add a chunk: `chunk[c]` the next samples of channel `c`, all of the same length and
+    /// finite (checked by the caller).
+    pub fn push(&mut self, chunk: &[&[f64]]) {
+        let len = chunk.first().map_or(0, |c| c.len());
+        let np = self.engine.nperseg;
+        let mut off = 0;
+        while off < len {
+            let fill = self.ring.first().map_or(0, Vec::len);
+            let take = (np - fill).min(len - off);
+            for (r, x) in self.ring.iter_mut().zip(chunk) {
+                r.extend_from_slice(&x[off..off + take]);
+            }
+            off += take;
+            if fill + take == np {
+                self.segment_complete();
+            }
+        }
+        self.samples += len;
+    }
+
+    /// Add one sample of every channel (`row[c]` of channel `c`, finite).
+    pub fn push_row(&mut self, row: &[f64]) {
+        for (r, &x) in self.ring.iter_mut().zip(row) {
+            r.push(x);
+        }
+        self.samples += 1;
+        if self.ring.first().map_or(0, Vec::len) == self.engine.nperseg {
+            self.segment_complete();
+        }
+    }
+
+    fn segment_complete(&mut self) {
+        self.engine.transform(self.pending, &self.ring);
+        self.pending += 1;
+        self.segments += 1;
+        if self.pending == BATCH {
+            self.flush();
+        }
+        let step = self.engine.step;
+        for r in &mut self.ring {
+            r.drain(..step);
+        }
+    }
+
+    fn flush(&mut self) {
+        if self.pending > 0 {
+            self.engine.accumulate(
+                self.pending,
+                &self.pairs,
+                &mut self.acc_re,
+                &mut self.acc_im,
+            );
+            self.pending = 0;
+        }
+    }
+
+    /// The unscaled sums of every pair (in the order given), after the last chunk.
+    pub fn sums(&mut self) -> Vec<Vec<Complex64>> {
+        self.flush();
+        let nf = self.engine.nfreq;
+        (0..self.pairs.len())
+            .map(|q| {
+                self.acc_re[q * nf..(q + 1) * nf]
+                    .iter()
+                    .zip(&self.acc_im[q * nf..(q + 1) * nf])
+                    .map(|(&r, &i)| Complex64::new(r, i))
+                    .collect()
+            })
             .collect()
     }
 }

@@ -1,6 +1,7 @@
 //! Property tests of invariants (proptest).
 
 mod foundation;
+mod frf_streaming;
 mod lti_norm_scaling;
 mod model_scene;
 mod prioritized;
