@@ -357,18 +357,41 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Record> {
         }
         Ok(())
     })?;
-    d.rate_hz = summary.rate_hz.ok_or_else(|| {
-        Error::input(format!(
-            "dataset {}: no sample rate: give --rate, a `# rate_hz=...` comment (CSV), \"rate_hz\" in the sidecar (NPY), or a time column",
-            path.display()
-        ))
-    })?;
+    d.rate_hz = required_rate(path, &summary)?;
     if !summary.has_time {
         let rate = d.rate_hz;
         d.t = (0..d.len()).map(|k| k as f64 / rate).collect();
     }
     d.fm = summary.has_fm.then_some(fm);
     Ok(d)
+}
+
+/// The sample rate a pass over `path` found, required (as [`read`] requires it).
+///
+/// # Errors
+/// [`Error::Input`] if no sample rate is given.
+pub fn required_rate(path: &Path, summary: &Summary) -> Result<f64> {
+    summary.rate_hz.ok_or_else(|| {
+        Error::input(format!(
+            "dataset {}: no sample rate: give --rate, a `# rate_hz=...` comment (CSV), \"rate_hz\" in the sidecar (NPY), or a time column",
+            path.display()
+        ))
+    })
+}
+
+/// One pass of a streaming estimator over a dataset: every sample to `f` in file order
+/// ([`for_each_sample`], constant memory for CSV and NPY; a MAT-file is read whole), then
+/// the summary and the required sample rate ([`required_rate`]).
+///
+/// # Errors
+/// As [`for_each_sample`] and [`required_rate`].
+pub fn pass(path: &Path, opts: &ReadOptions, f: &mut dyn FnMut(&Sample)) -> Result<(Summary, f64)> {
+    let summary = for_each_sample(path, opts, |s| {
+        f(s);
+        Ok(())
+    })?;
+    let rate = required_rate(path, &summary)?;
+    Ok((summary, rate))
 }
 
 /// Feed in-memory columns (one vector per name, equal lengths) through the same checks as

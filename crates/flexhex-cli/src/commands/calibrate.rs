@@ -13,7 +13,7 @@
 use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
 use crate::progress::Bar;
-use flexhex::scenario::calibrate::{self, MeasuredOptions, Spec};
+use flexhex::scenario::calibrate::{self, MeasuredError, MeasuredOptions, Spec};
 use flexhex_io::calibrate_report::{
     ReportContext, experiment_rows, measured_rows, simulated_source, title, write_report_with,
 };
@@ -189,20 +189,11 @@ pub fn run(args: Args) -> CliResult<()> {
     let bar = Bar::new(args.json);
     let (cal, source, experiment) = match &args.data {
         Some(path) => {
-            let rec = flexhex_io::dataset::read(
-                path,
-                &flexhex_io::dataset::ReadOptions {
-                    rate_hz: args.rate,
-                    map: args.map.clone(),
-                    ..Default::default()
-                },
-            )?;
-            if rec.fm.is_none() {
-                return Err(CliError::input(format!(
-                    "--data {}: calibration needs the motor forces fm1..fm6 (for the validation FRFs)",
-                    path.display()
-                )));
-            }
+            let ro = flexhex_io::dataset::ReadOptions {
+                rate_hz: args.rate,
+                map: args.map.clone(),
+                ..Default::default()
+            };
             let mut opts = MeasuredOptions::for_hexapod(design.clone())
                 .map_err(|e| CliError::input(format!("calibrate: {e}")))?;
             opts.nperseg = spec.nperseg;
@@ -217,9 +208,24 @@ pub fn run(args: Args) -> CliResult<()> {
             if let Some(cs) = &spec.channels {
                 opts.channels = cs.clone();
             }
-            let cal = calibrate::run_measured(&opts, &rec)
-                .map_err(|e| CliError::input(format!("--data {}: {e}", path.display())))?;
-            let rows = measured_rows(&cal, rec.t.len(), rec.rate_hz);
+            // Two streaming passes in constant memory (flexhex::scenario::calibrate).
+            let mut rate = f64::NAN;
+            let cal = calibrate::run_measured_streaming(&opts, |f| {
+                let (summary, r) = flexhex_io::dataset::pass(path, &ro, f)?;
+                if !summary.has_fm {
+                    return Err(CliError::input(format!(
+                        "--data {}: calibration needs the motor forces fm1..fm6 (for the validation FRFs)",
+                        path.display()
+                    )));
+                }
+                rate = r;
+                Ok(r)
+            })
+            .map_err(|e| match e {
+                MeasuredError::Source(e) => e,
+                e => CliError::input(format!("--data {}: {e}", path.display())),
+            })?;
+            let rows = measured_rows(&cal, cal.samples, rate);
             (cal, format!("measured dataset {}", path.display()), rows)
         }
         None => {

@@ -5,7 +5,7 @@
 use crate::error::{CliError, CliResult};
 use flexhex::Matrix6;
 use flexhex::data::quality;
-use flexhex::frf::{WelchConfig, h1_record};
+use flexhex::frf::{H1RecordAccumulator, WelchConfig};
 use flexhex_io::output::write_doc;
 use flexhex_io::plot::{Panel, Series, Style, write_svg};
 use serde_json::json;
@@ -124,15 +124,15 @@ pub fn run(args: Args) -> CliResult<()> {
             )));
         }
     }
-    let d = flexhex_io::dataset::read(
-        &args.data,
-        &flexhex_io::dataset::ReadOptions {
-            rate_hz: args.rate,
-            map: args.map.clone(),
-            ..Default::default()
-        },
-    )?;
-    if d.fm.is_none() {
+    // Two streaming passes (constant memory): quality and length, then the H1.
+    let ro = flexhex_io::dataset::ReadOptions {
+        rate_hz: args.rate,
+        map: args.map.clone(),
+        ..Default::default()
+    };
+    let mut monitor = quality::QualityMonitor::new();
+    let (summary, rate_hz) = flexhex_io::dataset::pass(&args.data, &ro, &mut |s| monitor.push(s))?;
+    if !summary.has_fm {
         return Err(CliError::input(format!(
             "--data {}: needs the motor forces fm1..fm6",
             args.data.display()
@@ -156,16 +156,26 @@ pub fn run(args: Args) -> CliResult<()> {
         .ok_or_else(|| CliError::input("--decoupler: input_transform is singular"))?;
     let bad =
         |e: &dyn std::fmt::Display| CliError::input(format!("--data {}: {e}", args.data.display()));
-    let report = quality::assess(&d);
+    let n = usize::try_from(summary.rows).unwrap_or(usize::MAX);
+    let report = monitor.report();
     let warnings = report.gate(args.allow_clipping).map_err(|e| bad(&e))?;
     let nperseg = match args.nperseg {
         Some(n) => n,
-        None => quality::adaptive_nperseg(d.len(), 4096).map_err(|e| bad(&e))?,
+        None => quality::adaptive_nperseg(n, 4096).map_err(|e| bad(&e))?,
     };
     if nperseg >= 2 {
-        quality::check_averages(d.len(), nperseg).map_err(|e| bad(&e))?;
+        quality::check_averages(n, nperseg).map_err(|e| bad(&e))?;
     }
-    let frf = h1_record(&d, &tu_inv, &ty, &WelchConfig::new(nperseg)).map_err(|e| bad(&e))?;
+    let mut acc =
+        H1RecordAccumulator::new(&tu_inv, &ty, &WelchConfig::new(nperseg)).map_err(|e| bad(&e))?;
+    let mut pushed = Ok(());
+    flexhex_io::dataset::pass(&args.data, &ro, &mut |s| {
+        if pushed.is_ok() {
+            pushed = acc.push_sample(s);
+        }
+    })?;
+    pushed.map_err(|e| bad(&e))?;
+    let frf = acc.finish(rate_hz).map_err(|e| bad(&e))?;
     for w in &warnings {
         eprintln!("warning: {w}");
     }
@@ -208,7 +218,7 @@ pub fn run(args: Args) -> CliResult<()> {
     if let Some(p) = &args.plot {
         let j = args.input - 1;
         let keep: Vec<usize> = (1..frf.freq_hz.len())
-            .filter(|&k| frf.freq_hz[k] <= d.rate_hz / 2.0)
+            .filter(|&k| frf.freq_hz[k] <= rate_hz / 2.0)
             .collect();
         let x: Vec<f64> = keep.iter().map(|&k| frf.freq_hz[k]).collect();
         let series = |f: &dyn Fn(usize, usize) -> f64| -> Vec<Series> {

@@ -22,6 +22,7 @@ mod ingest_csv;
 mod issue12_verbs;
 mod lti_norm_cli;
 mod mat_io;
+mod memory_frf_calibrate;
 mod mvs;
 mod plot_legends;
 mod prioritize;

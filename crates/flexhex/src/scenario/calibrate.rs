@@ -12,7 +12,9 @@
 //!   design, V from the design `Mp`, V from the identified `Mp`) and validates each in a
 //!   separate experiment driving the decoupled inputs `u` with independent noise, estimating the
 //!   6x6 frequency response from `u` to `y = T_y f_b` (H1, coherence).
-//! * [`run_measured`]: the same from a measured [`Record`] (a real user's path). Without
+//! * [`run_measured`]: the same from a measured [`Record`] (a real user's path), and
+//!   [`run_measured_streaming`] from a recording of any length read in two passes in
+//!   constant memory (the same numbers). Without
 //!   separate validation experiments, the decoupled signals are formed from the one record:
 //!   `u = T_u^-1 f_m`, `y = T_y f_b` (the transforms are static, so this is the experiment
 //!   that would have been run with `u` as the excitation; only the excitation's spectrum
@@ -51,7 +53,9 @@ use crate::sim::{
 };
 use nalgebra::{DMatrix, Point3};
 
+mod measured;
 pub mod spec;
+pub use measured::{MeasuredError, run_measured_streaming};
 pub use spec::{Spec, derived_band_hz, is_paper_design};
 
 /// Errors of the calibration pipeline (each names the step that failed).
@@ -669,63 +673,29 @@ fn inverse(tu: &Matrix6) -> Result<Matrix6, CalibrateError> {
 
 /// Calibrate from a measured record (module doc): SPDE on `(acc, fb)`, the three decouplers
 /// from `opts.design`, and their validation from the same record (which needs the motor
-/// forces).
+/// forces). The record's samples go through [`run_measured_streaming`] (the same numbers,
+/// bit for bit).
 ///
 /// # Errors
 /// Any step's error, wrapped in [`CalibrateError`]; a record without motor forces is
 /// [`CalibrateError::Frf`] ([`FrfError::Record`]).
 pub fn run_measured(opts: &MeasuredOptions, rec: &Record) -> Result<Calibration, CalibrateError> {
-    let chans = studied_channel(opts.channel, opts.worst_channel, &opts.channels)?;
-    let design_model = JointSpaceModel::new(&opts.design)?;
-    let design_modes_hz = design_model.modes()?.natural_frequencies_hz;
+    studied_channel(opts.channel, opts.worst_channel, &opts.channels)?;
+    JointSpaceModel::new(&opts.design)?.modes()?;
     rec.validate()
         .map_err(|e| CalibrateError::Frf(FrfError::Record(e)))?;
-    let report = quality::assess(rec);
-    let mut warnings = report.gate(opts.allow_clipping)?;
-    let welch = match opts.nperseg {
-        Some(n) => WelchConfig::new(n),
-        None => WelchConfig::new(quality::adaptive_nperseg(rec.len(), 8192)?),
-    };
-    let welch_averages = quality::check_averages(rec.len(), welch.nperseg)?;
-    let (Identified { spde: est, sp }, mp_standard_error) = identify_with_errors(rec)?;
-    let mp_hat = to_matrix6(&est.x);
-    let mut validations = Vec::new();
-    for (name, tu, ty) in decouplers(&design_model, &mp_hat)? {
-        let frf = h1_record(rec, &inverse(&tu)?, &ty, &welch)?;
-        let (sep, all, rga, coh) = metrics(&frf, opts.band_hz, opts.channel)?;
-        validations.push(Validation {
-            name,
-            input_transform: tu,
-            output_transform: ty,
-            frf,
-            separation_db: sep,
-            separation_all_db: all,
-            rga_number: rga,
-            coherence_band_mean: coh,
-            saturation: None,
-        });
-    }
-    let channel = apply_worst(&mut validations, opts.channel, opts.worst_channel, &chans);
-    warnings.extend(coherence_warnings(&validations, &chans));
-    Ok(Calibration {
-        welch_nperseg: welch.nperseg,
-        welch_averages,
-        quality: Some(report),
-        warnings,
-        mp_standard_error,
-        mp_design: design_model.mp,
-        mp_true: None,
-        mp_relative_error: None,
-        design_relative_error: None,
-        spde: est,
-        sp,
-        samples: rec.len(),
-        saturation: rec.clips,
-        coriolis: None,
-        validations,
-        band_hz: opts.band_hz,
-        channel,
-        channels: chans,
-        design_modes_hz,
+    let mut cal = run_measured_streaming(opts, |f| {
+        let mut k = 0;
+        while let Some(s) = rec.sample(k) {
+            f(&s);
+            k += 1;
+        }
+        Ok::<f64, std::convert::Infallible>(rec.rate_hz)
     })
+    .map_err(|e| match e {
+        MeasuredError::Calibrate(e) => e,
+        MeasuredError::Source(never) => match never {},
+    })?;
+    cal.saturation = rec.clips;
+    Ok(cal)
 }
