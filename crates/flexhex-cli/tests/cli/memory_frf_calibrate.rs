@@ -3,12 +3,18 @@
 //! the H1 sums), so a 1e6-row and a 1e7-row NPY dataset stay within [`BOUND_KB`].
 //!
 //! Peak RSS is the child's maximum resident set size reported by GNU `/usr/bin/time -f %M`
-//! (skipped, with a note, where it is absent). Measured on the 2-core build machine (loaded):
+//! (skipped, with a note, where it is absent). Measured once on the loaded 2-core machine
+//! (the 1e7-row case is `#[ignore]`d: 70 s, a 1.44 GB file):
 //!
-//! | rows | frf | calibrate --data | (before: whole record held) |
-//! | --- | --- | --- | --- |
-//! | 1e6 | see `cargo test ... -- --nocapture` | | 266 MB / 271 MB |
-//! | 1e7 | | | |
+//! | rows | `frf` | `calibrate --data` |
+//! | --- | --- | --- |
+//! | 1e6 | 25.4-25.7 MB | 52.7 MB |
+//! | 1e7 | 25.5 MB | 51.7 MB |
+//!
+//! Before (the whole record held), on a 1e6-row NPY: 257 MB and 274 MB. What remains is the
+//! Welch state (one segment of 12 channels, a batch of 8 spectra and the 63 + 96 spectral
+//! sums per decoupler: three decouplers in `calibrate` at nperseg 8192, one in `frf` at
+//! 4096), the three 6x6 FRFs of the report and the report itself.
 
 use std::io::Write;
 use std::path::Path;

@@ -1,8 +1,9 @@
 //! Data-quality gates for measured records: clipping, dead channels, a noise estimate, and
 //! the Welch segment length a record supports.
 //!
-//! A [`QualityMonitor`] takes the samples one at a time (constant memory, so a streaming
-//! reader can feed it) and gives a [`QualityReport`] per channel:
+//! A [`QualityMonitor`] takes the samples one at a time or in chunks of any size (constant
+//! memory, so a streaming reader can feed it: `flexhex frf` and `calibrate --data` do) and
+//! gives a [`QualityReport`] per channel, the same as [`assess`] of the whole record:
 //!
 //! * **clipping**: samples at the channel's extreme value (its maximum or its minimum) that
 //!   lie in runs of at least two consecutive samples. A converter pinned at full scale
@@ -322,6 +323,7 @@ pub struct QualityMonitor {
     fb: [Channel; 6],
     acc: [Channel; 6],
     has_fm: bool,
+    rows: usize,
 }
 
 impl QualityMonitor {
@@ -332,6 +334,7 @@ impl QualityMonitor {
 
     /// Add one sample (motor forces only if present).
     pub fn push(&mut self, s: &Sample) {
+        self.rows += 1;
         if let Some(fm) = &s.fm {
             self.has_fm = true;
             for (c, x) in self.fm.iter_mut().zip(fm) {
@@ -344,6 +347,19 @@ impl QualityMonitor {
         for (c, x) in self.acc.iter_mut().zip(&s.acc) {
             c.push(*x);
         }
+    }
+
+    /// Add a chunk of consecutive samples (any length; the same as [`QualityMonitor::push`]
+    /// of each in order).
+    pub fn push_all(&mut self, samples: &[Sample]) {
+        for s in samples {
+            self.push(s);
+        }
+    }
+
+    /// Samples seen (the record length so far).
+    pub fn samples(&self) -> usize {
+        self.rows
     }
 
     /// The report of every channel seen.

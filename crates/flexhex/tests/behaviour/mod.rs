@@ -4,6 +4,7 @@ mod analysis_stroke;
 mod analysis_stroke_pi_uvw;
 mod control_design;
 mod control_realtime;
+mod data_quality_streaming;
 mod frf_recovers_known_lti;
 mod identify_errors;
 mod identify_monte_carlo_thread_independence;
