@@ -174,7 +174,14 @@ pub fn run(args: Args) -> CliResult<()> {
             pushed = acc.push_sample(s);
         }
     })?;
-    pushed.map_err(|e| bad(&e))?;
+    // The record is finite (checked on reading): a non-finite channel is the decoupler's.
+    pushed.map_err(|e| match (&e, &args.decoupler) {
+        (flexhex::frf::FrfError::NonFinite { .. }, Some(p)) => CliError::input(format!(
+            "--decoupler {}: the decoupled {e}: the transforms overflow the (finite) data",
+            p.display()
+        )),
+        _ => bad(&e),
+    })?;
     let frf = acc.finish(rate_hz).map_err(|e| bad(&e))?;
     for w in &warnings {
         eprintln!("warning: {w}");

@@ -73,12 +73,17 @@ fn check(file: &str) {
     assert!((f(&by["design_similarity"][ch - 1]) - dv).abs() < 1e-12);
 }
 
-// Not met yet: with the default rules (rate 100 kHz, nperseg 8192, band 1028-4363 Hz) the
-// identified-Mp decoupler's worst channel measured 28.0 dB against the design Mp's 23.8 dB
-// (Mp error 3e-5: the identification is fine; the struts' damping b/k = 1e-6 s gives modal
-// damping ~0.002, whose resonances the 12.2 Hz resolution does not resolve).
+// Measured with the default rules (rate 100 kHz, nperseg 4096, 31 averages, band 1373-3876 Hz,
+// modes 915-1723 Hz): identified-V worst channel 34.2 dB, design-V worst 22.1 dB, Mp error
+// 4.6e-5; about 15 s. The exact (noise-free, infinite-record) FRFs of the same decouplers on
+// the true plant give 35.0 and 22.7 dB: the Welch estimate loses about 1 dB to noise and
+// quantization, not to resolution (6.1 Hz with as many averages: 34.1 dB; 4 x the averages:
+// 34.8 dB). The exact figure is limited by the true plant's 3 % strut-stiffness spread (V uses
+// the design K) in the band's stiffness-controlled part. With the payload's centre of mass
+// 45 mm above Dehaeze's top plate (this example before it held his default plate, centred on
+// {M}), the band lay mostly below the true top modes and the exact figure was 29.1 dB (Welch
+// 28.0).
 #[test]
-#[ignore = "issue 12 acceptance not met for Dehaeze's platform: 28.0 dB vs 30 (see comment)"]
 fn issue12_calibrate_dehaeze_general_from_defaults() {
     check("dehaeze_general.toml");
 }

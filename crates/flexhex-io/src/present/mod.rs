@@ -3,9 +3,11 @@
 //! tolerance study (shared by the CLI verbs, `flexhex merge` and the Python package).
 //! Nothing here computes physics.
 
+pub mod calibrate_sweep;
 pub mod chen2001_fig3_2;
 pub mod chen2001_fig3_3;
 pub mod frf_csv;
 pub mod index;
 pub mod mvs;
+pub mod targets;
 pub mod tolerance;

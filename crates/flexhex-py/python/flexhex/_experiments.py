@@ -99,7 +99,7 @@ class Calibration:
         return isinstance(other, Calibration) and self.summary == other.summary and self.html == other.html
 
 
-def calibrate(hexapod=None, seed: int = 1, **options) -> Calibration:
+def calibrate(hexapod=None, seed: int = 1, **options):
     """The calibration pipeline (``flexhex calibrate``): excite -> measure -> identify Mp
     (SPDE, Chen 2001 eq. 3.11) -> decouple (J^T, design V, identified V; Chen & McInroy
     Figs. 2-4) -> validate.
@@ -109,7 +109,23 @@ def calibrate(hexapod=None, seed: int = 1, **options) -> Calibration:
     ``"linear"``), ``samples`` (identification samples at 5 kHz, default 262,144),
     ``nperseg`` (Welch segment of the validation FRFs, default 8192), or ``data`` (a dataset
     path: calibrate from a measurement) with ``rate_hz`` (Hz) if the file lacks it.
+
+    With ``experiments=N`` (``flexhex calibrate --experiments N``): a Monte Carlo of N
+    simulated calibrations, experiment i seeded from ``experiment_rng(seed, i)``; returns the
+    ``sweep.json`` dict (distribution of the separation per decoupler, dB, and of the relative
+    Mp error: mean, std, min, max, p5..p95; each experiment's figures). Options then:
+    ``plant``, ``samples``, ``nperseg``, ``validation_samples`` (default: the CLI's for the
+    hexapod), and ``shard=(k, n)`` (1-based k) to run only that shard and return its partial
+    for :func:`flexhex.merge`.
     """
+    if "experiments" in options:
+        known = {"plant", "samples", "nperseg", "validation_samples", "experiments", "shard"}
+        unknown = set(options) - known
+        if unknown:
+            raise _flexhex.ConfigError(
+                f"calibrate: unknown sweep option(s) {sorted(unknown)}; known: {sorted(known)}")
+        shard = options.pop("shard", None)
+        return _flexhex._calibrate_sweep(hexapod, seed, shard=None if shard is None else tuple(shard), **options)
     known = {"plant", "samples", "nperseg", "data", "rate_hz"}
     unknown = set(options) - known
     if unknown:
@@ -118,13 +134,27 @@ def calibrate(hexapod=None, seed: int = 1, **options) -> Calibration:
     return Calibration(summary=summary, html=html)
 
 
+#: Every target of :func:`reproduce` (those of ``flexhex reproduce list``).
+TARGETS = (
+    "chen2002-decoupling", "chen2001-pointing", "yang2016-modes", "yang2016-fig8", "yang2016-gains",
+    "yang2016-table4", "chen2001-sec5-3", "chen2001-fig3.3", "chen2001-fig3.2", "chen2001-ch4", "isolation",
+)
+
+
 def reproduce(name: str, shard: Optional[Tuple[int, int]] = None, **options) -> Dict[str, Any]:
     """Re-run a figure or table of the papers (``flexhex reproduce NAME --json``) and return its
     JSON document as a dict.
 
-    Targets: ``chen2001-fig3.2`` (LS vs SPDE on the uw Mp, Chen 2001 Fig. 3.2),
-    ``chen2001-fig3.3`` (the 2 x 2 example, Fig. 3.3), ``chen2002-decoupling`` (Chen & McInroy
-    Figs. 2-4). ``options``: ``seed`` and the target's options (e.g. ``experiments``).
+    Targets: every one of ``flexhex reproduce list`` (:data:`TARGETS`): ``chen2001-fig3.2``
+    (LS vs SPDE on the uw Mp, Chen 2001 Fig. 3.2), ``chen2001-fig3.3`` (the 2 x 2 example,
+    Fig. 3.3), ``chen2002-decoupling`` (Chen & McInroy Figs. 2-4), ``chen2001-pointing``
+    (Figs. 2.4-2.5), ``chen2001-ch4`` (Theorems 4.1-4.3), ``chen2001-sec5-3`` (eqs.
+    5.74-5.79), ``isolation``, ``yang2016-modes`` (Yang 2016 Fig. 6), ``yang2016-fig8``
+    (Sec. 5), ``yang2016-gains`` (Sec. 6.3), ``yang2016-table4`` (Table 4). The dict equals
+    the CLI's ``--json`` document (the same flexhex-io serialiser; only wall-clock entries of
+    ``yang2016-fig8`` differ between runs). ``options``: for the Monte Carlo targets ``seed``
+    and the library's options (e.g. ``experiments``); ``seed`` for ``chen2002-decoupling``,
+    ``chen2001-pointing``, ``chen2001-ch4`` and ``isolation``; none for the deterministic others.
     ``shard=(k, n)`` (1-based k) runs only shard k of n of a Monte Carlo target and returns
     its partial; :func:`merge` of all n partials equals the single run exactly.
     """

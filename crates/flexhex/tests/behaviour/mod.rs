@@ -6,6 +6,7 @@ mod control_design;
 mod control_realtime;
 mod data_quality_streaming;
 mod frf_recovers_known_lti;
+mod geometry_errors;
 mod identify_errors;
 mod identify_monte_carlo_thread_independence;
 mod identify_noise_free_recovery;
