@@ -141,7 +141,7 @@ fn frf_and_calibrate_data_peak_memory_of_1e6_rows_is_within_the_bound() {
 
 /// 1e7 rows (a 1.44 GB file, about a minute): run with `-- --ignored`.
 #[test]
-#[ignore]
+#[ignore = "1e7 rows: a 1.44 GB file and about a minute; run with -- --ignored"]
 fn frf_and_calibrate_data_peak_memory_does_not_grow_from_1e6_to_1e7_rows() {
     let Some((f6, c6)) = peaks(1_000_000) else {
         return;
