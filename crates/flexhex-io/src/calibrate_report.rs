@@ -148,6 +148,12 @@ pub fn experiment_rows(o: &flexhex::scenario::calibrate::Options) -> Vec<(String
     ]
 }
 
+/// `v` rounded to 4 significant digits, in short form (`0.1247`, `-0.2`, `1.5`): the source
+/// line is read by people; the exact values are in `summary.json`'s options.
+fn sig4(v: f64) -> String {
+    crate::config::short(format!("{v:.3e}").parse().unwrap_or(v))
+}
+
 /// The `source` line of a simulated calibration (the first line of the CLI's output and of
 /// `summary.json`): the plant, the design, how the true plant departs from it, the seed.
 pub fn simulated_source(o: &flexhex::scenario::calibrate::Options, seed: u64) -> String {
@@ -155,7 +161,10 @@ pub fn simulated_source(o: &flexhex::scenario::calibrate::Options, seed: u64) ->
     let error = match &o.counterweight_removed {
         Some(cw) => format!(
             "a {} kg counterweight at ({}, {}, {}) m in {{P}} removed",
-            cw.mass, cw.position_p.x, cw.position_p.y, cw.position_p.z
+            sig4(cw.mass),
+            sig4(cw.position_p.x),
+            sig4(cw.position_p.y),
+            sig4(cw.position_p.z)
         ),
         None => "no counterweight removed".to_string(),
     };
