@@ -116,7 +116,7 @@ var drag = null;
 cv.addEventListener('pointerdown', function(e){ drag = [e.clientX, e.clientY, yaw, pitch]; cv.setPointerCapture(e.pointerId); });
 cv.addEventListener('pointermove', function(e){ if (!drag) return; yaw = drag[2] + (e.clientX - drag[0])*0.01; pitch = Math.max(-1.5, Math.min(1.5, drag[3] + (e.clientY - drag[1])*0.01)); });
 cv.addEventListener('pointerup', function(){ drag = null; });
-requestAnimationFrame(draw);
+draw(performance.now());
 })();
 "#;
 

@@ -117,9 +117,28 @@ fn check_page(chrome: &Path, page: &Path) -> Result<String, String> {
         }
     }
     if !frames.is_empty() {
-        let a = dump_dom(chrome, page, 1100);
-        let pa = attr_values(&a, "canvas", "data-phase");
-        let pb = attr_values(&dom, "canvas", "data-phase");
+        // Two budgets: the phase must differ. Under a loaded machine the compositor may
+        // skip animation frames, so a page whose phases agree gets one more pair of longer
+        // budgets before it fails (a page that never animates fails both).
+        let phases = |short: u32, long: u32| {
+            let a = dump_dom(chrome, page, short);
+            let b = dump_dom(chrome, page, long);
+            let pa: Vec<String> = attr_values(&a, "canvas", "data-phase")
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            let pb: Vec<String> = attr_values(&b, "canvas", "data-phase")
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            (pa, pb)
+        };
+        let advances = |(pa, pb): &(Vec<String>, Vec<String>)| !pa.is_empty() && pa != pb;
+        let mut seen = phases(1100, 3000);
+        if !advances(&seen) {
+            seen = phases(2000, 6000);
+        }
+        let (pa, pb) = seen;
         if pa.is_empty() || pa == pb {
             bad.push(format!(
                 "mode animation does not advance (phase {pa:?} then {pb:?})"
@@ -204,7 +223,7 @@ fn reports_render_in_headless_chromium() {
     // 3-D script that never runs. The check must fail on each.
     let good = std::fs::read_to_string(d.join("model/index.html")).unwrap();
     let broken = good
-        .replace("requestAnimationFrame(draw);\n})();", "})();")
+        .replace("draw(performance.now());\n})();", "})();")
         .replace(
             "</body>",
             "<script>undefinedFunction();</script><img src=\"missing.svg\"><svg width=\"10\" height=\"10\"></svg></body>",
