@@ -4,7 +4,7 @@
 //!
 //! Peak RSS is the child's maximum resident set size reported by GNU `/usr/bin/time -f %M`
 //! (skipped, with a note, where it is absent). Measured once on the loaded 2-core machine
-//! (the 1e7-row case is `#[ignore]`d: 70 s, a 1.44 GB file):
+//! (the 1e7-row case is ignored: 70 s, a 1.44 GB file):
 //!
 //! | rows | `frf` | `calibrate --data` |
 //! | --- | --- | --- |

@@ -5,7 +5,7 @@
 //! Bound: peak RSS under [`RSS_BOUND_KB`] (64 MB) at every length, and 1e6 samples within
 //! [`RSS_GROWTH_KB`] (8 MB) of 1e5. Measured (2-core machine under load, release build):
 //! `excite` 1e6: 7.6 MB (was 177 MB); `simulate --plant linear` 1e6 rows: 16.6 MB (was
-//! 489 MB). The 1e7 cases are `#[ignore]`d (minutes on 2 cores); run once: see
+//! 489 MB). The 1e7 cases are ignored (minutes on 2 cores); run once: see
 //! `stream_peak_rss_1e7_samples`.
 
 use crate::common;
