@@ -7,11 +7,10 @@
 //! (`||Mp_hat - Mp||_F / ||Mp||_F`): mean, sample standard deviation, min, max and the 5th,
 //! 25th, 50th, 75th and 95th percentiles (linear interpolation, numpy's default).
 //!
-//! Implements [`MonteCarlo`], so `--shard K/N` and `merge` split and join it exactly like the
+//! Implements [`MonteCarlo`](super::shard::MonteCarlo), so `--shard K/N` and `merge` split and join it exactly like the
 //! other studies ([`super::shard`]); `flexhex calibrate --experiments N`.
 
 use super::calibrate::{self, Spec};
-use super::shard::MonteCarlo;
 use super::tolerance::HexapodData;
 use super::{NoProgress, Progress, ScenarioError};
 use crate::geometry::Hexapod;
@@ -313,24 +312,4 @@ pub fn run(o: &Options, progress: &dyn Progress) -> Result<Outcome, ScenarioErro
     summarize(o, run_experiments(o, 0..total, progress)?)
 }
 
-impl MonteCarlo for Options {
-    type Result = ExperimentResult;
-    type Outcome = Outcome;
-    const TARGET: &'static str = TARGET;
-    fn seed(&self) -> u64 {
-        self.seed
-    }
-    fn total(&self) -> Result<usize, ScenarioError> {
-        check(self)
-    }
-    fn run_experiments(
-        &self,
-        range: Range<usize>,
-        progress: &dyn Progress,
-    ) -> Result<Vec<ExperimentResult>, ScenarioError> {
-        run_experiments(self, range, progress)
-    }
-    fn summarize(&self, results: Vec<ExperimentResult>) -> Result<Outcome, ScenarioError> {
-        summarize(self, results)
-    }
-}
+crate::scenario::shard::impl_monte_carlo!(TARGET);

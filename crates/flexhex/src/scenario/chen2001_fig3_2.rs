@@ -44,7 +44,6 @@
 //! conditions in the order of [`Outcome::conditions`]: results do not depend on the thread
 //! count.
 
-use super::shard::MonteCarlo;
 use super::{Progress, ScenarioError};
 use crate::geometry::Hexapod;
 use crate::identify::monte_carlo::{EntryErrorStats, entry_error_stats, run_range};
@@ -721,24 +720,4 @@ pub fn summarize(o: &Options, outcomes: Vec<ExperimentResult>) -> Result<Outcome
     })
 }
 
-impl MonteCarlo for Options {
-    type Result = ExperimentResult;
-    type Outcome = Outcome;
-    const TARGET: &'static str = "chen2001-fig3.2";
-    fn seed(&self) -> u64 {
-        self.seed
-    }
-    fn total(&self) -> Result<usize, ScenarioError> {
-        check(self)
-    }
-    fn run_experiments(
-        &self,
-        range: std::ops::Range<usize>,
-        progress: &dyn Progress,
-    ) -> Result<Vec<ExperimentResult>, ScenarioError> {
-        run_experiments(self, range, progress)
-    }
-    fn summarize(&self, results: Vec<ExperimentResult>) -> Result<Outcome, ScenarioError> {
-        summarize(self, results)
-    }
-}
+crate::scenario::shard::impl_monte_carlo!("chen2001-fig3.2");

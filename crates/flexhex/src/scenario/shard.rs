@@ -218,6 +218,40 @@ pub trait MonteCarlo: Clone + PartialEq + fmt::Debug + Serialize + DeserializeOw
     fn summarize(&self, results: Vec<Self::Result>) -> Result<Self::Outcome, ScenarioError>;
 }
 
+/// `impl MonteCarlo for Options` of a scenario module that defines `Options` (with a `seed`
+/// field), `ExperimentResult`, `Outcome` and the functions `check(&Options) -> Result<usize, _>`
+/// (the number of experiments), `run_experiments(&Options, Range<usize>, &dyn Progress)` and
+/// `summarize(&Options, Vec<ExperimentResult>)`: the one shape every Monte Carlo target has.
+macro_rules! impl_monte_carlo {
+    ($target:expr) => {
+        impl $crate::scenario::shard::MonteCarlo for Options {
+            type Result = ExperimentResult;
+            type Outcome = Outcome;
+            const TARGET: &'static str = $target;
+            fn seed(&self) -> u64 {
+                self.seed
+            }
+            fn total(&self) -> Result<usize, $crate::scenario::ScenarioError> {
+                check(self)
+            }
+            fn run_experiments(
+                &self,
+                range: std::ops::Range<usize>,
+                progress: &dyn $crate::scenario::Progress,
+            ) -> Result<Vec<ExperimentResult>, $crate::scenario::ScenarioError> {
+                run_experiments(self, range, progress)
+            }
+            fn summarize(
+                &self,
+                results: Vec<ExperimentResult>,
+            ) -> Result<Outcome, $crate::scenario::ScenarioError> {
+                summarize(self, results)
+            }
+        }
+    };
+}
+pub(crate) use impl_monte_carlo;
+
 /// The raw results of one shard of a study, with everything [`merge`] needs to check that
 /// the shards belong together.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

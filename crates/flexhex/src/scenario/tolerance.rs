@@ -54,7 +54,6 @@
 //! hexapod is invalid or singular; failures are counted), with linear interpolation between
 //! order statistics (numpy's default): `q`-th percentile at position `q (n - 1) / 100`.
 
-use super::shard::MonteCarlo;
 use super::{Progress, ScenarioError};
 use crate::decouple::{DecoupleOptions, Decoupler, Method, coupling, decouple};
 use crate::geometry::{FlexureJoints, Hexapod, RigidBody, Strut};
@@ -919,24 +918,4 @@ pub fn outputs_at(o: &Options, d: &[f64; N_PARAMETERS]) -> Result<Option<Vec<f64
     Ok(evaluate(&des, o, d))
 }
 
-impl MonteCarlo for Options {
-    type Result = ExperimentResult;
-    type Outcome = Outcome;
-    const TARGET: &'static str = "tolerance";
-    fn seed(&self) -> u64 {
-        self.seed
-    }
-    fn total(&self) -> Result<usize, ScenarioError> {
-        check(self)
-    }
-    fn run_experiments(
-        &self,
-        range: std::ops::Range<usize>,
-        progress: &dyn Progress,
-    ) -> Result<Vec<ExperimentResult>, ScenarioError> {
-        run_experiments(self, range, progress)
-    }
-    fn summarize(&self, results: Vec<ExperimentResult>) -> Result<Outcome, ScenarioError> {
-        summarize(self, results)
-    }
-}
+crate::scenario::shard::impl_monte_carlo!("tolerance");
