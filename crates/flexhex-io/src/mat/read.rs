@@ -5,24 +5,24 @@ use std::io::Read;
 use std::path::Path;
 
 // Data types (miXXX) of the data element tags.
-const MI_INT8: u32 = 1;
-const MI_UINT8: u32 = 2;
-const MI_INT16: u32 = 3;
-const MI_UINT16: u32 = 4;
-const MI_INT32: u32 = 5;
-const MI_UINT32: u32 = 6;
-const MI_SINGLE: u32 = 7;
-const MI_DOUBLE: u32 = 9;
-const MI_INT64: u32 = 12;
-const MI_UINT64: u32 = 13;
-const MI_MATRIX: u32 = 14;
-const MI_COMPRESSED: u32 = 15;
-const MI_UTF8: u32 = 16;
-const MI_UTF16: u32 = 17;
-const MI_UTF32: u32 = 18;
+pub(super) const MI_INT8: u32 = 1;
+pub(super) const MI_UINT8: u32 = 2;
+pub(super) const MI_INT16: u32 = 3;
+pub(super) const MI_UINT16: u32 = 4;
+pub(super) const MI_INT32: u32 = 5;
+pub(super) const MI_UINT32: u32 = 6;
+pub(super) const MI_SINGLE: u32 = 7;
+pub(super) const MI_DOUBLE: u32 = 9;
+pub(super) const MI_INT64: u32 = 12;
+pub(super) const MI_UINT64: u32 = 13;
+pub(super) const MI_MATRIX: u32 = 14;
+pub(super) const MI_COMPRESSED: u32 = 15;
+pub(super) const MI_UTF8: u32 = 16;
+pub(super) const MI_UTF16: u32 = 17;
+pub(super) const MI_UTF32: u32 = 18;
 
 /// Largest expansion of a deflate stream (RFC 1951: a 258-byte match per ~2 bits).
-const DEFLATE_MAX_RATIO: usize = 1032;
+pub(super) const DEFLATE_MAX_RATIO: usize = 1032;
 
 /// Read all variables of a MAT-file, in file order.
 ///
@@ -50,6 +50,8 @@ struct Elem<'a> {
     ty: u32,
     data: &'a [u8],
     at: usize,
+    /// Whether it is in the small-element form (data in the tag's second word).
+    small: bool,
 }
 
 impl<'a> Cur<'a> {
@@ -105,7 +107,12 @@ impl<'a> Cur<'a> {
                 ))
             })?;
             self.pos = (at + 8).min(self.buf.len());
-            return Ok(Elem { ty, data, at });
+            return Ok(Elem {
+                ty,
+                data,
+                at,
+                small: true,
+            });
         }
         let len = self.u32_at(at + 4).ok_or_else(|| {
             MatError::new(format!(
@@ -135,6 +142,7 @@ impl<'a> Cur<'a> {
             ty: first,
             data,
             at,
+            small: false,
         })
     }
 }
@@ -144,6 +152,38 @@ impl<'a> Cur<'a> {
 /// # Errors
 /// As [`read_file`].
 pub fn read_bytes(bytes: &[u8]) -> Result<Vec<(String, Value)>, MatError> {
+    let be = header(bytes)?;
+    let mut cur = Cur {
+        buf: bytes,
+        pos: 128,
+        be,
+        base: 0,
+        inflated: false,
+    };
+    let mut vars = Vec::new();
+    while cur.buf.len().saturating_sub(cur.pos) >= 8 {
+        let where_ = format!("variable {}", vars.len() + 1);
+        let peek = cur.u32_at(cur.pos).unwrap_or(0);
+        let pad = peek != MI_COMPRESSED;
+        let e = cur.elem(&where_, pad)?;
+        let (name, value) = match e.ty {
+            MI_COMPRESSED => inflated(&e, be, &where_)?,
+            MI_MATRIX => matrix(&cur, &e, &where_, 0)?,
+            other => {
+                return Err(MatError::new(format!(
+                    "{where_}: top-level data element at {} has type {other}, expected miMATRIX (14) or miCOMPRESSED (15)",
+                    cur.offset(e.at)
+                )));
+            }
+        };
+        vars.push((name, value));
+    }
+    Ok(vars)
+}
+
+/// Check the 128-byte level-5 header of a file of `bytes.len()` bytes (at least its first
+/// 128 bytes given, or all of a shorter file): the byte order (`true`: big-endian).
+pub(super) fn header(bytes: &[u8]) -> Result<bool, MatError> {
     if bytes.len() < 128 {
         return Err(MatError::new(format!(
             "not a MAT-file: {} bytes, the level-5 header alone is 128",
@@ -181,32 +221,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Vec<(String, Value)>, MatError> {
             "unsupported MAT-file version 0x{version:04x} at file offset 124 (expected 0x0100)"
         )));
     }
-    let mut cur = Cur {
-        buf: bytes,
-        pos: 128,
-        be,
-        base: 0,
-        inflated: false,
-    };
-    let mut vars = Vec::new();
-    while cur.buf.len().saturating_sub(cur.pos) >= 8 {
-        let where_ = format!("variable {}", vars.len() + 1);
-        let peek = cur.u32_at(cur.pos).unwrap_or(0);
-        let pad = peek != MI_COMPRESSED;
-        let e = cur.elem(&where_, pad)?;
-        let (name, value) = match e.ty {
-            MI_COMPRESSED => inflated(&e, be, &where_)?,
-            MI_MATRIX => matrix(&cur, &e, &where_, 0)?,
-            other => {
-                return Err(MatError::new(format!(
-                    "{where_}: top-level data element at {} has type {other}, expected miMATRIX (14) or miCOMPRESSED (15)",
-                    cur.offset(e.at)
-                )));
-            }
-        };
-        vars.push((name, value));
-    }
-    Ok(vars)
+    Ok(be)
 }
 
 /// Decompress a top-level `miCOMPRESSED` element and read the `miMATRIX` inside.
@@ -265,7 +280,14 @@ fn inflated(e: &Elem, be: bool, where_: &str) -> Result<(String, Value), MatErro
     matrix(&cur, &inner, where_, 0)
 }
 
-fn class_name(c: u32) -> &'static str {
+/// The error for an `miMATRIX` in the small-element form (at most 4 bytes: no array fits).
+pub(super) fn small_matrix(path: &str, offset: &str, len: usize) -> MatError {
+    MatError::new(format!(
+        "{path}: miMATRIX element at {offset} is in the small form ({len} bytes): too short for an array"
+    ))
+}
+
+pub(super) fn class_name(c: u32) -> &'static str {
     match c {
         5 => "sparse",
         16 => "function handle",
@@ -285,6 +307,9 @@ fn matrix(outer: &Cur, e: &Elem, path: &str, depth: usize) -> Result<(String, Va
     if e.data.is_empty() {
         // an empty miMATRIX: scipy writes this for an empty placeholder
         return Ok((String::new(), Value::double(vec![0, 0], vec![])));
+    }
+    if e.small {
+        return Err(small_matrix(path, &outer.offset(e.at), e.data.len()));
     }
     let start = e.at + 8;
     let mut cur = Cur {
@@ -575,7 +600,7 @@ fn matrix(outer: &Cur, e: &Elem, path: &str, depth: usize) -> Result<(String, Va
     Ok((name, value))
 }
 
-fn read_u32(b: &[u8], be: bool) -> u32 {
+pub(super) fn read_u32(b: &[u8], be: bool) -> u32 {
     let a = [
         b.first().copied().unwrap_or(0),
         b.get(1).copied().unwrap_or(0),
@@ -589,36 +614,30 @@ fn read_u32(b: &[u8], be: bool) -> u32 {
     }
 }
 
-/// Decode a numeric data element as `f64` values (any storage type).
-fn numbers(cur: &Cur, e: &Elem, path: &str, part: &str) -> Result<Vec<f64>, MatError> {
-    let size = match e.ty {
-        MI_INT8 | MI_UINT8 => 1,
-        MI_INT16 | MI_UINT16 => 2,
-        MI_INT32 | MI_UINT32 | MI_SINGLE => 4,
-        MI_DOUBLE | MI_INT64 | MI_UINT64 => 8,
-        other => {
-            return Err(MatError::new(format!(
-                "{path}: {part} at {} has data type {other}, not a numeric type",
-                cur.offset(e.at)
-            )));
-        }
-    };
-    if e.data.len() % size != 0 {
-        return Err(MatError::new(format!(
-            "{path}: {part} at {} has {} bytes, not a multiple of {size}",
-            cur.offset(e.at),
-            e.data.len()
-        )));
+/// Bytes of one value of the numeric data type `ty` (`miINT8` .. `miUINT64`), `None` for a
+/// type that is not numeric.
+pub(super) fn value_size(ty: u32) -> Option<usize> {
+    match ty {
+        MI_INT8 | MI_UINT8 => Some(1),
+        MI_INT16 | MI_UINT16 => Some(2),
+        MI_INT32 | MI_UINT32 | MI_SINGLE => Some(4),
+        MI_DOUBLE | MI_INT64 | MI_UINT64 => Some(8),
+        _ => None,
     }
-    let be = cur.be;
-    let mut out = Vec::with_capacity(e.data.len() / size);
-    for c in e.data.chunks_exact(size) {
+}
+
+/// Append the values of `data` (whole values of the numeric type `ty`, byte order `be`) to
+/// `out` as `f64`.
+pub(super) fn decode(ty: u32, be: bool, data: &[u8], out: &mut Vec<f64>) {
+    let size = value_size(ty).unwrap_or(8);
+    out.reserve(data.len() / size);
+    for c in data.chunks_exact(size) {
         let mut b = [0u8; 8];
         b[..size].copy_from_slice(c);
         if be {
             b[..size].reverse();
         }
-        let v = match e.ty {
+        let v = match ty {
             MI_INT8 => b[0] as i8 as f64,
             MI_UINT8 => b[0] as f64,
             MI_INT16 => i16::from_le_bytes([b[0], b[1]]) as f64,
@@ -632,34 +651,79 @@ fn numbers(cur: &Cur, e: &Elem, path: &str, part: &str) -> Result<Vec<f64>, MatE
         };
         out.push(v);
     }
+}
+
+/// Check the type and length of numeric data (`part` of `path`, at the place `offset`
+/// names): the size of one value.
+pub(super) fn check_numbers(
+    ty: u32,
+    len: usize,
+    path: &str,
+    part: &str,
+    offset: &dyn Fn() -> String,
+) -> Result<usize, MatError> {
+    let Some(size) = value_size(ty) else {
+        return Err(MatError::new(format!(
+            "{path}: {part} at {} has data type {ty}, not a numeric type",
+            offset()
+        )));
+    };
+    if len % size != 0 {
+        return Err(MatError::new(format!(
+            "{path}: {part} at {} has {len} bytes, not a multiple of {size}",
+            offset()
+        )));
+    }
+    Ok(size)
+}
+
+/// Decode numeric data of type `ty` as `f64` values, after [`check_numbers`].
+pub(super) fn numbers_of(
+    ty: u32,
+    data: &[u8],
+    be: bool,
+    path: &str,
+    part: &str,
+    offset: &dyn Fn() -> String,
+) -> Result<Vec<f64>, MatError> {
+    check_numbers(ty, data.len(), path, part, offset)?;
+    let mut out = Vec::new();
+    decode(ty, be, data, &mut out);
     Ok(out)
 }
 
-/// Decode char data as UTF-16 code units.
-fn chars(cur: &Cur, e: &Elem, path: &str) -> Result<Vec<u16>, MatError> {
-    match e.ty {
-        MI_UINT16 | MI_UTF16 | MI_INT16 => Ok(e
-            .data
+/// Decode a numeric data element as `f64` values (any storage type).
+fn numbers(cur: &Cur, e: &Elem, path: &str, part: &str) -> Result<Vec<f64>, MatError> {
+    numbers_of(e.ty, e.data, cur.be, path, part, &|| cur.offset(e.at))
+}
+
+/// Decode char data of type `ty` as UTF-16 code units.
+pub(super) fn chars_of(
+    ty: u32,
+    data: &[u8],
+    be: bool,
+    path: &str,
+    offset: &dyn Fn() -> String,
+) -> Result<Vec<u16>, MatError> {
+    match ty {
+        MI_UINT16 | MI_UTF16 | MI_INT16 => Ok(data
             .chunks_exact(2)
             .map(|c| {
-                if cur.be {
+                if be {
                     u16::from_be_bytes([c[0], c[1]])
                 } else {
                     u16::from_le_bytes([c[0], c[1]])
                 }
             })
             .collect()),
-        MI_UTF8 | MI_UINT8 | MI_INT8 => {
-            Ok(String::from_utf8_lossy(e.data).encode_utf16().collect())
-        }
-        MI_UTF32 | MI_UINT32 | MI_INT32 => Ok(e
-            .data
+        MI_UTF8 | MI_UINT8 | MI_INT8 => Ok(String::from_utf8_lossy(data).encode_utf16().collect()),
+        MI_UTF32 | MI_UINT32 | MI_INT32 => Ok(data
             .chunks_exact(4)
-            .map(|c| char::from_u32(read_u32(c, cur.be)).unwrap_or('\u{fffd}'))
+            .map(|c| char::from_u32(read_u32(c, be)).unwrap_or('\u{fffd}'))
             .collect::<String>()
             .encode_utf16()
             .collect()),
-        _ => numbers(cur, e, path, "char data").map(|v| {
+        _ => numbers_of(ty, data, be, path, "char data", offset).map(|v| {
             v.into_iter()
                 .map(|x| {
                     if (0.0..65536.0).contains(&x) {
@@ -671,4 +735,9 @@ fn chars(cur: &Cur, e: &Elem, path: &str) -> Result<Vec<u16>, MatError> {
                 .collect()
         }),
     }
+}
+
+/// Decode char data as UTF-16 code units.
+fn chars(cur: &Cur, e: &Elem, path: &str) -> Result<Vec<u16>, MatError> {
+    chars_of(e.ty, e.data, cur.be, path, &|| cur.offset(e.at))
 }

@@ -221,3 +221,12 @@ proptest! {
         check_no_panic(&b);
     }
 }
+
+#[test]
+fn small_form_matrix_at_the_end_of_the_file_is_an_error() {
+    let mut b = SCIPY_V6[..128].to_vec();
+    b.extend_from_slice(&0x0001_000Eu32.to_le_bytes());
+    b.extend_from_slice(&[1, 0, 0, 0]);
+    let e = read_bytes(&b).unwrap_err();
+    assert!(e.msg.contains("small"), "{e}");
+}
