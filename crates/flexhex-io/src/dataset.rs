@@ -327,8 +327,8 @@ pub fn for_each_sample(
     if is_npy(path) {
         read_npy(path, opts, f)
     } else if crate::mat::is_mat(path) {
-        let c = crate::mat::select::columns(path, opts.map.as_deref())?;
-        read_columns(path, c.names, &c.data, opts.rate_hz.or(c.rate_hz), f)
+        let rows = crate::mat::select::open(path, opts.map.as_deref())?;
+        read_columns(path, rows, opts.rate_hz, f)
     } else {
         read_csv(path, opts, f)
     }
@@ -395,23 +395,32 @@ pub fn pass(path: &Path, opts: &ReadOptions, f: &mut dyn FnMut(&Sample)) -> Resu
     Ok((summary, rate))
 }
 
-/// Feed in-memory columns (one vector per name, equal lengths) through the same checks as
-/// a file's rows (the MAT-file reader, [`crate::mat::select`]).
+/// Feed the blocks of rows of a MAT-file ([`crate::mat::select::open`]) through the same
+/// checks as a file's rows; `rate_flag` (`--rate`) overrides the file's rate.
 fn read_columns(
     path: &Path,
-    names: Vec<String>,
-    data: &[Vec<f64>],
-    meta_rate: Option<f64>,
+    mut rows: crate::mat::select::Rows,
+    rate_flag: Option<f64>,
     mut f: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Summary> {
-    let layout = Layout::new(path, names)?;
-    let mut tracker = Tracker::new(path, data.len());
-    for row in 0..data.first().map_or(0, Vec::len) {
-        let values = data
-            .iter()
-            .map(|c| Ok(c.get(row).copied().unwrap_or(f64::NAN)));
-        let s = tracker.fill(&layout, values, &|| format!("row {}", row + 1))?;
-        f(&s)?;
+    let meta_rate = rate_flag.or(rows.rate_hz);
+    let layout = Layout::new(path, rows.names.clone())?;
+    let mut tracker = Tracker::new(path, rows.names.len());
+    let mut block = Vec::new();
+    let mut row = 0u64;
+    loop {
+        let n = rows.next_block(&mut block)?;
+        if n == 0 {
+            break;
+        }
+        for r in 0..n {
+            let values = block
+                .iter()
+                .map(|c| Ok(c.get(r).copied().unwrap_or(f64::NAN)));
+            row += 1;
+            let s = tracker.fill(&layout, values, &|| format!("row {row}"))?;
+            f(&s)?;
+        }
     }
     tracker.finish(&layout, meta_rate)
 }

@@ -44,6 +44,7 @@
 mod json;
 mod read;
 pub mod select;
+mod stream;
 mod write;
 
 pub use json::from_json;

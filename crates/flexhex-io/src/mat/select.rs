@@ -14,7 +14,8 @@
 //!
 //! In layouts 1 and 2 a scalar variable `rate_hz` gives the sample rate.
 
-use super::{Value, read_file};
+use super::stream::Cursor;
+use super::{Value, numel, read_file};
 use crate::error::{Error, Result};
 use std::path::Path;
 
@@ -37,7 +38,8 @@ fn is_channel(name: &str) -> bool {
         || crate::dataset::FM.contains(&name)
 }
 
-/// Read the dataset channels of `path`, through the channel map `map` if given.
+/// Read the dataset channels of `path`, through the channel map `map` if given, holding
+/// the whole file (the reference form of [`open`], which streams).
 ///
 /// # Errors
 /// [`Error::Input`] naming the file, the variable or map entry and what was found.
@@ -45,21 +47,190 @@ pub fn columns(path: &Path, map: Option<&Path>) -> Result<Columns> {
     let file = path.display();
     let vars =
         read_file(path).map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?;
-    let cols = match map {
-        Some(m) => by_map(&vars, m)?,
-        None => by_layout(&vars).map_err(|e| Error::input(format!("dataset {file}: {e}")))?,
+    let plan = plan(path, &vars, map)?;
+    Ok(Columns {
+        data: plan.chans.iter().map(Chan::values).collect(),
+        names: plan.names,
+        rate_hz: plan.rate_hz,
+    })
+}
+
+/// Rows read per block by [`Rows::next_block`].
+pub const BLOCK_ROWS: usize = 8192;
+
+/// The dataset channels of a MAT-file, read in blocks of rows ([`open`]).
+pub struct Rows {
+    /// Column names (`time`, `fb1`, ...).
+    pub names: Vec<String>,
+    /// Sample rate (Hz) found in the file or the map.
+    pub rate_hz: Option<f64>,
+    /// Number of rows (every channel has this many values).
+    pub rows: usize,
+    /// Channels read in the index pass (short arrays): (channel, values).
+    mem: Vec<(usize, Vec<f64>)>,
+    cursors: Vec<Cursor>,
+    done: usize,
+    file: String,
+}
+
+impl Rows {
+    /// The next block of at most [`BLOCK_ROWS`] rows: `out[c]` gets channel `c`'s values
+    /// (cleared first); returns the number of rows, 0 at the end.
+    ///
+    /// # Errors
+    /// [`Error::Input`] when the file cannot be read (it changed since it was indexed).
+    pub fn next_block(&mut self, out: &mut Vec<Vec<f64>>) -> Result<usize> {
+        out.resize_with(self.names.len(), Vec::new);
+        out.iter_mut().for_each(Vec::clear);
+        let n = BLOCK_ROWS.min(self.rows - self.done);
+        if n == 0 {
+            return Ok(0);
+        }
+        for (c, v) in &self.mem {
+            if let (Some(o), Some(src)) = (out.get_mut(*c), v.get(self.done..self.done + n)) {
+                o.extend_from_slice(src);
+            }
+        }
+        for cur in &mut self.cursors {
+            let got = cur
+                .read(n, out)
+                .map_err(|e| Error::input(format!("dataset {}: MAT-file: {e}", self.file)))?;
+            if got != n {
+                return Err(Error::input(format!(
+                    "dataset {}: MAT-file: a channel ended after {} of {} rows",
+                    self.file,
+                    self.done + got,
+                    self.rows
+                )));
+            }
+        }
+        self.done += n;
+        Ok(n)
+    }
+}
+
+/// Open the dataset channels of `path` (through the channel map `map` if given) for
+/// reading in blocks, in memory independent of the record length: an index pass over the
+/// file's structure, then one cursor per channel ([`super::stream`]). The values, the
+/// channels and every error are those of [`columns`].
+///
+/// # Errors
+/// As [`columns`].
+pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
+    let file = path.display();
+    let idx = super::stream::index(path, true)
+        .map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?;
+    let plan = plan(path, &idx.vars, map)?;
+    let rows = plan.chans.first().map_or(0, |c| c.count);
+    let mut mem = Vec::new();
+    let mut cursors: Vec<Cursor> = Vec::new();
+    // strided channels (rows of a k x N matrix) share one cursor per matrix
+    let mut shared: Vec<(*const Value, usize, usize)> = Vec::new(); // (matrix, stride, cursor)
+    let mut pending: Vec<(usize, Chan, super::stream::Loc)> = Vec::new();
+    for (c, ch) in plan.chans.iter().enumerate() {
+        match idx.loc(ch.v) {
+            None => mem.push((c, ch.values())),
+            Some(loc) if ch.stride > 1 => pending.push((c, *ch, loc)),
+            Some(loc) => cursors.push(
+                Cursor::open(
+                    path,
+                    &loc,
+                    ch.start as u64,
+                    1,
+                    ch.count as u64,
+                    vec![(c, 0)],
+                    format!("channel {}", plan.names.get(c).map_or("?", String::as_str)),
+                )
+                .map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?,
+            ),
+        }
+    }
+    type Group<'a> = (Chan<'a>, super::stream::Loc, Vec<(usize, usize)>);
+    let mut groups: Vec<Group> = Vec::new();
+    for (c, ch, loc) in pending {
+        let key = ch.v as *const Value;
+        match shared.iter().find(|(k, s, _)| *k == key && *s == ch.stride) {
+            Some(&(_, _, g)) => {
+                if let Some(gr) = groups.get_mut(g) {
+                    gr.2.push((c, ch.start));
+                }
+            }
+            None => {
+                shared.push((key, ch.stride, groups.len()));
+                groups.push((ch, loc, vec![(c, ch.start)]));
+            }
+        }
+    }
+    for (ch, loc, targets) in groups {
+        cursors.push(
+            Cursor::open(
+                path,
+                &loc,
+                0,
+                ch.stride,
+                ch.count as u64,
+                targets,
+                "a k x N matrix".to_string(),
+            )
+            .map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?,
+        );
+    }
+    Ok(Rows {
+        names: plan.names,
+        rate_hz: plan.rate_hz,
+        rows,
+        mem,
+        cursors,
+        done: 0,
+        file: file.to_string(),
+    })
+}
+
+/// One channel: the values `re[start + k stride]`, `k < count`, of the numeric array `v`.
+#[derive(Clone, Copy)]
+struct Chan<'a> {
+    v: &'a Value,
+    start: usize,
+    stride: usize,
+    count: usize,
+}
+
+impl Chan<'_> {
+    fn values(&self) -> Vec<f64> {
+        match self.v {
+            Value::Num { re, .. } => (0..self.count)
+                .filter_map(|k| re.get(self.start + k * self.stride).copied())
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// Which arrays hold the channels, by layout or map.
+struct Plan<'a> {
+    names: Vec<String>,
+    chans: Vec<Chan<'a>>,
+    rate_hz: Option<f64>,
+}
+
+/// The channels of `vars` (the variables of `path`) and the check that their lengths agree.
+fn plan<'a>(path: &Path, vars: &'a [(String, Value)], map: Option<&Path>) -> Result<Plan<'a>> {
+    let file = path.display();
+    let plan = match map {
+        Some(m) => plan_map(vars, m)?,
+        None => plan_layout(vars).map_err(|e| Error::input(format!("dataset {file}: {e}")))?,
     };
-    let n = cols.data.first().map_or(0, Vec::len);
-    for (name, c) in cols.names.iter().zip(&cols.data) {
-        if c.len() != n {
+    let n = plan.chans.first().map_or(0, |c| c.count);
+    for (name, c) in plan.names.iter().zip(&plan.chans) {
+        if c.count != n {
             return Err(Error::input(format!(
                 "dataset {file}: channel {name} has {} samples, {} has {n}",
-                c.len(),
-                cols.names.first().map_or("?", String::as_str)
+                c.count,
+                plan.names.first().map_or("?", String::as_str)
             )));
         }
     }
-    Ok(cols)
+    Ok(plan)
 }
 
 fn rate_of(v: &Value, what: &str) -> Result<f64, String> {
@@ -72,16 +243,35 @@ fn rate_of(v: &Value, what: &str) -> Result<f64, String> {
     }
 }
 
-fn vector(v: &Value, what: &str) -> Result<Vec<f64>, String> {
-    v.as_vector().map(<[f64]>::to_vec).ok_or_else(|| {
-        format!(
+fn vector<'a>(v: &'a Value, what: &str) -> Result<Chan<'a>, String> {
+    match v {
+        Value::Num { dims, im: None, .. } if dims.iter().filter(|&&d| d != 1).count() <= 1 => {
+            Ok(Chan {
+                v,
+                start: 0,
+                stride: 1,
+                count: numel(dims).unwrap_or(0),
+            })
+        }
+        _ => Err(format!(
             "{what} must be a real numeric vector (1 x N or N x 1), found {}",
             v.describe()
-        )
+        )),
+    }
+}
+
+/// The channels of `vars` by layout 1 or 2 (module doc), with their values.
+#[cfg(test)]
+pub(super) fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
+    let p = plan_layout(vars)?;
+    Ok(Columns {
+        data: p.chans.iter().map(Chan::values).collect(),
+        names: p.names,
+        rate_hz: p.rate_hz,
     })
 }
 
-pub(super) fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
+fn plan_layout(vars: &[(String, Value)]) -> Result<Plan<'_>, String> {
     let get = |n: &str| vars.iter().find(|(k, _)| k == n).map(|(_, v)| v);
     let rate_hz = get("rate_hz")
         .map(|v| rate_of(v, "variable `rate_hz`"))
@@ -122,31 +312,42 @@ pub(super) fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
                     )
                 })?,
         };
-        let Value::Num { dims, re, .. } = &chosen.1 else {
+        let v = &chosen.1;
+        let Value::Num { dims, .. } = v else {
             return Err(format!("variable `{}` is not numeric", chosen.0));
         };
         let (r, c) = (dims[0], dims[1]);
-        let data: Vec<Vec<f64>> = if c == k {
+        let chans: Vec<Chan> = if c == k {
             (0..k)
-                .map(|j| re.get(j * r..(j + 1) * r).unwrap_or_default().to_vec())
+                .map(|j| Chan {
+                    v,
+                    start: j * r,
+                    stride: 1,
+                    count: r,
+                })
                 .collect()
         } else {
             // k x N: one row per channel
             (0..k)
-                .map(|i| (0..c).filter_map(|j| re.get(i + j * r).copied()).collect())
+                .map(|i| Chan {
+                    v,
+                    start: i,
+                    stride: r,
+                    count: c,
+                })
                 .collect()
         };
-        return Ok(Columns {
+        return Ok(Plan {
             names,
-            data,
+            chans,
             rate_hz,
         });
     }
     let mut names = Vec::new();
-    let mut data = Vec::new();
+    let mut chans = Vec::new();
     for (n, v) in vars {
         if is_channel(n) {
-            data.push(vector(v, &format!("variable `{n}`"))?);
+            chans.push(vector(v, &format!("variable `{n}`"))?);
             names.push(n.clone());
         }
     }
@@ -164,22 +365,22 @@ pub(super) fn by_layout(vars: &[(String, Value)]) -> Result<Columns, String> {
             }
         ));
     }
-    Ok(Columns {
+    Ok(Plan {
         names,
-        data,
+        chans,
         rate_hz,
     })
 }
 
-fn by_map(vars: &[(String, Value)], map: &Path) -> Result<Columns> {
+fn plan_map<'a>(vars: &'a [(String, Value)], map: &Path) -> Result<Plan<'a>> {
     let m = map.display();
     let text = std::fs::read_to_string(map)
         .map_err(|e| Error::input(format!("--map {m}: cannot read: {e}")))?;
     let table: toml::Table = toml::from_str(&text)
         .map_err(|e| Error::input(format!("--map {m}: malformed TOML: {e}")))?;
-    let mut out = Columns {
+    let mut out = Plan {
         names: vec![],
-        data: vec![],
+        chans: vec![],
         rate_hz: None,
     };
     for (key, val) in &table {
@@ -192,7 +393,7 @@ fn by_map(vars: &[(String, Value)], map: &Path) -> Result<Columns> {
                 if key == "rate_hz" {
                     out.rate_hz = Some(rate_of(v, &format!("\"{p}\"")).map_err(entry)?);
                 } else {
-                    out.data
+                    out.chans
                         .push(vector(v, &format!("\"{p}\"")).map_err(entry)?);
                     out.names.push(key.clone());
                 }

@@ -230,3 +230,399 @@ fn small_form_matrix_at_the_end_of_the_file_is_an_error() {
     let e = read_bytes(&b).unwrap_err();
     assert!(e.msg.contains("small"), "{e}");
 }
+
+// ---- the streaming reader (stream.rs, select::open) against the whole-file reader ----
+
+/// All rows of `select::open`, as columns.
+fn streamed(path: &std::path::Path, map: Option<&std::path::Path>) -> select::Columns {
+    let mut rows = select::open(path, map).unwrap();
+    let mut data = vec![Vec::new(); rows.names.len()];
+    let mut block = Vec::new();
+    let mut blocks = 0;
+    while rows.next_block(&mut block).unwrap() > 0 {
+        for (d, b) in data.iter_mut().zip(&block) {
+            d.extend_from_slice(b);
+        }
+        blocks += 1;
+    }
+    assert!(blocks >= usize::from(rows.rows > 0));
+    select::Columns {
+        names: rows.names.clone(),
+        data,
+        rate_hz: rows.rate_hz,
+    }
+}
+
+/// Streamed and whole-file channels agree bit for bit.
+fn assert_same(path: &std::path::Path, map: Option<&std::path::Path>) -> select::Columns {
+    let whole = select::columns(path, map).unwrap();
+    let s = streamed(path, map);
+    assert_eq!(s.names, whole.names);
+    assert_eq!(s.rate_hz.map(f64::to_bits), whole.rate_hz.map(f64::to_bits));
+    for ((n, a), b) in s.names.iter().zip(&s.data).zip(&whole.data) {
+        let (a, b): (Vec<u64>, Vec<u64>) = (
+            a.iter().map(|v| v.to_bits()).collect(),
+            b.iter().map(|v| v.to_bits()).collect(),
+        );
+        assert_eq!(a, b, "{}: channel {n}", path.display());
+    }
+    whole
+}
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/mat")
+        .join(name)
+}
+
+#[test]
+fn streamed_channels_equal_the_whole_file_on_the_scipy_and_octave_fixtures() {
+    for f in [
+        "scipy_vars_v6.mat",
+        "scipy_vars_v7.mat",
+        "scipy_matrix_columns.mat",
+        "octave_vars_v7.mat",
+    ] {
+        let c = assert_same(&fixture(f), None);
+        assert_eq!(c.data.len(), 19, "{f}");
+        assert_eq!(c.data[0].len(), 256, "{f}");
+    }
+    for (f, m) in [
+        ("scipy_dspace.mat", "dspace_map.toml"),
+        ("octave_dspace.mat", "octave_dspace_map.toml"),
+    ] {
+        let c = assert_same(&fixture(f), Some(&fixture(m)));
+        assert_eq!(c.data.len(), 19, "{f}");
+    }
+}
+
+/// A small level-5 encoder for the tests: either byte order, compressed or not, every
+/// variable a struct, cell, char or numeric array.
+mod enc {
+    pub fn w32(out: &mut Vec<u8>, x: u32, be: bool) {
+        out.extend_from_slice(&if be { x.to_be_bytes() } else { x.to_le_bytes() });
+    }
+    pub fn el(ty: u32, data: &[u8], be: bool) -> Vec<u8> {
+        let mut o = Vec::new();
+        w32(&mut o, ty, be);
+        w32(&mut o, data.len() as u32, be);
+        o.extend_from_slice(data);
+        while o.len() % 8 != 0 {
+            o.push(0);
+        }
+        o
+    }
+    pub fn mat(name: &str, class: u32, dims: &[usize], body: &[u8], be: bool) -> Vec<u8> {
+        let mut f = Vec::new();
+        w32(&mut f, class, be);
+        w32(&mut f, 0, be);
+        let mut d = Vec::new();
+        for &x in dims {
+            w32(&mut d, x as u32, be);
+        }
+        let mut c = el(6, &f, be);
+        c.extend(el(5, &d, be));
+        c.extend(el(1, name.as_bytes(), be));
+        c.extend_from_slice(body);
+        el(14, &c, be)
+    }
+    /// Values stored as `ty` (9 double, 7 single, 3 int16).
+    pub fn num(name: &str, dims: &[usize], v: &[f64], ty: u32, be: bool) -> Vec<u8> {
+        let mut b = Vec::new();
+        for &x in v {
+            match ty {
+                7 => b.extend(if be {
+                    (x as f32).to_be_bytes()
+                } else {
+                    (x as f32).to_le_bytes()
+                }),
+                3 => b.extend(if be {
+                    (x as i16).to_be_bytes()
+                } else {
+                    (x as i16).to_le_bytes()
+                }),
+                _ => b.extend(if be { x.to_be_bytes() } else { x.to_le_bytes() }),
+            }
+        }
+        let class = match ty {
+            7 => 7,
+            3 => 10,
+            _ => 6,
+        };
+        mat(name, class, dims, &el(ty, &b, be), be)
+    }
+    pub fn chars(name: &str, s: &str, be: bool) -> Vec<u8> {
+        let u: Vec<u16> = s.encode_utf16().collect();
+        let mut b = Vec::new();
+        for x in &u {
+            b.extend(if be { x.to_be_bytes() } else { x.to_le_bytes() });
+        }
+        mat(name, 4, &[1, u.len()], &el(4, &b, be), be)
+    }
+    pub fn cell(name: &str, items: &[Vec<u8>], be: bool) -> Vec<u8> {
+        mat(name, 1, &[1, items.len()], &items.concat(), be)
+    }
+    pub fn strukt(name: &str, n: usize, fields: &[&str], elems: &[Vec<u8>], be: bool) -> Vec<u8> {
+        let mut len = Vec::new();
+        w32(&mut len, 32, be);
+        let mut names = Vec::new();
+        for f in fields {
+            let mut b = f.as_bytes().to_vec();
+            b.resize(32, 0);
+            names.extend(b);
+        }
+        let mut body = el(5, &len, be);
+        body.extend(el(1, &names, be));
+        body.extend(elems.concat());
+        mat(name, 2, &[1, n], &body, be)
+    }
+    pub fn file(vars: &[Vec<u8>], be: bool, compress: bool) -> Vec<u8> {
+        use std::io::Write as _;
+        let mut o = b"MATLAB 5.0 MAT-file, test encoder".to_vec();
+        o.resize(124, b' ');
+        o[116..124].fill(0);
+        o.extend_from_slice(&if be {
+            0x0100u16.to_be_bytes()
+        } else {
+            0x0100u16.to_le_bytes()
+        });
+        o.extend_from_slice(if be { b"MI" } else { b"IM" });
+        for v in vars {
+            if compress {
+                let mut z =
+                    flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+                z.write_all(v).unwrap();
+                let p = z.finish().unwrap();
+                w32(&mut o, 15, be);
+                w32(&mut o, p.len() as u32, be);
+                o.extend(p);
+            } else {
+                o.extend_from_slice(v);
+            }
+        }
+        o
+    }
+}
+
+/// A test signal: channel `c`, row `k` (distinct, non-constant, exactly representable in
+/// int16 and single when `int` is set).
+fn sig(c: usize, k: usize, int: bool) -> f64 {
+    let x = ((k * 7919 + c * 104729) % 2003) as f64 - 1001.0;
+    if int {
+        x
+    } else {
+        x * 1.000_000_123 + c as f64 / 3.0
+    }
+}
+
+const NAMES: [&str; 19] = [
+    "time", "fb1", "fb2", "fb3", "fb4", "fb5", "fb6", "acc1", "acc2", "acc3", "acc4", "acc5",
+    "acc6", "fm1", "fm2", "fm3", "fm4", "fm5", "fm6",
+];
+
+/// Generated files of the three layouts in both byte orders, compressed or not, with
+/// double, single and int16 storage and more rows than a block: streamed == whole file ==
+/// the values written.
+#[test]
+fn streamed_channels_equal_the_whole_file_on_generated_files_of_every_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = select::BLOCK_ROWS * 2 + 77;
+    let col = |c: usize, int: bool| -> Vec<f64> {
+        (0..n)
+            .map(|k| {
+                if c == 0 {
+                    k as f64 / 5000.0
+                } else {
+                    sig(c, k, int)
+                }
+            })
+            .collect()
+    };
+    let mut case = 0;
+    for be in [false, true] {
+        for compress in [false, true] {
+            for ty in [9u32, 7, 3] {
+                let int = ty != 9;
+                let stored = |c: usize| -> Vec<f64> {
+                    let v = col(c, int);
+                    if ty == 7 {
+                        v.iter().map(|&x| x as f32 as f64).collect()
+                    } else {
+                        v
+                    }
+                };
+                // time always double (int16 cannot hold it)
+                let t_ty = 9;
+                // layout 1: named variables (column and row vectors alternating)
+                let mut vars: Vec<Vec<u8>> = (0..19)
+                    .map(|c| {
+                        let dims = if c % 2 == 0 { [n, 1] } else { [1, n] };
+                        enc::num(
+                            NAMES[c],
+                            &dims,
+                            &col(c, int),
+                            if c == 0 { t_ty } else { ty },
+                            be,
+                        )
+                    })
+                    .collect();
+                vars.push(enc::num("rate_hz", &[1, 1], &[5000.0], 9, be));
+                let p = dir.path().join(format!("named{case}.mat"));
+                std::fs::write(&p, enc::file(&vars, be, compress)).unwrap();
+                let got = assert_same(&p, None);
+                assert_eq!(got.rate_hz, Some(5000.0));
+                for c in 1..19 {
+                    assert_eq!(got.data[c], stored(c), "named, channel {c}");
+                }
+                // layout 2: `columns` + an N x k (then k x N) matrix, single storage aside
+                for transpose in [false, true] {
+                    let cols: Vec<Vec<f64>> = (0..19).map(|c| col(c, true)).collect();
+                    let mut m = Vec::with_capacity(n * 19);
+                    if transpose {
+                        for k in 0..n {
+                            for c in &cols {
+                                m.push(c[k]);
+                            }
+                        }
+                    } else {
+                        for c in &cols {
+                            m.extend(c);
+                        }
+                    }
+                    let dims = if transpose { [19, n] } else { [n, 19] };
+                    let names: Vec<Vec<u8>> = NAMES.iter().map(|s| enc::chars("", s, be)).collect();
+                    let vars = vec![
+                        enc::cell("columns", &names, be),
+                        enc::num("data", &dims, &m, 9, be),
+                    ];
+                    let p = dir.path().join(format!("matrix{case}_{transpose}.mat"));
+                    std::fs::write(&p, enc::file(&vars, be, compress)).unwrap();
+                    let got = assert_same(&p, None);
+                    assert_eq!(got.data, cols, "matrix {transpose}");
+                }
+                // layout 3: a dSPACE-like struct (exp.X.Data, exp.Y(k).Name/.Data), the
+                // channels split across the elements of a struct array
+                let ys: Vec<Vec<u8>> = (1..19)
+                    .flat_map(|c| {
+                        [
+                            enc::chars("", &format!("Model Root/{}", NAMES[c]), be),
+                            enc::num("", &[1, n], &col(c, int), ty, be),
+                        ]
+                    })
+                    .collect();
+                let x = enc::strukt(
+                    "",
+                    1,
+                    &["Data"],
+                    &[enc::num("", &[1, n], &col(0, int), 9, be)],
+                    be,
+                );
+                let y = enc::strukt("", 18, &["Name", "Data"], &ys, be);
+                let exp = enc::strukt("exp", 1, &["X", "Y"], &[x, y], be);
+                let p = dir.path().join(format!("dspace{case}.mat"));
+                std::fs::write(&p, enc::file(&[exp], be, compress)).unwrap();
+                let mut map = String::from("time = \"exp.X.Data\"\nrate_hz = 5000\n");
+                for (c, name) in NAMES.iter().enumerate().skip(1) {
+                    if c % 3 == 0 {
+                        map.push_str(&format!(
+                            "{name} = \"exp.Y(Name=\\\"Model Root/{name}\\\").Data\"\n"
+                        ));
+                    } else {
+                        map.push_str(&format!("{name} = \"exp.Y({c}).Data\"\n"));
+                    }
+                }
+                let mp = dir.path().join(format!("map{case}.toml"));
+                std::fs::write(&mp, map).unwrap();
+                let got = assert_same(&p, Some(&mp));
+                for (name, d) in got.names.iter().zip(&got.data) {
+                    let c = NAMES.iter().position(|s| s == name).unwrap();
+                    if c > 0 {
+                        assert_eq!(d, &stored(c), "dspace, channel {name}");
+                    }
+                }
+                case += 1;
+            }
+        }
+    }
+}
+
+/// The index pass accepts and refuses exactly what the whole-file reader does, with the
+/// same message, and (reading everything) the same values.
+fn assert_same_verdict(dir: &std::path::Path, bytes: &[u8]) {
+    let p = dir.join("m.mat");
+    std::fs::write(&p, bytes).unwrap();
+    let whole = read_bytes(bytes);
+    let full = stream::index(&p, false).map(|i| i.vars);
+    let deferred = stream::index(&p, true).map(|i| i.vars.len());
+    match (&whole, &full) {
+        (Ok(a), Ok(b)) => {
+            // NaN-safe comparison: the debug form prints the same NaN
+            assert_eq!(format!("{a:?}"), format!("{b:?}"));
+            assert_eq!(deferred, Ok(a.len()));
+        }
+        (Err(a), Err(b)) => {
+            assert_eq!(a, b);
+            assert_eq!(deferred.unwrap_err(), *a);
+        }
+        _ => panic!(
+            "whole {:?} vs streamed {:?}",
+            whole.map(|v| v.len()),
+            full.map(|v| v.len())
+        ),
+    }
+}
+
+#[test]
+fn index_pass_refuses_the_malformed_examples_with_the_whole_file_message() {
+    let dir = tempfile::tempdir().unwrap();
+    for b in [
+        SCIPY_V6.to_vec(),
+        SCIPY_V7.to_vec(),
+        OCTAVE_DSPACE.to_vec(),
+        b"time,fb1\n1,2\n".to_vec(),
+        SCIPY_V6[..SCIPY_V6.len() - 100].to_vec(),
+    ] {
+        assert_same_verdict(dir.path(), &b);
+    }
+    let mut z = SCIPY_V7.to_vec();
+    z[200] ^= 0xff;
+    assert_same_verdict(dir.path(), &z);
+    let mut big = SCIPY_V6.to_vec();
+    big[132..136].copy_from_slice(&u32::MAX.to_le_bytes());
+    assert_same_verdict(dir.path(), &big);
+    let mut small = SCIPY_V6[..128].to_vec();
+    small.extend_from_slice(&0x0001_000Eu32.to_le_bytes());
+    small.extend_from_slice(&[1, 0, 0, 0]);
+    assert_same_verdict(dir.path(), &small);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Byte mutations (as `mutated_fixtures_never_panic`): the index pass gives the
+    /// whole-file reader's verdict, message for message.
+    #[test]
+    fn mutated_fixtures_get_the_same_verdict_streamed(
+        which in 0usize..6,
+        edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..4),
+        cut in proptest::option::of(any::<prop::sample::Index>()),
+    ) {
+        let mut b: Vec<u8> = match which {
+            0 => SCIPY_V6.to_vec(),
+            1 => SCIPY_V7.to_vec(),
+            2 => SCIPY_COLS.to_vec(),
+            3 => OCTAVE_V7.to_vec(),
+            4 => inflate_all(OCTAVE_DSPACE),
+            _ => inflate_all(SCIPY_DSPACE),
+        };
+        for (i, x) in &edits {
+            let k = i.index(b.len());
+            b[k] = *x;
+        }
+        if let Some(c) = cut {
+            b.truncate(c.index(b.len() + 1));
+        }
+        let dir = tempfile::tempdir().unwrap();
+        assert_same_verdict(dir.path(), &b);
+    }
+}
