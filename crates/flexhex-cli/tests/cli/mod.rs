@@ -24,6 +24,7 @@ mod issue12_verbs;
 mod lti_norm_cli;
 mod mat_io;
 mod memory_frf_calibrate;
+mod memory_mat_stream;
 mod mvs;
 mod plot_legends;
 mod prioritize;

@@ -7,10 +7,12 @@
 //!
 //! * an uncompressed (`-v6`) file is walked with one buffered reader, skipping numeric data
 //!   (`seek`); the bounds are the file's length and each element's own length, as there;
-//! * an `miCOMPRESSED` element (`-v7`) is inflated twice: first drained (inflate and
-//!   discard) to check the zlib stream and that it inflates to the length its tag claims,
-//!   the deflate ratio bound applied first, exactly as the whole-file reader checks it
-//!   before parsing; then inflated again and walked, the bounds now the stream's true length.
+//! * an `miCOMPRESSED` element (`-v7`) is inflated once and walked as it inflates, the
+//!   deflate ratio bound checked first; then the rest of the stream is drained (inflate and
+//!   discard), and a corrupt zlib stream or one shorter than its tag claims is reported
+//!   before anything the walk found, as the whole-file reader (which inflates first) orders
+//!   them. Capacities never follow a claimed count beyond 1024 before the elements are read,
+//!   so a stream that claims more than it holds allocates no more than it holds.
 //!
 //! Numeric arrays of more than [`LOAD_MAX`] values keep an empty `re` and a [`Loc`]: where
 //! their data lies (the compressed element, the offset into its inflated stream or the file,
@@ -470,7 +472,7 @@ impl<R: Fwd> Src<'_, R> {
                         ),
                     ));
                 }
-                let mut items = Vec::with_capacity(n);
+                let mut items = Vec::with_capacity(n.min(1024));
                 for k in 0..n {
                     let sub = format!("{path}{{{}}}", k + 1);
                     let ie = self.tag(end, &sub, true)?;
@@ -551,8 +553,8 @@ impl<R: Fwd> Src<'_, R> {
                         ),
                     )
                 })?;
-                let mut elems = Vec::with_capacity(n);
-                let mut row = Vec::with_capacity(nf);
+                let mut elems = Vec::with_capacity(n.min(1024));
+                let mut row = Vec::with_capacity(nf.min(1024));
                 for k in 0..total {
                     let (el, f) = (k / nf.max(1), k % nf.max(1));
                     let sub = if n == 1 {
@@ -728,8 +730,11 @@ fn inflated(
         })
     };
     let clen = e.small.as_ref().map_or(e.len, |d| d.len() as u64);
-    // 1. the checks of the whole-file reader, in its order
-    let mut z = flate2::read::ZlibDecoder::new(open()?);
+    let mut z = Counted {
+        r: flate2::read::ZlibDecoder::new(open()?),
+        n: 0,
+        err: None,
+    };
     let mut tag = [0u8; 8];
     z.read_exact(&mut tag)
         .map_err(|err| bad(format!("cannot inflate the element tag: {err}")))?;
@@ -746,19 +751,18 @@ fn inflated(
             "the inner element claims {len} bytes, more than {bound} ({DEFLATE_MAX_RATIO} x the {clen} compressed bytes)"
         )));
     }
-    let got = io::copy(&mut (&mut z).take(len as u64), &mut io::sink())
-        .map_err(|err| bad(format!("corrupt zlib stream: {err}")))?;
-    if got != len as u64 {
-        return Err(bad(format!(
-            "the inner element claims {len} bytes, the stream inflates to {got}"
-        )));
-    }
-    drop(z);
-    // 2. the walk, over a stream now known to hold 8 + len bytes
+    // The walk, over the stream as it inflates (the tag read again from a replay of its 8
+    // bytes); then the rest drained. A corrupt or short stream is reported before anything
+    // the walk found, as the whole-file reader (which inflates first) reports it.
+    let total = 8 + len as u64;
     let mut src = Src {
-        r: flate2::read::ZlibDecoder::new(open()?),
+        r: Replay {
+            head: tag,
+            at: 0,
+            r: &mut z,
+        },
         pos: 0,
-        len: 8 + len as u64,
+        len: total,
         be,
         base: at,
         inflated: true,
@@ -766,14 +770,81 @@ fn inflated(
         defer: defer && e.small.is_none(),
         locs,
     };
-    let end = src.len;
     let walked = src
-        .tag(end, where_, true)
+        .tag(total, where_, true)
         .and_then(|inner| src.matrix(&inner, where_, 0));
+    if z.err.is_none() && z.n < total {
+        let rest = total - z.n;
+        let _ = io::copy(&mut (&mut z).take(rest), &mut io::sink());
+    }
+    if let Some(err) = &z.err {
+        return Err(bad(format!("corrupt zlib stream: {err}")));
+    }
+    if z.n < total {
+        return Err(bad(format!(
+            "the inner element claims {len} bytes, the stream inflates to {}",
+            z.n - 8
+        )));
+    }
     walked.map_err(|f| match f {
         Fail::Mat(m) => m,
         Fail::Io(err) => bad(format!("cannot inflate: {err}")),
     })
+}
+
+/// A reader that counts the bytes it delivers and keeps the first error's message.
+struct Counted<R> {
+    r: R,
+    n: u64,
+    err: Option<String>,
+}
+
+impl<R: Read> Read for Counted<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        if let Some(e) = &self.err {
+            return Err(io::Error::other(e.clone()));
+        }
+        match self.r.read(buf) {
+            Ok(k) => {
+                self.n += k as u64;
+                Ok(k)
+            }
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => Err(e),
+            Err(e) => {
+                self.err = Some(e.to_string());
+                Err(e)
+            }
+        }
+    }
+}
+
+/// The 8 bytes already read, then the rest of the stream.
+struct Replay<'r, R> {
+    head: [u8; 8],
+    at: usize,
+    r: &'r mut R,
+}
+
+impl<R: Read> Read for Replay<'_, R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        if let Some(h) = self.head.get(self.at..).filter(|h| !h.is_empty()) {
+            let k = h.len().min(buf.len());
+            buf[..k].copy_from_slice(&h[..k]);
+            self.at += k;
+            return Ok(k);
+        }
+        self.r.read(buf)
+    }
+}
+
+impl<R: Read> Fwd for Replay<'_, R> {
+    fn skip(&mut self, n: u64) -> io::Result<()> {
+        let got = io::copy(&mut self.by_ref().take(n), &mut io::sink())?;
+        if got < n {
+            return Err(io::ErrorKind::UnexpectedEof.into());
+        }
+        Ok(())
+    }
 }
 
 /// Reads the values of one located array in blocks, for one channel or for the `stride`

@@ -597,7 +597,11 @@ fn index_pass_refuses_the_malformed_examples_with_the_whole_file_message() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    // 256 cases, or PROPTEST_CASES
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(256),
+        ..ProptestConfig::default()
+    })]
 
     /// Byte mutations (as `mutated_fixtures_never_panic`): the index pass gives the
     /// whole-file reader's verdict, message for message.
@@ -622,6 +626,56 @@ proptest! {
         if let Some(c) = cut {
             b.truncate(c.index(b.len() + 1));
         }
+        let dir = tempfile::tempdir().unwrap();
+        assert_same_verdict(dir.path(), &b);
+    }
+}
+
+/// `v6` (an uncompressed file) with its top-level elements (spans of the unmutated file
+/// `shape`) compressed one by one: valid zlib around whatever the bytes now say.
+fn deflate_spans(shape: &[u8], v6: &[u8]) -> Vec<u8> {
+    use std::io::Write as _;
+    let mut out = v6[..128].to_vec();
+    let mut pos = 128;
+    while pos + 8 <= shape.len() {
+        let len = u32::from_le_bytes(shape[pos + 4..pos + 8].try_into().unwrap()) as usize;
+        let end = (pos + 8 + len.div_ceil(8) * 8).min(v6.len());
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+        z.write_all(&v6[pos..end]).unwrap();
+        let p = z.finish().unwrap();
+        out.extend_from_slice(&15u32.to_le_bytes());
+        out.extend_from_slice(&(p.len() as u32).to_le_bytes());
+        out.extend(p);
+        pos = end;
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(256),
+        ..ProptestConfig::default()
+    })]
+
+    /// Tag words of the inflated fixtures set to extreme values, then each variable
+    /// recompressed (and, half the time, left uncompressed): the index pass gives the
+    /// whole-file reader's verdict and message.
+    #[test]
+    fn mutated_tags_inside_compressed_elements_get_the_same_verdict_streamed(
+        which in 0usize..3,
+        at in any::<prop::sample::Index>(),
+        word in prop_oneof![Just(0u32), Just(u32::MAX), Just(0x7fff_ffff), Just(14), Just(15), Just(0x0004_0005), Just(0x0001_000e), any::<u32>()],
+        compress in any::<bool>(),
+    ) {
+        let shape = match which {
+            0 => inflate_all(SCIPY_COLS),
+            1 => inflate_all(SCIPY_DSPACE),
+            _ => inflate_all(OCTAVE_DSPACE),
+        };
+        let mut b = shape.clone();
+        let k = 128 + (at.index(b.len() - 132) & !3);
+        b[k..k + 4].copy_from_slice(&word.to_le_bytes());
+        let b = if compress { deflate_spans(&shape, &b) } else { b };
         let dir = tempfile::tempdir().unwrap();
         assert_same_verdict(dir.path(), &b);
     }
