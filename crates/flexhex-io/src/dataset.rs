@@ -381,7 +381,7 @@ pub fn required_rate(path: &Path, summary: &Summary) -> Result<f64> {
 }
 
 /// One pass of a streaming estimator over a dataset: every sample to `f` in file order
-/// ([`for_each_sample`], constant memory for CSV and NPY; a MAT-file is read whole), then
+/// ([`for_each_sample`], constant memory for CSV, NPY and MAT), then
 /// the summary and the required sample rate ([`required_rate`]).
 ///
 /// # Errors
@@ -393,6 +393,202 @@ pub fn pass(path: &Path, opts: &ReadOptions, f: &mut dyn FnMut(&Sample)) -> Resu
     })?;
     let rate = required_rate(path, &summary)?;
     Ok((summary, rate))
+}
+
+/// A dataset read by a two-pass estimator (`frf`, `calibrate --data`): call
+/// [`TwoPass::pass`] once per pass, each feeding every sample in file order.
+///
+/// A CSV file is parsed once: the first pass writes the parsed samples (8 bytes per value,
+/// only the channels present) to an anonymous temporary in [`std::env::temp_dir`] (removed
+/// from the directory as soon as it is opened, so nothing is left behind even on a kill),
+/// and later passes read them back, the same `f64` bits in the same order. The temporary is
+/// never larger than the CSV itself: a spill that would outgrow it, or that cannot be
+/// created or written, is dropped and the next pass parses the file again. NPY and
+/// MAT-files, whose second read is a binary read, are read again. Memory stays independent
+/// of the record length (a 256 kB write buffer, one block of rows on reading back).
+#[derive(Debug)]
+pub struct TwoPass {
+    path: PathBuf,
+    opts: ReadOptions,
+    spill: Option<Spill>,
+    first: Option<(Summary, f64)>,
+}
+
+/// The parsed samples of a first pass, on disk.
+#[derive(Debug)]
+struct Spill {
+    w: Option<std::io::BufWriter<File>>,
+    file: Option<File>,
+    /// The directory entry, if it could not be removed when opened (removed on drop).
+    name: Option<PathBuf>,
+    /// (time, motor forces) present: fixed by the first sample.
+    shape: Option<(bool, bool)>,
+    bytes: u64,
+    cap: u64,
+}
+
+impl Spill {
+    fn create(cap: u64) -> Option<Spill> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static COUNT: AtomicU64 = AtomicU64::new(0);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let name = std::env::temp_dir().join(format!(
+            ".flexhex-pass-{}-{nanos}-{}",
+            std::process::id(),
+            COUNT.fetch_add(1, Ordering::Relaxed)
+        ));
+        let f = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&name)
+            .ok()?;
+        let name = std::fs::remove_file(&name).err().map(|_| name);
+        Some(Spill {
+            w: Some(std::io::BufWriter::with_capacity(1 << 18, f)),
+            file: None,
+            name,
+            shape: None,
+            bytes: 0,
+            cap,
+        })
+    }
+
+    /// Append one sample; `false` when the spill is given up.
+    fn push(&mut self, s: &Sample) -> bool {
+        use std::io::Write as _;
+        let shape = (s.t.is_some(), s.fm.is_some());
+        if *self.shape.get_or_insert(shape) != shape {
+            return false;
+        }
+        let Some(w) = self.w.as_mut() else {
+            return false;
+        };
+        let n = 12 + usize::from(shape.0) + 6 * usize::from(shape.1);
+        self.bytes += 8 * n as u64;
+        if self.bytes > self.cap {
+            return false;
+        }
+        let mut buf = [0u8; 8 * 19];
+        let vals =
+            s.t.iter()
+                .chain(&s.fb)
+                .chain(&s.acc)
+                .chain(s.fm.iter().flatten());
+        for (c, v) in buf.chunks_exact_mut(8).zip(vals) {
+            c.copy_from_slice(&v.to_le_bytes());
+        }
+        w.write_all(&buf[..8 * n]).is_ok()
+    }
+
+    /// Flush and rewind for reading; `false` if that fails.
+    fn finish(&mut self) -> bool {
+        let Some(w) = self.w.take() else {
+            return false;
+        };
+        match w.into_inner() {
+            Ok(mut f) => {
+                let ok = f.seek(SeekFrom::Start(0)).is_ok();
+                self.file = Some(f);
+                ok
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// Feed every spilled sample to `f`.
+    fn replay(&mut self, path: &Path, f: &mut dyn FnMut(&Sample)) -> Result<()> {
+        let fail = |e: std::io::Error| {
+            Error::runtime(format!(
+                "dataset {}: reading back the parsed samples (temporary file): {e}",
+                path.display()
+            ))
+        };
+        let (Some(file), Some((has_t, has_fm))) = (self.file.as_mut(), self.shape) else {
+            return Ok(());
+        };
+        file.seek(SeekFrom::Start(0)).map_err(fail)?;
+        let n = 12 + usize::from(has_t) + 6 * usize::from(has_fm);
+        let rows = usize::try_from(self.bytes / (8 * n as u64)).unwrap_or(usize::MAX);
+        let mut r = BufReader::with_capacity(1 << 18, &*file);
+        let mut buf = vec![0u8; 8 * n * 4096];
+        let mut left = rows;
+        while left > 0 {
+            let k = left.min(4096);
+            let b = &mut buf[..8 * n * k];
+            r.read_exact(b).map_err(fail)?;
+            for row in b.chunks_exact(8 * n) {
+                let v = |i: usize| {
+                    let mut x = [0u8; 8];
+                    x.copy_from_slice(&row[8 * i..8 * i + 8]);
+                    f64::from_le_bytes(x)
+                };
+                let o = usize::from(has_t);
+                let s = Sample {
+                    t: has_t.then(|| v(0)),
+                    fb: std::array::from_fn(|i| v(o + i)),
+                    acc: std::array::from_fn(|i| v(o + 6 + i)),
+                    fm: has_fm.then(|| std::array::from_fn(|i| v(o + 12 + i))),
+                };
+                f(&s);
+            }
+            left -= k;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Spill {
+    fn drop(&mut self) {
+        if let Some(n) = &self.name {
+            let _ = std::fs::remove_file(n);
+        }
+    }
+}
+
+impl TwoPass {
+    /// The dataset at `path`, read with `opts`.
+    pub fn new(path: &Path, opts: &ReadOptions) -> Self {
+        TwoPass {
+            path: path.to_path_buf(),
+            opts: opts.clone(),
+            spill: None,
+            first: None,
+        }
+    }
+
+    /// One pass: every sample to `f` in file order, then the summary and the required
+    /// sample rate (as [`pass`]). The first pass parses the file; later ones replay the
+    /// spill when there is one (type doc).
+    ///
+    /// # Errors
+    /// As [`pass`]; [`Error::Runtime`] if the temporary cannot be read back.
+    pub fn pass(&mut self, f: &mut dyn FnMut(&Sample)) -> Result<(Summary, f64)> {
+        if let (Some(first), Some(sp)) = (&self.first, self.spill.as_mut()) {
+            sp.replay(&self.path, f)?;
+            return Ok(first.clone());
+        }
+        let is_csv = !is_npy(&self.path) && !crate::mat::is_mat(&self.path);
+        let cap = std::fs::metadata(&self.path).map_or(0, |m| m.len());
+        let mut spill = if is_csv && self.first.is_none() {
+            Spill::create(cap)
+        } else {
+            None
+        };
+        let got = pass(&self.path, &self.opts, &mut |s| {
+            f(s);
+            if let Some(sp) = spill.as_mut()
+                && !sp.push(s)
+            {
+                spill = None;
+            }
+        })?;
+        self.spill = spill.and_then(|mut sp| sp.finish().then_some(sp));
+        self.first = Some(got.clone());
+        Ok(got)
+    }
 }
 
 /// Feed the blocks of rows of a MAT-file ([`crate::mat::select::open`]) through the same
@@ -1184,5 +1380,56 @@ mod tests {
         };
         let back = read(&p, &opts).unwrap();
         assert_eq!(back, d);
+    }
+
+    /// Every pass of [`TwoPass`] gives the samples of a fresh parse, bit for bit, whether
+    /// the second pass replays the spill or (the spill outgrowing the CSV: short cells)
+    /// parses again.
+    #[test]
+    fn two_pass_replays_the_parsed_samples_bit_for_bit_or_parses_again() {
+        let dir = tempfile::tempdir().unwrap();
+        let bits = |s: &Sample| -> Vec<u64> {
+            s.t.iter()
+                .chain(&s.fb)
+                .chain(&s.acc)
+                .chain(s.fm.iter().flatten())
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        let long = dir.path().join("long.csv");
+        let mut d = sample_dataset(10_000, true);
+        for (c, ch) in d.fb.iter_mut().chain(&mut d.acc).enumerate() {
+            for (k, v) in ch.iter_mut().enumerate() {
+                *v = (k as f64 * 0.37 + c as f64).sin(); // 17 significant digits
+            }
+        }
+        write_csv(&long, &d).unwrap();
+        let mut short =
+            String::from("# rate_hz=100\nfb1,fb2,fb3,fb4,fb5,fb6,acc1,acc2,acc3,acc4,acc5,acc6\n");
+        for k in 0..3000 {
+            let row: Vec<String> = (0..12)
+                .map(|c| ((k * 7 + c * 3) % 10).to_string())
+                .collect();
+            short.push_str(&row.join(","));
+            short.push('\n');
+        }
+        let short_p = dir.path().join("short.csv");
+        std::fs::write(&short_p, short).unwrap();
+        for (p, spills) in [(&long, true), (&short_p, false)] {
+            let mut want = Vec::new();
+            let sum = for_each_sample(p, &ReadOptions::default(), |s| {
+                want.push(bits(s));
+                Ok(())
+            })
+            .unwrap();
+            let mut tp = TwoPass::new(p, &ReadOptions::default());
+            for k in 0..3 {
+                let mut got = Vec::new();
+                let (s, _) = tp.pass(&mut |s| got.push(bits(s))).unwrap();
+                assert_eq!(s, sum);
+                assert_eq!(got, want, "{}: pass {}", p.display(), k + 1);
+            }
+            assert_eq!(tp.spill.is_some(), spills, "{}", p.display());
+        }
     }
 }

@@ -239,10 +239,12 @@ pub fn run(args: Args) -> CliResult<()> {
             if let Some(cs) = &spec.channels {
                 opts.channels = cs.clone();
             }
-            // Two streaming passes in constant memory (flexhex::scenario::calibrate).
+            // Two streaming passes in constant memory (flexhex::scenario::calibrate); a CSV
+            // is parsed once (dataset::TwoPass).
             let mut rate = f64::NAN;
+            let mut data = flexhex_io::dataset::TwoPass::new(path, &ro);
             let cal = calibrate::run_measured_streaming(&opts, |f| {
-                let (summary, r) = flexhex_io::dataset::pass(path, &ro, f)?;
+                let (summary, r) = data.pass(f)?;
                 if !summary.has_fm {
                     return Err(CliError::input(format!(
                         "--data {}: calibration needs the motor forces fm1..fm6 (for the validation FRFs)",

@@ -124,14 +124,16 @@ pub fn run(args: Args) -> CliResult<()> {
             )));
         }
     }
-    // Two streaming passes (constant memory): quality and length, then the H1.
+    // Two streaming passes (constant memory): quality and length, then the H1 (a CSV is
+    // parsed once, the second pass replays its parsed samples: dataset::TwoPass).
     let ro = flexhex_io::dataset::ReadOptions {
         rate_hz: args.rate,
         map: args.map.clone(),
         ..Default::default()
     };
+    let mut data = flexhex_io::dataset::TwoPass::new(&args.data, &ro);
     let mut monitor = quality::QualityMonitor::new();
-    let (summary, rate_hz) = flexhex_io::dataset::pass(&args.data, &ro, &mut |s| monitor.push(s))?;
+    let (summary, rate_hz) = data.pass(&mut |s| monitor.push(s))?;
     if !summary.has_fm {
         return Err(CliError::input(format!(
             "--data {}: needs the motor forces fm1..fm6",
@@ -169,7 +171,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let mut acc =
         H1RecordAccumulator::new(&tu_inv, &ty, &WelchConfig::new(nperseg)).map_err(|e| bad(&e))?;
     let mut pushed = Ok(());
-    flexhex_io::dataset::pass(&args.data, &ro, &mut |s| {
+    data.pass(&mut |s| {
         if pushed.is_ok() {
             pushed = acc.push_sample(s);
         }

@@ -6,16 +6,16 @@
 //!
 //! Peak RSS is the child's maximum resident set size reported by GNU `/usr/bin/time -f %M`
 //! (skipped, with a note, where it is absent). Measured on the loaded 2-core machine
-//! (the 1e7-row case is ignored in CI: a 1.44 GB file, about 2 min):
+//! (the 1e7-row case is ignored in CI: a 1.44 GB file, 104 s for the test):
 //!
 //! | rows | file | `identify` | `frf` | `calibrate --data` |
 //! | --- | --- | --- | --- | --- |
-//! | 1e6 | v6, 144 MB | 9.8 MB | 25.9 MB | 53.0 MB |
-//! | 1e6 | v7, 131 MB | 9.9 MB | 26.0 MB | 53.2 MB |
-//! | 1e7 | v6, 1.44 GB | 9.9 MB | 26.0 MB | 52.8 MB |
+//! | 1e6 | v6, 144 MB | 16.6-16.7 MB | 25.7-26.0 MB | 52.8-53.1 MB |
+//! | 1e6 | v7 (zlib level 1) | 18.3 MB | 25.9 MB | 53.0 MB |
+//! | 1e7 | v6, 1.44 GB | 16.9 MB | 25.9 MB | 51.7 MB |
 //!
-//! Before (the whole file read and every variable decoded), on the same 1e6-row files,
-//! `identify`: 450 MB (v6) and 449 MB (v7).
+//! Before (the whole file read and every variable decoded: main at 0ff87e1), `identify`
+//! on 1e6-row files of the same layout: 287 MB (v6) and 290 MB (v7).
 
 use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
