@@ -16,8 +16,9 @@
 //! comment `# rate_hz=5000` before the header gives the sample rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
 //! the column names and rate come from a sidecar `FILE.npy.json`
 //! (`{"columns": ["time", "fb1", ...], "rate_hz": 5000}`) or from the `--columns` flag.
-//! **MAT** (`.mat`, or a file starting with `MATLAB`): level 5 / v7, read whole; the
-//! layouts (named variables, a matrix with `columns`, a `--map` channel map) are in
+//! **MAT** (`.mat`, or a file starting with `MATLAB`): level 5 / v7, streamed (an index
+//! pass over the file's structure, then one cursor per channel: [`crate::mat::select::open`]);
+//! the layouts (named variables, a matrix with `columns`, a `--map` channel map) are in
 //! [`crate::mat::select`].
 //!
 //! **Sample rate**, first found of: the `--rate` flag, the `rate_hz` metadata (CSV comment or
@@ -25,9 +26,12 @@
 //! is present it must increase strictly and agree with a given rate to 0.1 %. Identification
 //! does not need the rate; [`Summary::rate_hz`] is `None` when none is given.
 //!
-//! Reading streams ([`for_each_sample`]): one row (NPY) or a few 1 MB blocks of lines (CSV,
-//! parsed on up to 4 threads and handed over in file order) in memory at a time, so a
-//! recording of any length is processed in constant memory. Every error names the file, the data row (1-based,
+//! Reading streams ([`for_each_sample`]): one row (NPY), a few 1 MB blocks of lines (CSV,
+//! parsed on up to 4 threads and handed over in file order) or a block of 8192 rows (MAT) in
+//! memory at a time, so a recording of any length is processed in constant memory. What
+//! MAT still holds whole: the file's structure (names, dimensions, struct fields), its char
+//! arrays and numeric arrays of at most 64 values (a `rate_hz` scalar). Two-pass
+//! estimators read through [`TwoPass`], which parses a CSV once. Every error names the file, the data row (1-based,
 //! header and comments not counted), the physical file line for CSV (1-based, every line
 //! counted), and the column: non-numeric cells,
 //! NaN/Inf, ragged rows, missing channels, no rows, constant (dead) channels. Writing

@@ -111,7 +111,7 @@ impl Rows {
 
 /// Open the dataset channels of `path` (through the channel map `map` if given) for
 /// reading in blocks, in memory independent of the record length: an index pass over the
-/// file's structure, then one cursor per channel ([`super::stream`]). The values, the
+/// file's structure, then one cursor per channel (module `mat::stream`). The values, the
 /// channels and every error are those of [`columns`].
 ///
 /// # Errors
