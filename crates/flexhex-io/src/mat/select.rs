@@ -127,10 +127,38 @@ pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
     // strided channels (rows of a k x N matrix) share one cursor per matrix
     let mut shared: Vec<(*const Value, usize, usize)> = Vec::new(); // (matrix, stride, cursor)
     let mut pending: Vec<(usize, Chan, super::stream::Loc)> = Vec::new();
+    // columns of one compressed matrix: inflated once into a temporary, read from there
+    let mut temps: Vec<(*const Value, Option<std::sync::Arc<std::fs::File>>)> = Vec::new();
+    let mut uses: std::collections::HashMap<*const Value, usize> = Default::default();
+    for ch in plan.chans.iter().filter(|c| c.stride == 1) {
+        *uses.entry(ch.v as *const Value).or_default() += 1;
+    }
     for (c, ch) in plan.chans.iter().enumerate() {
+        let what = || format!("channel {}", plan.names.get(c).map_or("?", String::as_str));
+        let key = ch.v as *const Value;
+        let shared = ch.stride == 1 && uses.get(&key).is_some_and(|&u| u > 1);
         match idx.loc(ch.v) {
             None => mem.push((c, ch.values())),
             Some(loc) if ch.stride > 1 => pending.push((c, *ch, loc)),
+            Some(loc)
+                if shared
+                    && loc.zlib.is_some()
+                    && temp_of(&mut temps, key, || {
+                        super::stream::inflate_to_temp(path, &loc)
+                    })
+                    .is_some() =>
+            {
+                if let Some(f) = temp_of(&mut temps, key, || None) {
+                    cursors.push(Cursor::open_temp(
+                        &f,
+                        &loc,
+                        ch.start as u64,
+                        ch.count as u64,
+                        c,
+                        what(),
+                    ));
+                }
+            }
             Some(loc) => cursors.push(
                 Cursor::open(
                     path,
@@ -139,7 +167,7 @@ pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
                     1,
                     ch.count as u64,
                     vec![(c, 0)],
-                    format!("channel {}", plan.names.get(c).map_or("?", String::as_str)),
+                    what(),
                 )
                 .map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?,
             ),
@@ -184,6 +212,20 @@ pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
         done: 0,
         file: file.to_string(),
     })
+}
+
+/// The temporary of the matrix `key`, made by `make` the first time it is asked for.
+fn temp_of(
+    temps: &mut Vec<(*const Value, Option<std::sync::Arc<std::fs::File>>)>,
+    key: *const Value,
+    make: impl FnOnce() -> Option<std::sync::Arc<std::fs::File>>,
+) -> Option<std::sync::Arc<std::fs::File>> {
+    if let Some((_, f)) = temps.iter().find(|(k, _)| *k == key) {
+        return f.clone();
+    }
+    let f = make();
+    temps.push((key, f.clone()));
+    f
 }
 
 /// One channel: the values `re[start + k stride]`, `k < count`, of the numeric array `v`.

@@ -31,6 +31,7 @@ use std::collections::HashMap;
 use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Numeric arrays of at most this many values are read in the index pass.
 pub(super) const LOAD_MAX: u64 = 64;
@@ -904,6 +905,37 @@ impl Cursor {
         })
     }
 
+    /// A cursor over the values `first + k` (k < `rows`) of an array inflated into the
+    /// temporary `file` by [`inflate_to_temp`] (its values from byte 0).
+    pub fn open_temp(
+        file: &Arc<File>,
+        loc: &Loc,
+        first: u64,
+        rows: u64,
+        target: usize,
+        what: String,
+    ) -> Cursor {
+        let size = value_size(loc.ty).unwrap_or(8);
+        Cursor {
+            r: Box::new(BufReader::with_capacity(
+                1 << 16,
+                At {
+                    f: Arc::clone(file),
+                    pos: first * size as u64,
+                },
+            )),
+            ty: loc.ty,
+            be: loc.be,
+            size,
+            stride: 1,
+            targets: vec![(target, 0)],
+            left: rows,
+            buf: Vec::new(),
+            vals: Vec::new(),
+            what,
+        }
+    }
+
     /// Append the next `rows` rows (fewer at the end) to the target channels of `out`;
     /// returns the rows read.
     ///
@@ -929,4 +961,60 @@ impl Cursor {
         self.left -= rows as u64;
         Ok(rows)
     }
+}
+
+/// Positional reads of a shared file: each reader seeks to its own offset before reading
+/// (the readers take turns on one thread).
+struct At {
+    f: Arc<File>,
+    pos: u64,
+}
+
+impl Read for At {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let mut f: &File = &self.f;
+        f.seek(SeekFrom::Start(self.pos))?;
+        let k = f.read(buf)?;
+        self.pos += k as u64;
+        Ok(k)
+    }
+}
+
+/// Inflate the data of the compressed array at `loc` once into an anonymous temporary (in
+/// [`std::env::temp_dir`], removed from the directory as soon as it is opened), for the
+/// columns of an `N x k` matrix to be read from there by position instead of each
+/// inflating the element again. `None` when `loc` is not compressed or the temporary
+/// cannot be made or written (the caller then inflates per column).
+pub(super) fn inflate_to_temp(path: &Path, loc: &Loc) -> Option<Arc<File>> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNT: AtomicU64 = AtomicU64::new(0);
+    let (zs, zl) = loc.zlib?;
+    let size = value_size(loc.ty)? as u64;
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let name = std::env::temp_dir().join(format!(
+        ".flexhex-mat-{}-{nanos}-{}",
+        std::process::id(),
+        COUNT.fetch_add(1, Ordering::Relaxed)
+    ));
+    let f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create_new(true)
+        .open(&name)
+        .ok()?;
+    if std::fs::remove_file(&name).is_err() {
+        // a platform that cannot unlink an open file: do without the temporary
+        drop(f);
+        let _ = std::fs::remove_file(&name);
+        return None;
+    }
+    let mut z = flate2::read::ZlibDecoder::new(region(path, zs, zl).ok()?);
+    z.skip(loc.offset).ok()?;
+    let bytes = loc.count.checked_mul(size)?;
+    let mut w = io::BufWriter::with_capacity(1 << 16, &f);
+    let got = io::copy(&mut (&mut z).take(bytes), &mut w).ok()?;
+    w.into_inner().ok()?;
+    (got == bytes).then(|| Arc::new(f))
 }
