@@ -117,8 +117,15 @@ impl Rows {
 /// # Errors
 /// As [`columns`].
 pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
+    open_with(path, map, true)
+}
+
+/// [`open`], copying the located data of compressed elements to a temporary if `spill`
+/// (else each cursor inflates its element again: the fallback when no temporary can be
+/// made).
+pub(super) fn open_with(path: &Path, map: Option<&Path>, spill: bool) -> Result<Rows> {
     let file = path.display();
-    let idx = super::stream::index(path, true)
+    let idx = super::stream::index(path, true, spill)
         .map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?;
     let plan = plan(path, &idx.vars, map)?;
     let rows = plan.chans.first().map_or(0, |c| c.count);
@@ -143,6 +150,7 @@ pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
             Some(loc)
                 if shared
                     && loc.zlib.is_some()
+                    && idx.temp.is_none()
                     && temp_of(&mut temps, key, || {
                         super::stream::inflate_to_temp(path, &loc)
                     })
@@ -168,6 +176,7 @@ pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
                     ch.count as u64,
                     vec![(c, 0)],
                     what(),
+                    idx.temp.as_ref(),
                 )
                 .map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?,
             ),
@@ -199,6 +208,7 @@ pub fn open(path: &Path, map: Option<&Path>) -> Result<Rows> {
                 ch.count as u64,
                 targets,
                 "a k x N matrix".to_string(),
+                idx.temp.as_ref(),
             )
             .map_err(|e| Error::input(format!("dataset {file}: MAT-file: {e}")))?,
         );

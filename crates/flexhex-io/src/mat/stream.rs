@@ -50,6 +50,8 @@ pub(super) struct Loc {
     pub count: u64,
     /// Big-endian file.
     pub be: bool,
+    /// Byte offset of a copy of the data in the index's temporary ([`Index::temp`]).
+    pub temp: Option<u64>,
 }
 
 /// The index of a MAT-file: its variables (numeric data beyond [`LOAD_MAX`] values left
@@ -60,6 +62,9 @@ pub(super) struct Index {
     /// The location of each numeric array whose data was left out, by address in `vars`
     /// (compared, never dereferenced).
     locs: HashMap<*const Value, Loc>,
+    /// The inflated data of the located arrays of compressed elements, copied during the
+    /// index pass (an anonymous temporary), if it could be written.
+    pub temp: Option<Arc<File>>,
 }
 
 impl Index {
@@ -109,6 +114,70 @@ impl<R: Read> Fwd for flate2::read::ZlibDecoder<R> {
     }
 }
 
+/// What the index pass collects besides the values.
+struct Out {
+    /// One entry per numeric array, in file order.
+    locs: Vec<Option<Loc>>,
+    spool: Spool,
+}
+
+/// The temporary the located data of compressed elements is copied to.
+struct Spool {
+    w: Option<io::BufWriter<File>>,
+    pos: u64,
+    ok: bool,
+}
+
+impl Spool {
+    fn write(&mut self, b: &[u8]) {
+        use std::io::Write as _;
+        if !self.ok {
+            return;
+        }
+        if self.w.is_none() {
+            self.w = anon_temp().map(|f| io::BufWriter::with_capacity(1 << 16, f));
+        }
+        self.ok = self.w.as_mut().is_some_and(|w| w.write_all(b).is_ok());
+        self.pos += b.len() as u64;
+    }
+
+    fn finish(self) -> Option<Arc<File>> {
+        if !self.ok {
+            return None;
+        }
+        let f = self.w?.into_inner().ok()?;
+        Some(Arc::new(f))
+    }
+}
+
+/// An anonymous temporary file in [`std::env::temp_dir`] (removed from the directory as
+/// soon as it is opened); `None` if it cannot be made or the platform cannot unlink an
+/// open file.
+fn anon_temp() -> Option<File> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNT: AtomicU64 = AtomicU64::new(0);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let name = std::env::temp_dir().join(format!(
+        ".flexhex-mat-{}-{nanos}-{}",
+        std::process::id(),
+        COUNT.fetch_add(1, Ordering::Relaxed)
+    ));
+    let f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create_new(true)
+        .open(&name)
+        .ok()?;
+    if std::fs::remove_file(&name).is_err() {
+        drop(f);
+        let _ = std::fs::remove_file(&name);
+        return None;
+    }
+    Some(f)
+}
+
 /// One data element tag.
 struct Tag {
     ty: u32,
@@ -134,8 +203,7 @@ struct Src<'l, R> {
     zlib: Option<(u64, u64)>,
     /// Whether large numeric data is located instead of read.
     defer: bool,
-    /// One entry per numeric array, in file order.
-    locs: &'l mut Vec<Option<Loc>>,
+    out: &'l mut Out,
 }
 
 impl<R: Fwd> Src<'_, R> {
@@ -287,13 +355,27 @@ impl<R: Fwd> Src<'_, R> {
             let v = numbers_of(t.ty, &d, self.be, path, part, &|| off.clone())?;
             return Ok((v, count, None));
         }
-        let loc = Loc {
+        let mut loc = Loc {
             zlib: self.zlib,
             offset: t.at + 8,
             ty: t.ty,
             count,
             be: self.be,
+            temp: None,
         };
+        if self.zlib.is_some() && self.out.spool.ok {
+            // copy the inflated data instead of discarding it
+            loc.temp = Some(self.out.spool.pos);
+            let mut buf = vec![0u8; 1 << 16];
+            let mut left = t.len;
+            while left > 0 {
+                let k = usize::try_from(left.min(1 << 16)).unwrap_or(1 << 16);
+                let b = &mut buf[..k];
+                self.read(b)?;
+                self.out.spool.write(b);
+                left -= k as u64;
+            }
+        }
         self.goto(t.next)?;
         Ok((Vec::new(), count, Some(loc)))
     }
@@ -308,7 +390,7 @@ impl<R: Fwd> Src<'_, R> {
             .into());
         }
         if e.len == 0 {
-            self.locs.push(None);
+            self.out.locs.push(None);
             return Ok((String::new(), Value::double(vec![0, 0], vec![])));
         }
         if e.small.is_some() {
@@ -415,7 +497,7 @@ impl<R: Fwd> Src<'_, R> {
                         ));
                     }
                 }
-                self.locs.push(loc);
+                self.out.locs.push(loc);
                 let class = match class {
                     6 => NumClass::Double,
                     7 => NumClass::Single,
@@ -617,19 +699,27 @@ fn region(path: &Path, start: u64, len: u64) -> io::Result<BufReader<io::Take<Fi
 }
 
 /// Index the MAT-file at `path` (module doc). Numeric arrays of more than [`LOAD_MAX`]
-/// values are located, not read, when `defer`.
+/// values are located, not read, when `defer`; the located data of compressed elements is
+/// copied to a temporary when `spill` (else cursors inflate again).
 ///
 /// # Errors
 /// [`MatError`] exactly as [`super::read_file`] gives it for a malformed file; a failed
 /// read (`cannot read the file`).
-pub(super) fn index(path: &Path, defer: bool) -> Result<Index, MatError> {
+pub(super) fn index(path: &Path, defer: bool, spill: bool) -> Result<Index, MatError> {
     let file = File::open(path).map_err(io_err)?;
     let flen = file.metadata().map_err(io_err)?.len();
     let mut r = BufReader::with_capacity(1 << 16, file);
     let mut head = Vec::with_capacity(128);
     (&mut r).take(128).read_to_end(&mut head).map_err(io_err)?;
     let be = header(&head)?;
-    let mut locs = Vec::new();
+    let mut out = Out {
+        locs: Vec::new(),
+        spool: Spool {
+            w: None,
+            pos: 0,
+            ok: spill,
+        },
+    };
     let mut vars = Vec::new();
     {
         let mut src = Src {
@@ -641,7 +731,7 @@ pub(super) fn index(path: &Path, defer: bool) -> Result<Index, MatError> {
             inflated: false,
             zlib: None,
             defer,
-            locs: &mut locs,
+            out: &mut out,
         };
         while src.len.saturating_sub(src.pos) >= 8 {
             let where_ = format!("variable {}", vars.len() + 1);
@@ -652,7 +742,7 @@ pub(super) fn index(path: &Path, defer: bool) -> Result<Index, MatError> {
                 .map_err(fail_file)?;
             let (name, value) = match e.ty {
                 MI_COMPRESSED => {
-                    let v = inflated(path, &e, be, defer, &where_, &mut *src.locs)?;
+                    let v = inflated(path, &e, be, defer, &where_, &mut *src.out)?;
                     src.goto(e.next).map_err(fail_file)?;
                     v
                 }
@@ -676,6 +766,8 @@ pub(super) fn index(path: &Path, defer: bool) -> Result<Index, MatError> {
     for (_, v) in &vars {
         num_leaves(v, &mut leaves);
     }
+    let Out { locs, spool } = out;
+    let temp = spool.finish();
     if leaves.len() != locs.len() {
         return Err(MatError::new(format!(
             "internal: {} numeric arrays indexed, {} located",
@@ -688,7 +780,7 @@ pub(super) fn index(path: &Path, defer: bool) -> Result<Index, MatError> {
         .zip(locs)
         .filter_map(|(v, l)| l.map(|l| (v, l)))
         .collect();
-    Ok(Index { vars, locs })
+    Ok(Index { vars, locs, temp })
 }
 
 /// The numeric arrays in `v`, depth first.
@@ -716,7 +808,7 @@ fn inflated(
     be: bool,
     defer: bool,
     where_: &str,
-    locs: &mut Vec<Option<Loc>>,
+    out: &mut Out,
 ) -> Result<(String, Value), MatError> {
     let at = e.at;
     let bad = |what: String| {
@@ -769,7 +861,7 @@ fn inflated(
         inflated: true,
         zlib: e.small.is_none().then_some((at + 8, e.len)),
         defer: defer && e.small.is_none(),
-        locs,
+        out,
     };
     let walked = src
         .tag(total, where_, true)
@@ -867,10 +959,12 @@ pub(super) struct Cursor {
 
 impl Cursor {
     /// A cursor over the values `first + k stride + o` (k = 0, 1, ...; o one of the
-    /// targets' offsets) of the array at `loc` in the file at `path`, `rows` rows.
+    /// targets' offsets) of the array at `loc` in the file at `path`, `rows` rows: read
+    /// from the index's temporary `temp` when the data was copied there.
     ///
     /// # Errors
     /// [`MatError`] when the file cannot be read to the data (`what` names the channel).
+    #[allow(clippy::too_many_arguments)]
     pub fn open(
         path: &Path,
         loc: &Loc,
@@ -879,13 +973,21 @@ impl Cursor {
         rows: u64,
         targets: Vec<(usize, usize)>,
         what: String,
+        temp: Option<&Arc<File>>,
     ) -> Result<Cursor, MatError> {
         let size = value_size(loc.ty).unwrap_or(8);
         let start = loc.offset + first * size as u64;
         let fail = |e: io::Error| MatError::new(format!("{what}: cannot read the data: {e}"));
-        let r: Box<dyn Read> = match loc.zlib {
-            None => Box::new(region(path, start, u64::MAX).map_err(fail)?),
-            Some((zs, zl)) => {
+        let r: Box<dyn Read> = match (loc.zlib, temp.zip(loc.temp)) {
+            (Some(_), Some((f, at))) => Box::new(BufReader::with_capacity(
+                1 << 16,
+                At {
+                    f: Arc::clone(f),
+                    pos: at + first * size as u64,
+                },
+            )),
+            (None, _) => Box::new(region(path, start, u64::MAX).map_err(fail)?),
+            (Some((zs, zl)), None) => {
                 let mut z = flate2::read::ZlibDecoder::new(region(path, zs, zl).map_err(fail)?);
                 z.skip(start).map_err(fail)?;
                 Box::new(z)
@@ -986,30 +1088,9 @@ impl Read for At {
 /// inflating the element again. `None` when `loc` is not compressed or the temporary
 /// cannot be made or written (the caller then inflates per column).
 pub(super) fn inflate_to_temp(path: &Path, loc: &Loc) -> Option<Arc<File>> {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNT: AtomicU64 = AtomicU64::new(0);
     let (zs, zl) = loc.zlib?;
     let size = value_size(loc.ty)? as u64;
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.subsec_nanos());
-    let name = std::env::temp_dir().join(format!(
-        ".flexhex-mat-{}-{nanos}-{}",
-        std::process::id(),
-        COUNT.fetch_add(1, Ordering::Relaxed)
-    ));
-    let f = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create_new(true)
-        .open(&name)
-        .ok()?;
-    if std::fs::remove_file(&name).is_err() {
-        // a platform that cannot unlink an open file: do without the temporary
-        drop(f);
-        let _ = std::fs::remove_file(&name);
-        return None;
-    }
+    let f = anon_temp()?;
     let mut z = flate2::read::ZlibDecoder::new(region(path, zs, zl).ok()?);
     z.skip(loc.offset).ok()?;
     let bytes = loc.count.checked_mul(size)?;

@@ -233,9 +233,9 @@ fn small_form_matrix_at_the_end_of_the_file_is_an_error() {
 
 // ---- the streaming reader (stream.rs, select::open) against the whole-file reader ----
 
-/// All rows of `select::open`, as columns.
-fn streamed(path: &std::path::Path, map: Option<&std::path::Path>) -> select::Columns {
-    let mut rows = select::open(path, map).unwrap();
+/// All rows of `select::open` (with or without the temporary), as columns.
+fn streamed(path: &std::path::Path, map: Option<&std::path::Path>, spill: bool) -> select::Columns {
+    let mut rows = select::open_with(path, map, spill).unwrap();
     let mut data = vec![Vec::new(); rows.names.len()];
     let mut block = Vec::new();
     let mut blocks = 0;
@@ -256,7 +256,13 @@ fn streamed(path: &std::path::Path, map: Option<&std::path::Path>) -> select::Co
 /// Streamed and whole-file channels agree bit for bit.
 fn assert_same(path: &std::path::Path, map: Option<&std::path::Path>) -> select::Columns {
     let whole = select::columns(path, map).unwrap();
-    let s = streamed(path, map);
+    for spill in [true, false] {
+        assert_same_as(path, &whole, &streamed(path, map, spill));
+    }
+    whole
+}
+
+fn assert_same_as(path: &std::path::Path, whole: &select::Columns, s: &select::Columns) {
     assert_eq!(s.names, whole.names);
     assert_eq!(s.rate_hz.map(f64::to_bits), whole.rate_hz.map(f64::to_bits));
     for ((n, a), b) in s.names.iter().zip(&s.data).zip(&whole.data) {
@@ -266,7 +272,6 @@ fn assert_same(path: &std::path::Path, map: Option<&std::path::Path>) -> select:
         );
         assert_eq!(a, b, "{}: channel {n}", path.display());
     }
-    whole
 }
 
 fn fixture(name: &str) -> std::path::PathBuf {
@@ -552,8 +557,8 @@ fn assert_same_verdict(dir: &std::path::Path, bytes: &[u8]) {
     let p = dir.join("m.mat");
     std::fs::write(&p, bytes).unwrap();
     let whole = read_bytes(bytes);
-    let full = stream::index(&p, false).map(|i| i.vars);
-    let deferred = stream::index(&p, true).map(|i| i.vars.len());
+    let full = stream::index(&p, false, true).map(|i| i.vars);
+    let deferred = stream::index(&p, true, true).map(|i| i.vars.len());
     match (&whole, &full) {
         (Ok(a), Ok(b)) => {
             // NaN-safe comparison: the debug form prints the same NaN
