@@ -10,12 +10,13 @@
 //!
 //! | rows | file | `identify` | `frf` | `calibrate --data` |
 //! | --- | --- | --- | --- | --- |
-//! | 1e6 | v6, 144 MB | 16.6-16.7 MB | 25.7-26.0 MB | 52.8-53.1 MB |
-//! | 1e6 | v7 (zlib level 1) | 18.3 MB | 25.9 MB | 53.0 MB |
+//! | 1e6 | v6, 144 MB | 16.6-16.8 MB | 25.7-26.0 MB | 52.8-53.4 MB |
+//! | 1e6 | v7 (zlib level 1) | 17.2 MB | 25.9 MB | 53.5 MB |
 //! | 1e7 | v6, 1.44 GB | 16.9 MB | 25.9 MB | 51.7 MB |
 //!
 //! Before (the whole file read and every variable decoded: main at 0ff87e1), `identify`
-//! on 1e6-row files of the same layout: 287 MB (v6) and 290 MB (v7).
+//! on 1e6-row files of the same layout: 287 MB (v6) and 290 MB (v7). (The v7 file's
+//! numeric data passes through an unlinked temporary: disk, not resident memory.)
 
 use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;

@@ -21,9 +21,9 @@
 //! **Streaming** ([`select::open`], used for datasets): an index pass with the same checks
 //! and messages walks the structure and only locates numeric arrays of more than 64 values
 //! (an uncompressed file is read with seeks past the data; a compressed element is inflated
-//! once, walked as it inflates, then drained), and one cursor per channel then reads the data
-//! in blocks: memory independent of the array lengths, values bit-identical to
-//! [`read_file`]'s.
+//! once, walked as it inflates, its large numeric data copied to an anonymous temporary,
+//! then drained), and one cursor per channel then reads the data in blocks by position:
+//! memory independent of the array lengths, values bit-identical to [`read_file`]'s.
 //!
 //! **Writing** ([`write_file`], [`from_json`]): one compressed `miMATRIX` per variable, as
 //! MATLAB's `save -v7` does. [`from_json`] converts a JSON result document: numbers ->

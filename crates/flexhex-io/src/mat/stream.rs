@@ -16,11 +16,16 @@
 //!
 //! Numeric arrays of more than [`LOAD_MAX`] values keep an empty `re` and a [`Loc`]: where
 //! their data lies (the compressed element, the offset into its inflated stream or the file,
-//! the storage type, the count, the byte order). A [`Cursor`] then reads one channel (or, for
-//! a `k x N` matrix, all `k` channels sharing its rows) in blocks: positional reads in the
-//! file, or a `flate2` decoder started at the element that decompresses and discards up to
-//! the data's offset. An `N x k` matrix is column-major: one cursor per column, each with
-//! its own decoder (a compressed matrix is inflated once per column cursor it feeds).
+//! the storage type, the count, the byte order). The data of a compressed element, inflated
+//! anyway by the walk, is copied as it passes into an anonymous temporary (removed from the
+//! directory when opened; it holds the inflated numeric data of the file's large arrays, a
+//! 64 kB buffer in memory), so the file is inflated once in all. A [`Cursor`] then reads one
+//! channel (or, for a `k x N` matrix, all `k` channels sharing its rows) in blocks:
+//! positional reads in the file or the temporary. Without a temporary (none can be made or
+//! written) a cursor over compressed data runs its own `flate2` decoder from the element's
+//! start, decompressing and discarding up to the data; the columns of one compressed
+//! `N x k` matrix are then inflated once into a temporary of their own if possible
+//! ([`inflate_to_temp`]), else once per column.
 
 use super::read::{
     DEFLATE_MAX_RATIO, MI_COMPRESSED, MI_INT8, MI_INT32, MI_MATRIX, MI_UINT8, MI_UINT32, chars_of,
