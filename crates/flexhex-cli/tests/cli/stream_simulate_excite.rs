@@ -167,7 +167,7 @@ fn stream_outputs_equal_the_batch_library_bytes() {
     .unwrap();
     let mut text = String::from("time,fm1,fm2,fm3,fm4,fm5,fm6\n");
     for k in 0..3000 {
-        text.push_str(&format!("{}", k as f64 / e.rate_hz));
+        text.push_str(&format!("{}", k as f64 / e.stats.rate_hz));
         for ch in &e.channels {
             text.push_str(&format!(",{}", ch[k]));
         }

@@ -115,24 +115,15 @@ impl Default for MultisineConfig {
     }
 }
 
-/// A six-channel excitation, with the statistics a user checks before sending it out.
+/// A six-channel excitation: the samples and the statistics a user checks before sending it
+/// out (the same [`ExcitationStats`] an [`ExcitationStream`] gives without the samples).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Excitation {
-    /// Sample rate (Hz).
-    pub rate_hz: f64,
-    /// The signals, `channels[i][k]` = strut `i + 1` at time `k / rate_hz` (N).
+    /// The signals, `channels[i][k]` = strut `i + 1` at time `k / stats.rate_hz` (N); every
+    /// channel has `stats.samples` samples.
     pub channels: [Vec<f64>; CHANNELS],
-    /// The nominal band `(low_hz, high_hz)` (for noise: `(0, cutoff_hz)`).
-    pub band_hz: (f64, f64),
-    /// RMS of each channel (N).
-    pub rms: [f64; CHANNELS],
-    /// Peak absolute value of each channel (N).
-    pub peak: [f64; CHANNELS],
-    /// Crest factor `peak / rms` of each channel (sqrt 2 for a single sine; about 4-5 for
-    /// Gaussian noise of this length; about 3-4 for a random-phase multisine).
-    pub crest_factor: [f64; CHANNELS],
-    /// Exact period in samples (multisine), `None` for noise.
-    pub period_samples: Option<usize>,
+    /// Sample rate, band, per-channel RMS, peak and crest factor, and period.
+    pub stats: ExcitationStats,
 }
 
 impl Excitation {
@@ -152,13 +143,8 @@ fn rng_for(seed: u64, channel: usize) -> ChaCha8Rng {
     rng
 }
 
-fn stats(x: &[f64]) -> (f64, f64) {
-    let n = x.len().max(1) as f64;
-    let rms = (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
-    let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    (rms, peak)
-}
-
+/// Scales each channel in place to `amplitude` and returns its statistics (the batch form of
+/// [`ExcitationStream`]'s first pass: the same sums in the same order, so the same bits).
 fn finish(
     rate_hz: f64,
     mut channels: [Vec<f64>; CHANNELS],
@@ -166,36 +152,16 @@ fn finish(
     band_hz: (f64, f64),
     period_samples: Option<usize>,
 ) -> Result<Excitation, SignalError> {
-    let mut rms = [0.0; CHANNELS];
-    let mut peak = [0.0; CHANNELS];
-    let mut crest_factor = [0.0; CHANNELS];
-    for (i, ch) in channels.iter_mut().enumerate() {
-        let (r, p) = stats(ch);
-        if !(r > 0.0 && r.is_finite()) {
-            return Err(SignalError::Parameter {
-                name: "channel rms before scaling",
-                value: r,
-                rule: "the generated signal is zero or not finite (band too narrow?)",
-            });
-        }
-        let g = match amplitude {
-            Amplitude::Rms(v) => v / r,
-            Amplitude::Peak(v) => v / p,
-        };
-        ch.iter_mut().for_each(|v| *v *= g);
-        rms[i] = r * g;
-        peak[i] = p * g;
-        crest_factor[i] = p / r;
+    let mut acc = [Accum::ZERO; CHANNELS];
+    for (a, ch) in acc.iter_mut().zip(&channels) {
+        ch.iter().for_each(|&v| a.push(v));
     }
-    Ok(Excitation {
-        rate_hz,
-        channels,
-        band_hz,
-        rms,
-        peak,
-        crest_factor,
-        period_samples,
-    })
+    let samples = channels[0].len();
+    let (gain, stats) = scale(acc, rate_hz, samples, amplitude, band_hz, period_samples)?;
+    for (ch, g) in channels.iter_mut().zip(gain) {
+        ch.iter_mut().for_each(|v| *v *= g);
+    }
+    Ok(Excitation { channels, stats })
 }
 
 /// The largest filter warm-up [`band_limited_noise`] runs (samples per channel): 4e6, about
@@ -252,7 +218,7 @@ fn noise_setup(cfg: &NoiseConfig) -> Result<(super::SosCascade, usize), SignalEr
 ///                         ..NoiseConfig::default() };
 /// let e = band_limited_noise(&cfg).unwrap();
 /// assert_eq!(e.channels[5].len(), 10_000);
-/// assert!((e.rms[0] - 2.0).abs() < 1e-12);
+/// assert!((e.stats.rms[0] - 2.0).abs() < 1e-12);
 /// ```
 pub fn band_limited_noise(cfg: &NoiseConfig) -> Result<Excitation, SignalError> {
     let (sos, warmup) = noise_setup(cfg)?;
@@ -374,8 +340,8 @@ fn multisine_periods(cfg: &MultisineConfig) -> Result<Periods, SignalError> {
     Ok((periods, (k_lo as f64 * df, k_hi as f64 * df)))
 }
 
-/// The statistics of a streamed excitation ([`ExcitationStream`]): the fields of
-/// [`Excitation`] without the samples.
+/// The statistics of an excitation, known before its first sample is sent: held by a batch
+/// [`Excitation`] (`stats`) and given by an [`ExcitationStream`] ([`ExcitationStream::stats`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExcitationStats {
     /// Sample rate (Hz).
@@ -388,7 +354,8 @@ pub struct ExcitationStats {
     pub rms: [f64; CHANNELS],
     /// Peak absolute value of each channel (N).
     pub peak: [f64; CHANNELS],
-    /// Crest factor `peak / rms` of each channel.
+    /// Crest factor `peak / rms` of each channel (sqrt 2 for a single sine; about 4-5 for
+    /// Gaussian noise of this length; about 3-4 for a random-phase multisine).
     pub crest_factor: [f64; CHANNELS],
     /// Exact period in samples (multisine), `None` for noise.
     pub period_samples: Option<usize>,
@@ -454,7 +421,7 @@ pub struct ExcitationStream {
     next: usize,
 }
 
-/// Per-channel statistics in sample order: `(sum x^2, max |x|)`, as `stats` of a vector.
+/// Per-channel sums in sample order: `(sum x^2, max |x|)` of the unscaled signal.
 #[derive(Clone, Copy)]
 struct Accum {
     sum_sq: f64,
@@ -471,6 +438,55 @@ impl Accum {
         self.sum_sq += v * v;
         self.peak = self.peak.max(v.abs());
     }
+}
+
+/// Per channel the gain to `amplitude` and the statistics of the scaled signal, from the
+/// unscaled sums over `samples` samples: `rms = sqrt(sum x^2 / samples)`, `peak = max |x|`,
+/// `gain = amplitude / rms` (or `/ peak`), crest factor `peak / rms` (unchanged by the gain).
+///
+/// # Errors
+/// [`SignalError::Parameter`] when a channel's RMS is zero or not finite.
+fn scale(
+    acc: [Accum; CHANNELS],
+    rate_hz: f64,
+    samples: usize,
+    amplitude: Amplitude,
+    band_hz: (f64, f64),
+    period_samples: Option<usize>,
+) -> Result<([f64; CHANNELS], ExcitationStats), SignalError> {
+    let n = samples.max(1) as f64;
+    let mut gain = [0.0; CHANNELS];
+    let mut rms = [0.0; CHANNELS];
+    let mut peak = [0.0; CHANNELS];
+    let mut crest_factor = [0.0; CHANNELS];
+    for (i, a) in acc.iter().enumerate() {
+        let (r, p) = ((a.sum_sq / n).sqrt(), a.peak);
+        if !(r > 0.0 && r.is_finite()) {
+            return Err(SignalError::Parameter {
+                name: "channel rms before scaling",
+                value: r,
+                rule: "the generated signal is zero or not finite (band too narrow?)",
+            });
+        }
+        let g = match amplitude {
+            Amplitude::Rms(v) => v / r,
+            Amplitude::Peak(v) => v / p,
+        };
+        gain[i] = g;
+        rms[i] = r * g;
+        peak[i] = p * g;
+        crest_factor[i] = p / r;
+    }
+    let stats = ExcitationStats {
+        rate_hz,
+        samples,
+        band_hz,
+        rms,
+        peak,
+        crest_factor,
+        period_samples,
+    };
+    Ok((gain, stats))
 }
 
 impl ExcitationStream {
@@ -538,7 +554,7 @@ impl ExcitationStream {
         )
     }
 
-    /// The gains and statistics of `finish` from the accumulated sums.
+    /// The stream over `source` with the gains and statistics of the accumulated sums.
     fn scaled(
         source: Source,
         acc: [Accum; CHANNELS],
@@ -548,41 +564,11 @@ impl ExcitationStream {
         band_hz: (f64, f64),
         period_samples: Option<usize>,
     ) -> Result<Self, SignalError> {
-        let n = samples.max(1) as f64;
-        let mut gain = [0.0; CHANNELS];
-        let mut rms = [0.0; CHANNELS];
-        let mut peak = [0.0; CHANNELS];
-        let mut crest_factor = [0.0; CHANNELS];
-        for (i, a) in acc.iter().enumerate() {
-            let (r, p) = ((a.sum_sq / n).sqrt(), a.peak);
-            if !(r > 0.0 && r.is_finite()) {
-                return Err(SignalError::Parameter {
-                    name: "channel rms before scaling",
-                    value: r,
-                    rule: "the generated signal is zero or not finite (band too narrow?)",
-                });
-            }
-            let g = match amplitude {
-                Amplitude::Rms(v) => v / r,
-                Amplitude::Peak(v) => v / p,
-            };
-            gain[i] = g;
-            rms[i] = r * g;
-            peak[i] = p * g;
-            crest_factor[i] = p / r;
-        }
+        let (gain, stats) = scale(acc, rate_hz, samples, amplitude, band_hz, period_samples)?;
         Ok(Self {
             source,
             gain,
-            stats: ExcitationStats {
-                rate_hz,
-                samples,
-                band_hz,
-                rms,
-                peak,
-                crest_factor,
-                period_samples,
-            },
+            stats,
             next: 0,
         })
     }

@@ -33,13 +33,13 @@ fn noise_is_seeded_scaled_and_independent() {
     assert_ne!(a.channels[0], c.channels[0]);
     assert_eq!(a.len(), 1 << 16);
     for i in 0..6 {
-        assert!((a.rms[i] - 1.0).abs() < 1e-12);
+        assert!((a.stats.rms[i] - 1.0).abs() < 1e-12);
         let rms = (a.channels[i].iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt();
         assert!((rms - 1.0).abs() < 1e-12);
         assert!(
-            a.crest_factor[i] > 3.0 && a.crest_factor[i] < 6.0,
+            a.stats.crest_factor[i] > 3.0 && a.stats.crest_factor[i] < 6.0,
             "{}",
-            a.crest_factor[i]
+            a.stats.crest_factor[i]
         );
     }
     // Channels are mutually uncorrelated (|rho| < 0.05 for 65536 samples of 80 Hz noise:
@@ -62,7 +62,7 @@ fn noise_is_seeded_scaled_and_independent() {
     .unwrap();
     for i in 0..6 {
         let peak = p.channels[i].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        assert!((peak - 5.0).abs() < 1e-12 && (p.peak[i] - 5.0).abs() < 1e-12);
+        assert!((peak - 5.0).abs() < 1e-12 && (p.stats.peak[i] - 5.0).abs() < 1e-12);
     }
 }
 
@@ -106,10 +106,10 @@ fn multisine_is_periodic_with_a_flat_line_spectrum() {
     };
     let e = multisine(&cfg).unwrap();
     assert_eq!(e.len(), 3 * 2048);
-    assert_eq!(e.period_samples, Some(2048));
+    assert_eq!(e.stats.period_samples, Some(2048));
     let df: f64 = 5000.0 / 2048.0;
     let (k_lo, k_hi) = ((10.0 / df).ceil() as usize, (80.0 / df).floor() as usize);
-    assert_eq!(e.band_hz, (k_lo as f64 * df, k_hi as f64 * df));
+    assert_eq!(e.stats.band_hz, (k_lo as f64 * df, k_hi as f64 * df));
     let mut planner = RealFftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(2048);
     for i in 0..6 {
@@ -118,11 +118,11 @@ fn multisine_is_periodic_with_a_flat_line_spectrum() {
             assert_eq!(x[k], x[k + 2048]);
             assert_eq!(x[k], x[k + 4096]);
         }
-        assert!((e.rms[i] - 2.0).abs() < 1e-12);
+        assert!((e.stats.rms[i] - 2.0).abs() < 1e-12);
         assert!(
-            e.crest_factor[i] > 1.5 && e.crest_factor[i] < 5.0,
+            e.stats.crest_factor[i] > 1.5 && e.stats.crest_factor[i] < 5.0,
             "{}",
-            e.crest_factor[i]
+            e.stats.crest_factor[i]
         );
         let mut buf = x[..2048].to_vec();
         let mut spec = fft.make_output_vec();

@@ -7,19 +7,18 @@ use flexhex::signal::excitation::{
 };
 
 fn assert_same(batch: &Excitation, stream: ExcitationStream) {
-    let st = stream.stats().clone();
+    // The batch and stream statistics are one type: equal field by field, bit for bit.
+    let (st, bt) = (stream.stats().clone(), &batch.stats);
     assert_eq!(st.len(), batch.len());
+    assert_eq!(bt.samples, batch.len());
     assert_eq!(
         (st.rate_hz, st.band_hz, st.period_samples),
-        (batch.rate_hz, batch.band_hz, batch.period_samples)
+        (bt.rate_hz, bt.band_hz, bt.period_samples)
     );
     for i in 0..6 {
-        assert_eq!(st.rms[i].to_bits(), batch.rms[i].to_bits(), "rms {i}");
-        assert_eq!(st.peak[i].to_bits(), batch.peak[i].to_bits(), "peak {i}");
-        assert_eq!(
-            st.crest_factor[i].to_bits(),
-            batch.crest_factor[i].to_bits()
-        );
+        assert_eq!(st.rms[i].to_bits(), bt.rms[i].to_bits(), "rms {i}");
+        assert_eq!(st.peak[i].to_bits(), bt.peak[i].to_bits(), "peak {i}");
+        assert_eq!(st.crest_factor[i].to_bits(), bt.crest_factor[i].to_bits());
     }
     let mut n = 0;
     for (k, row) in stream.enumerate() {
