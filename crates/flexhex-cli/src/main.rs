@@ -22,8 +22,9 @@ use clap::{Parser, Subcommand};
 #[derive(Parser, Debug)]
 #[command(name = "flexhex", version, about, long_about = None)]
 struct Cli {
-    /// Memory budget of the run in GB (default 4.295 = 4 GiB); size-driven inputs whose
-    /// estimate exceeds it are refused before anything is allocated.
+    /// Size budget of the run in GB (default 4.295 = 4 GiB): size-driven inputs whose
+    /// estimated memory (for `excite`, which streams its rows: output size) exceeds it are
+    /// refused before anything is allocated or written.
     #[arg(long, global = true, value_name = "GB")]
     max_memory: Option<f64>,
     #[command(subcommand)]

@@ -77,10 +77,14 @@ pub struct Args {
 /// Bands (Hz) at which the eq. (28) bound is tabulated, besides the chosen one.
 const TABLE_BANDS_HZ: [f64; 6] = [20.0, 40.0, 80.0, 160.0, 320.0, 640.0];
 
-/// Size estimate per sample, from when the signal and its CSV text were held in memory (6
-/// f64 channels, 48 B, plus 7 fields of up to 24 characters, 168 B). The rows are now
-/// streamed (noise in constant memory, a multisine holds one period); the estimate stays as
-/// the cap on the output size and run time.
+/// Output size charged per sample (one CSV row `time,fm1..fm6`) by the cap on the output
+/// size and run time ([`crate::budget::check_output`]). The rows are streamed (noise in
+/// constant memory, a multisine holds one period), so the size written, not memory, is what
+/// grows with `--samples`. Values are written in shortest round-trip positional notation,
+/// so a row's length depends on the amplitude: measured over 1e5 rows, 125 B a row at
+/// `--rms 1`, 143 B at `--rms 1e-3`, 179 B at `--rms 1e-9`, 197 B (longest 207 B) at
+/// `--rms 1e-12`; 216 B covers amplitudes down to about 1e-12 N (smaller ones write longer
+/// rows than charged).
 const BYTES_PER_SAMPLE: u64 = 216;
 
 use flexhex::signal::excitation::MAX_WARMUP_SAMPLES;
@@ -167,7 +171,7 @@ fn check(args: &Args) -> CliResult<usize> {
     } else {
         "--samples"
     };
-    crate::budget::check_memory(flag, samples as u64, BYTES_PER_SAMPLE, "sample")?;
+    crate::budget::check_output(flag, samples as u64, BYTES_PER_SAMPLE, "row")?;
     if args.kind == Kind::Noise {
         // The filter warm-up of band_limited_noise: ceil(20 rate / cutoff) samples per channel.
         let warmup = (20.0 * args.rate / args.cutoff).ceil();
