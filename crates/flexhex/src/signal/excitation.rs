@@ -507,20 +507,19 @@ impl ExcitationStream {
         let state = Box::new(std::array::from_fn(|i| {
             noise_start(&sos, warmup, cfg.seed, i)
         }));
-        Self::scaled(
-            Source::Noise {
+        let band_hz = (0.0, cfg.cutoff_hz);
+        let (gain, stats) = scale(acc, cfg.rate_hz, cfg.samples, cfg.amplitude, band_hz, None)?;
+        Ok(Self {
+            source: Source::Noise {
                 sos,
                 warmup,
                 seed: cfg.seed,
                 state,
             },
-            acc,
-            cfg.rate_hz,
-            cfg.samples,
-            cfg.amplitude,
-            (0.0, cfg.cutoff_hz),
-            None,
-        )
+            gain,
+            stats,
+            next: 0,
+        })
     }
 
     /// The stream of [`multisine`]`(cfg)`: the same samples, bit for bit.
@@ -543,30 +542,10 @@ impl ExcitationStream {
                 value: cfg.periods,
                 min: 1,
             })?;
-        Self::scaled(
-            Source::Multisine(periods),
-            acc,
-            cfg.rate_hz,
-            samples,
-            cfg.amplitude,
-            band_hz,
-            Some(cfg.period_samples),
-        )
-    }
-
-    /// The stream over `source` with the gains and statistics of the accumulated sums.
-    fn scaled(
-        source: Source,
-        acc: [Accum; CHANNELS],
-        rate_hz: f64,
-        samples: usize,
-        amplitude: Amplitude,
-        band_hz: (f64, f64),
-        period_samples: Option<usize>,
-    ) -> Result<Self, SignalError> {
-        let (gain, stats) = scale(acc, rate_hz, samples, amplitude, band_hz, period_samples)?;
+        let period = Some(cfg.period_samples);
+        let (gain, stats) = scale(acc, cfg.rate_hz, samples, cfg.amplitude, band_hz, period)?;
         Ok(Self {
-            source,
+            source: Source::Multisine(periods),
             gain,
             stats,
             next: 0,
