@@ -3,6 +3,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod behaviour;
+mod common;
 mod control_common;
 mod identify_common;
 mod paper;

@@ -2,39 +2,16 @@
 //! plus the calibrate error paths (exit status 2, message naming the problem).
 
 use crate::common;
-use common::flexhex;
+use common::{flexhex, simulated_record};
 
 #[test]
 fn calibrate_from_a_simulated_csv_dataset() {
     let d = std::env::temp_dir().join(format!("flexhex-cal-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     let p = |n: &str| d.join(n).display().to_string();
-    let (c, _, e) = flexhex(&[
-        "excite",
-        "--samples",
-        "32768",
-        "--rms",
-        "4",
-        "--seed",
-        "3",
-        "--out",
-        &p("ex.csv"),
-    ]);
-    assert_eq!(c, 0, "{e}");
     // The true plant differs from the design: calibrate the `uw` design on data of `cubic`
     // (the same struts, centre of mass 12 mm lower).
-    let (c, out, e) = flexhex(&[
-        "simulate",
-        "--preset",
-        "cubic",
-        "--excitation",
-        &p("ex.csv"),
-        "--plant",
-        "linear",
-        "--out",
-        &p("data.csv"),
-    ]);
-    assert_eq!(c, 0, "{e}");
+    let (_, out) = simulated_record(&d, "cubic", 32768, 3);
     assert!(out.contains("stroke 0"), "{out}");
     let (c, out, e) = flexhex(&[
         "calibrate",

@@ -4,10 +4,9 @@
 //! `flexhex calibrate --seed S` of its seed; the statistics are those of the per-experiment
 //! figures; bad uses exit 2. A short record on the linear plant keeps each calibration fast.
 
-use crate::common::{flexhex, tmpdir};
+use crate::common::{self, flexhex, tmpdir};
 use serde_json::Value;
 use std::path::Path;
-use std::process::Command;
 
 const SHORT: &[&str] = &[
     "--plant",
@@ -49,18 +48,15 @@ fn calibrate_sweep_four_shards_merged_equal_one_run_byte_for_byte() {
     args.extend_from_slice(SHORT);
     args.extend_from_slice(&sweep);
     args.extend_from_slice(&["--shard", "slurm", "--out", shards.to_str().unwrap()]);
-    let out = Command::new(env!("CARGO_BIN_EXE_flexhex"))
-        .args(&args)
-        .env("SLURM_ARRAY_TASK_ID", "11")
-        .env("SLURM_ARRAY_TASK_MIN", "10")
-        .env("SLURM_ARRAY_TASK_COUNT", "4")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let (code, _, err) = common::flexhex_env(
+        &args,
+        &[
+            ("SLURM_ARRAY_TASK_ID", "11"),
+            ("SLURM_ARRAY_TASK_MIN", "10"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ],
     );
+    assert_eq!(code, 0, "{err}");
     assert!(shards.join("partial-2-of-4.json").exists());
     let (code, _, err) = flexhex(&[
         "merge",

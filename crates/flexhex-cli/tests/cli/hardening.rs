@@ -4,44 +4,38 @@
 //! 20 s (they are refused before any work).
 
 use crate::common;
-use common::{flexhex, tmpdir};
+use common::{flexhex, refused_within_20s, tmpdir};
 use std::time::{Duration, Instant};
 
 /// Run, check exit 2 with every `needles` in stderr, within 20 s, and no file at `out`.
 fn refused(args: &[&str], needles: &[&str], out: &std::path::Path) {
-    let t0 = Instant::now();
-    let (code, _, err) = flexhex(args);
-    assert!(
-        t0.elapsed() < Duration::from_secs(20),
-        "{args:?} took {:?}",
-        t0.elapsed()
-    );
-    assert_eq!(code, 2, "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: stderr lacks {n:?}: {err}");
-    }
+    refused_within_20s(args, needles, &[]);
     assert!(!out.exists(), "{args:?} left {}", out.display());
 }
 
 #[test]
-fn hardening_excite_sizes_are_refused_before_allocation() {
+fn hardening_excite_output_size_is_capped_before_writing() {
     let d = tmpdir("hard-excite");
     let out = d.join("e.csv");
     let o = out.to_str().unwrap();
     let max = u64::MAX.to_string();
     refused(
         &["excite", "--samples", &max, "--out", o],
-        &["--samples", "memory limit"],
+        &["--samples", "output size limit"],
         &out,
     );
     refused(
         &["excite", "--samples", "1000000000000", "--out", o],
-        &["--samples 1000000000000", "216000.000 GB", "4.295 GB"],
+        &[
+            "--samples 1000000000000",
+            "would write an estimated 216000.000 GB (216 B per row)",
+            "output size limit 4.295 GB",
+        ],
         &out,
     );
     refused(
         &["excite", "--seconds", "200000", "--out", o],
-        &["--seconds", "memory limit"],
+        &["--seconds", "output size limit"],
         &out,
     );
     // the override raises (or lowers) the limit

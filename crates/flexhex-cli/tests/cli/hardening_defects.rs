@@ -2,28 +2,9 @@
 //! right input, within 20 s, and leaves no output behind.
 
 use crate::common;
-use common::{flexhex, tmpdir};
+use common::{flexhex, refused_within_20s as refused, tmpdir};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// Run, check exit 2 within 20 s with every `needles` in stderr and none of `absent`.
-fn refused(args: &[&str], needles: &[&str], absent: &[&str]) -> String {
-    let t0 = Instant::now();
-    let (code, out, err) = flexhex(args);
-    assert!(
-        t0.elapsed() < Duration::from_secs(20),
-        "{args:?} took {:?}",
-        t0.elapsed()
-    );
-    assert_eq!(code, 2, "{args:?}: stdout {out} stderr {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: stderr lacks {n:?}: {err}");
-    }
-    for n in absent {
-        assert!(!err.contains(n), "{args:?}: stderr names {n:?}: {err}");
-    }
-    err
-}
 
 /// The uw preset as TOML with one line replaced.
 fn uw_with(dir: &std::path::Path, name: &str, from: &str, to: &str) -> String {

@@ -41,17 +41,7 @@ fn hardening_header_of_50000_columns_is_checked_in_linear_time() {
 
 /// A 2-D little-endian float64 NPY (v1.0), `fortran` order or C order.
 fn npy(rows: usize, cols: usize, fortran: bool, value: impl Fn(usize, usize) -> f64) -> Vec<u8> {
-    let mut h = format!(
-        "{{'descr': '<f8', 'fortran_order': {}, 'shape': ({rows}, {cols}), }}",
-        if fortran { "True" } else { "False" }
-    );
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut b = b"\x93NUMPY\x01\x00".to_vec();
-    b.extend_from_slice(&(h.len() as u16).to_le_bytes());
-    b.extend_from_slice(h.as_bytes());
+    let mut b = crate::common::npy_header(rows, cols, fortran);
     let idx: Vec<(usize, usize)> = if fortran {
         (0..cols)
             .flat_map(|c| (0..rows).map(move |r| (r, c)))

@@ -2,39 +2,20 @@
 //! documented JSON keys; every bad-data case exits with status 2, names the row/column/value,
 //! and writes no output file.
 
+use crate::common::{UW_MP as MP, XorShift, flexhex as run, uw_mp_times};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_flexhex");
-
-/// The UW Mp of Chen 2001 Sec. 3.4 (kg).
-const MP: [[f64; 6]; 6] = [
-    [4.688, 0.198, -0.404, 1.798, -0.405, 0.611],
-    [0.198, 4.688, 0.611, -0.405, 1.798, -0.404],
-    [-0.404, 0.611, 4.688, 0.198, -0.404, 1.798],
-    [1.798, -0.405, 0.198, 4.688, 0.611, -0.404],
-    [-0.405, 1.798, -0.404, 0.611, 4.688, 0.198],
-    [0.611, -0.404, 1.798, -0.404, 0.198, 4.688],
-];
-
-/// Rows of (time, fb1..6, acc1..6) with fb = Mp acc exactly.
+/// Rows of (time, fb1..6, acc1..6) with fb = Mp acc exactly (`common::UW_MP`).
 fn rows(n: usize) -> Vec<[f64; 13]> {
-    let mut state = 0x9E3779B97F4A7C15u64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rng = XorShift::new(0x9E3779B97F4A7C15);
     (0..n)
         .map(|k| {
-            let acc: [f64; 6] = std::array::from_fn(|_| next());
+            let acc: [f64; 6] = std::array::from_fn(|_| rng.next_centered());
+            let fb = uw_mp_times(&acc);
             let mut r = [0.0; 13];
             r[0] = k as f64 / 5000.0;
-            for i in 0..6 {
-                r[1 + i] = (0..6).map(|j| MP[i][j] * acc[j]).sum();
-                r[7 + i] = acc[i];
-            }
+            r[1..7].copy_from_slice(&fb);
+            r[7..].copy_from_slice(&acc);
             r
         })
         .collect()
@@ -50,15 +31,6 @@ fn csv_text(rows: &[[f64; 13]]) -> String {
         s.push('\n');
     }
     s
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(BIN).args(args).output().unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {

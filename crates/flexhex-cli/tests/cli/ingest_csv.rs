@@ -2,35 +2,17 @@
 //! the same BOM, quotes, comments and `# rate_hz`; messages count physical lines; reading on
 //! one or two threads gives the same bytes.
 
+use crate::common::{XorShift, flexhex as run, flexhex_env};
 use std::path::Path;
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_flexhex");
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(BIN).args(args).output().unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
 
 /// A dataset of `n` rows (no time column), values in shortest round-trip form, fb = 2 acc +
 /// a small perturbation so that no channel is constant.
 fn dataset(n: usize, quoted: bool) -> String {
     let mut s = String::from("fb1,fb2,fb3,fb4,fb5,fb6,acc1,acc2,acc3,acc4,acc5,acc6\n");
-    let mut x = 0x2545_F491_4F6C_DD1Du64;
+    let mut rng = XorShift::new(0x2545_F491_4F6C_DD1D);
     for _ in 0..n {
         let mut cells = Vec::with_capacity(12);
-        let acc: Vec<f64> = (0..6)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-            .collect();
+        let acc: Vec<f64> = (0..6).map(|_| rng.next_centered()).collect();
         for (i, a) in acc.iter().enumerate() {
             cells.push(2.0 * a + 0.1 * acc[(i + 1) % 6]);
         }
@@ -52,15 +34,9 @@ fn dataset(n: usize, quoted: bool) -> String {
 }
 
 fn identify(p: &Path, threads: &str) -> (i32, String, String) {
-    let o = Command::new(BIN)
-        .args(["identify", "--data", p.to_str().unwrap(), "--json"])
-        .env("RAYON_NUM_THREADS", threads)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
+    flexhex_env(
+        &["identify", "--data", p.to_str().unwrap(), "--json"],
+        &[("RAYON_NUM_THREADS", threads)],
     )
 }
 

@@ -1,23 +1,16 @@
 //! `flexhex lti norm`: JSON output keys and values on known systems, the unstable-system
 //! error (exit 2) and `--linf`, malformed input naming the key (exit 2).
 
-use std::process::Command;
+use crate::common::{flexhex, s};
 
+/// `flexhex lti norm --system FILE extra...` on `json` written to a scratch file.
 fn run(json: &str, extra: &[&str]) -> (i32, String, String) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sys.json");
     std::fs::write(&path, json).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_flexhex"))
-        .args(["lti", "norm", "--system"])
-        .arg(&path)
-        .args(extra)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let mut args = vec!["lti", "norm", "--system", s(&path)];
+    args.extend_from_slice(extra);
+    flexhex(&args)
 }
 
 /// G = w0^2/(s^2 + 2 zeta w0 s + w0^2): peak 1/(2 zeta sqrt(1 - zeta^2)) at

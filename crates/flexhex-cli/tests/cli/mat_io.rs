@@ -3,24 +3,14 @@
 //! nested struct reads through `--map`, outputs load in scipy with the JSON names and
 //! values, and malformed files exit 2 naming the problem.
 
+use crate::common::flexhex as run;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_flexhex");
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests/data/mat")
         .join(name)
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(BIN).args(args).output().unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
 }
 
 /// `identify --json` on a dataset, without the `data` key (the file name).

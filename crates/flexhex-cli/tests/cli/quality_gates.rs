@@ -5,38 +5,13 @@
 //! 5 kHz runs with the default (adaptive) Welch segment length.
 
 use crate::common;
-use common::flexhex;
+use common::{flexhex, simulated_record};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// A simulated `uw` record (linear plant) of `samples` samples at 5 kHz, as CSV.
 fn record(dir: &Path, samples: usize) -> PathBuf {
-    let p = |n: &str| dir.join(n).display().to_string();
-    let (c, _, e) = flexhex(&[
-        "excite",
-        "--samples",
-        &samples.to_string(),
-        "--rms",
-        "4",
-        "--seed",
-        "5",
-        "--out",
-        &p("ex.csv"),
-    ]);
-    assert_eq!(c, 0, "{e}");
-    let (c, _, e) = flexhex(&[
-        "simulate",
-        "--preset",
-        "uw",
-        "--excitation",
-        &p("ex.csv"),
-        "--plant",
-        "linear",
-        "--out",
-        &p("data.csv"),
-    ]);
-    assert_eq!(c, 0, "{e}");
-    dir.join("data.csv")
+    simulated_record(dir, "uw", samples, 5).0
 }
 
 /// Rewrite column `name` of a CSV through `f(row index, value)`.

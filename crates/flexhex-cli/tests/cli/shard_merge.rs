@@ -3,9 +3,8 @@
 //! over the concatenated results. Also: `--shard slurm` from a fake Slurm array environment,
 //! and merge errors (missing, duplicate, mismatched shards) exit 2 naming the shard.
 
-use crate::common::{flexhex, tmpdir};
+use crate::common::{flexhex, flexhex_env, s, tmpdir};
 use std::path::Path;
-use std::process::Command;
 
 fn run_ok(args: &[&str]) {
     let (code, _, err) = flexhex(args);
@@ -120,8 +119,8 @@ fn fig3_2_four_shards_merged_equal_one_run_byte_for_byte() {
 }
 
 fn slurm(dir: &Path, id: &str, min: &str, count: &str) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_flexhex"))
-        .args([
+    let (code, _, err) = flexhex_env(
+        &[
             "reproduce",
             "chen2001-fig3.3",
             "--experiments",
@@ -129,17 +128,15 @@ fn slurm(dir: &Path, id: &str, min: &str, count: &str) -> (i32, String) {
             "--shard",
             "slurm",
             "--out",
-        ])
-        .arg(dir)
-        .env("SLURM_ARRAY_TASK_ID", id)
-        .env("SLURM_ARRAY_TASK_MIN", min)
-        .env("SLURM_ARRAY_TASK_COUNT", count)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+            s(dir),
+        ],
+        &[
+            ("SLURM_ARRAY_TASK_ID", id),
+            ("SLURM_ARRAY_TASK_MIN", min),
+            ("SLURM_ARRAY_TASK_COUNT", count),
+        ],
+    );
+    (code, err)
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! `tests/data/sim_reference/make.py` (through the CLI, CSV in and out), the new flags'
 //! defaults and their input errors.
 
-use crate::common::{flexhex, tmpdir};
+use crate::common::{flexhex, tmpdir, write_excitation};
 use std::collections::HashMap;
 
 const DIR: &str = concat!(
@@ -99,11 +99,7 @@ fn simulate_no_gravity_ideal_sensors_csv_matches_independent_rigid_body_to_1e_8(
 fn simulate_initial_pose_and_twist_appear_in_the_first_row() {
     let d = tmpdir("simref-init");
     let exc = d.join("exc.csv");
-    std::fs::write(
-        &exc,
-        "time,fm1,fm2,fm3,fm4,fm5,fm6\n0,0,0,0,0,0,0\n0.0002,0,0,0,0,0,0\n0.0004,0,0,0,0,0,0\n",
-    )
-    .unwrap();
+    write_excitation(&exc, 3, |_, _| "0".into());
     let out = d.join("o.csv");
     let (code, _, err) = flexhex(&[
         "simulate",
@@ -142,11 +138,7 @@ fn simulate_initial_pose_and_twist_appear_in_the_first_row() {
 fn simulate_new_flags_reject_bad_values_with_exit_2_and_no_output() {
     let d = tmpdir("simref-bad");
     let exc = d.join("exc.csv");
-    std::fs::write(
-        &exc,
-        "time,fm1,fm2,fm3,fm4,fm5,fm6\n0,0,0,0,0,0,0\n0.0002,0,0,0,0,0,0\n",
-    )
-    .unwrap();
+    write_excitation(&exc, 2, |_, _| "0".into());
     let out = d.join("o.csv");
     let cases: [(&[&str], &str); 7] = [
         (&["--gravity=0,0"], "--gravity"),
@@ -195,15 +187,11 @@ fn simulate_new_flags_reject_bad_values_with_exit_2_and_no_output() {
 fn simulate_default_columns_equal_explicit_fb_acc_fm() {
     let d = tmpdir("simref-default");
     let exc = d.join("exc.csv");
-    let mut s = String::from("time,fm1,fm2,fm3,fm4,fm5,fm6\n");
-    for k in 0..50 {
-        s.push_str(&format!(
-            "{},{},0,0,0,0,-1\n",
-            k as f64 * 2e-4,
-            (k as f64 * 0.3).sin()
-        ));
-    }
-    std::fs::write(&exc, s).unwrap();
+    write_excitation(&exc, 50, |k, i| match i {
+        0 => format!("{}", (k as f64 * 0.3).sin()),
+        5 => "-1".into(),
+        _ => "0".into(),
+    });
     let run = |name: &str, extra: &[&str]| {
         let out = d.join(name);
         let mut args = vec![

@@ -8,64 +8,37 @@
 //! 489 MB). The 1e7 cases are ignored (minutes on 2 cores); run once: see
 //! `stream_peak_rss_1e7_samples`.
 
-use crate::common;
-use common::{flexhex, tmpdir};
+use crate::common::{flexhex, peak_rss_kb, s, tmpdir, write_excitation};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// The fixed bound on the peak resident set of `excite` and `simulate` (kB).
 const RSS_BOUND_KB: u64 = 64 * 1024;
 /// How much more 10x the samples may take (kB): flat up to allocator noise.
 const RSS_GROWTH_KB: u64 = 8 * 1024;
 
-/// Run `flexhex args` and return its peak RSS (kB): `/usr/bin/time -f %M` when present, else
-/// the child's `VmHWM` polled from `/proc` (Linux). Panics when the run fails.
-fn peak_rss_kb(args: &[&str]) -> u64 {
-    let bin = env!("CARGO_BIN_EXE_flexhex");
-    if Path::new("/usr/bin/time").exists() {
-        let out = Command::new("/usr/bin/time")
-            .args(["-f", "maxrss_kb=%M", bin])
-            .args(args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{args:?}: {err}");
-        let line = err
-            .lines()
-            .rev()
-            .find(|l| l.starts_with("maxrss_kb="))
-            .unwrap();
-        return line["maxrss_kb=".len()..].trim().parse().unwrap();
-    }
-    let mut child = Command::new(bin)
-        .args(args)
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let status = format!("/proc/{}/status", child.id());
-    let mut hwm = 0;
-    loop {
-        if let Ok(s) = std::fs::read_to_string(&status)
-            && let Some(l) = s.lines().find(|l| l.starts_with("VmHWM:"))
-        {
-            hwm = hwm.max(l.split_whitespace().nth(1).unwrap().parse().unwrap());
-        }
-        if let Some(st) = child.try_wait().unwrap() {
-            assert!(st.success(), "{args:?}");
-            return hwm;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
 fn excite(dir: &Path, n: usize) -> (PathBuf, u64) {
     let p = dir.join(format!("e{n}.csv"));
-    let rss = peak_rss_kb(&["excite", "--samples", &n.to_string(), "--out", s(&p)]);
+    let rss = peak_rss_kb(
+        dir,
+        &["excite", "--samples", &n.to_string(), "--out", s(&p)],
+    );
     (p, rss)
+}
+
+/// Peak RSS (kB) of `simulate --plant linear` from excitation `e` to `out`, run in `dir`.
+fn simulate_rss(dir: &Path, e: &Path, out: &Path) -> u64 {
+    peak_rss_kb(
+        dir,
+        &[
+            "simulate",
+            "--plant",
+            "linear",
+            "--excitation",
+            s(e),
+            "--out",
+            s(out),
+        ],
+    )
 }
 
 fn assert_bounded_and_flat(what: &str, small: u64, big: u64) {
@@ -86,17 +59,7 @@ fn stream_excite_and_simulate_peak_rss_bounded_and_flat_1e5_1e6() {
     let (e5, x5) = excite(&d, 100_000);
     let (e6, x6) = excite(&d, 1_000_000);
     assert_bounded_and_flat("excite", x5, x6);
-    let sim = |e: &Path, out: &Path| {
-        peak_rss_kb(&[
-            "simulate",
-            "--plant",
-            "linear",
-            "--excitation",
-            s(e),
-            "--out",
-            s(out),
-        ])
-    };
+    let sim = |e: &Path, out: &Path| simulate_rss(&d, e, out);
     let (o5, o6) = (d.join("s5.csv"), d.join("s6.csv"));
     let (r5, r6) = (sim(&e5, &o5), sim(&e6, &o6));
     assert_bounded_and_flat("simulate", r5, r6);
@@ -121,17 +84,7 @@ fn stream_peak_rss_1e7_samples() {
     let (e6, x6) = excite(&d, 1_000_000);
     let (e7, x7) = excite(&d, 10_000_000);
     assert_bounded_and_flat("excite", x6, x7);
-    let sim = |e: &Path, out: &Path| {
-        peak_rss_kb(&[
-            "simulate",
-            "--plant",
-            "linear",
-            "--excitation",
-            s(e),
-            "--out",
-            s(out),
-        ])
-    };
+    let sim = |e: &Path, out: &Path| simulate_rss(&d, e, out);
     let r6 = sim(&e6, &d.join("s6.csv"));
     let r7 = sim(&e7, &d.join("s7.csv"));
     assert_bounded_and_flat("simulate csv", r6, r7);
@@ -215,16 +168,6 @@ fn listing(dir: &Path) -> Vec<String> {
     v
 }
 
-/// An excitation of 1000 rows at 5 kHz whose forces are `f(k)` (a string cell).
-fn write_excitation(p: &Path, f: impl Fn(usize) -> String) {
-    let mut t = String::from("time,fm1,fm2,fm3,fm4,fm5,fm6\n");
-    for k in 0..1000 {
-        let v = f(k);
-        t.push_str(&format!("{},{v},{v},{v},{v},{v},{v}\n", k as f64 / 5000.0));
-    }
-    std::fs::write(p, t).unwrap();
-}
-
 /// A failing case: excitation file name, extra flags, cell of row k, stderr needle.
 type Case = (
     &'static str,
@@ -273,7 +216,7 @@ fn stream_simulate_failed_run_leaves_no_output_and_keeps_the_old_set() {
     ];
     for (name, extra, f, needle) in cases {
         let exc = d.join(name);
-        write_excitation(&exc, f);
+        write_excitation(&exc, 1000, |k, _| f(k));
         for out in ["o.npy", "o.csv"] {
             let (o, t) = (d.join(out), d.join("truth.csv"));
             let mut args = vec!["simulate", "--excitation", s(&exc), "--out", s(&o)];
@@ -291,7 +234,7 @@ fn stream_simulate_failed_run_leaves_no_output_and_keeps_the_old_set() {
     }
     // an old complete set is left untouched by a failed run, replaced by a good one
     let good = d.join("good.csv");
-    write_excitation(&good, |_| "0.1".into());
+    write_excitation(&good, 1000, |_, _| "0.1".into());
     let o = d.join("set.npy");
     let side = flexhex_io::dataset::sidecar_path(&o);
     std::fs::write(&o, b"old data").unwrap();

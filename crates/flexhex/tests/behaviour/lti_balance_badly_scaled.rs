@@ -12,22 +12,13 @@
 //! coordinates, states scaled by factors 1e-6..1e6 and inputs/outputs mixed by an orthogonal
 //! matrix, whose norm is `max_i 1 / (2 zeta_i sqrt(1 - zeta_i^2))`.
 
+use crate::common::{data_json, dmatrix as mat};
 use flexhex::lti::{Continuous, StateSpace};
 use nalgebra::DMatrix;
 use serde_json::Value;
 
 fn data() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tests/data/lti/badly_scaled.json"
-    );
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn mat(v: &Value) -> DMatrix<f64> {
-    let rows = v.as_array().unwrap();
-    let nc = rows[0].as_array().unwrap().len();
-    DMatrix::from_fn(rows.len(), nc, |i, j| rows[i][j].as_f64().unwrap())
+    data_json("lti/badly_scaled.json")
 }
 
 #[test]

@@ -3,6 +3,7 @@
 //! absorbed by the springs), the Coriolis / geometry terms the linear model drops (they grow
 //! as the square of the amplitude), gyroscopic coupling, and a moving base.
 
+use crate::common::nonlinear_config;
 use flexhex::sim::{
     BaseMotion, ChainConfig, LinearPlant, NonlinearConfig, NonlinearPlant, Plant, PlantInput,
     PlantOutput, coriolis_energy_ratio, run_experiment_with_truth,
@@ -27,14 +28,7 @@ fn energy_conserved_1e6_over_10s_zero_damping() {
         s.damping = 0.0;
     }
     for gravity in [true, false] {
-        let cfg = NonlinearConfig {
-            gravity_u: if gravity {
-                Vector3::new(0.0, 0.0, -9.80665)
-            } else {
-                Vector3::zeros()
-            },
-            ..NonlinearConfig::default()
-        };
+        let cfg = nonlinear_config(gravity);
         let mut plant = NonlinearPlant::new(&hex, cfg).unwrap();
         // About half the stroke in translation, a comparable rotation, and a spin.
         let chi = Vector6::new(1.5e-3, -1.0e-3, 2.0e-3, 3e-4, -2e-4, 2.5e-4);

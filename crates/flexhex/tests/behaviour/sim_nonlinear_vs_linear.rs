@@ -10,11 +10,12 @@
 //! `JointSpaceModel::state_space` and `Ad`, `Bd` from the ZOH; the continuous
 //! `frequency_response(Problem::Dirty)` is compared too (it differs by the DAC's hold).
 
+use crate::common::nonlinear_config;
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::sim::{LinearPlant, NonlinearConfig, NonlinearPlant, Plant, PlantInput, PlantOutput};
 use flexhex::spatial::{join, pose_from_chi, split};
 use flexhex::{Matrix6, Vector6, reference};
-use nalgebra::{Complex, DMatrix, DVector, Vector3};
+use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::PI;
 
 const N: usize = 5000;
@@ -68,14 +69,7 @@ fn compare(gravity: bool) -> Figures {
     let model = JointSpaceModel::new(&hex).unwrap();
     let dt = 1.0 / FS;
     let mut lin = LinearPlant::new(&hex, dt).unwrap();
-    let cfg = NonlinearConfig {
-        gravity_u: if gravity {
-            Vector3::new(0.0, 0.0, -9.80665)
-        } else {
-            Vector3::zeros()
-        },
-        ..NonlinearConfig::default()
-    };
+    let cfg = nonlinear_config(gravity);
     let mut nl = NonlinearPlant::new(&hex, cfg).unwrap();
     let ss = model.state_space().unwrap();
     let (ad_s, bd_s) = lin.discrete_matrices();
@@ -261,14 +255,7 @@ fn stiffness_from_plant(gravity: bool) -> Matrix6 {
     let hex = reference::uw();
     let model = JointSpaceModel::new(&hex).unwrap();
     let jinv = model.jacobian.try_inverse().unwrap();
-    let cfg = NonlinearConfig {
-        gravity_u: if gravity {
-            Vector3::new(0.0, 0.0, -9.80665)
-        } else {
-            Vector3::zeros()
-        },
-        ..NonlinearConfig::default()
-    };
+    let cfg = nonlinear_config(gravity);
     let mut nl = NonlinearPlant::new(&hex, cfg).unwrap();
     let h = 1e-7;
     let mut a = Matrix6::zeros();

@@ -11,6 +11,7 @@
 //!
 //! And the bias theory (solved by Bartels-Stewart) equals a 36 x 36 Kronecker solve.
 
+use crate::common::on_threads;
 use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2001_fig3_2::{Options, Outcome, Sweep, bias_theory, run};
 use nalgebra::DMatrix;
@@ -21,11 +22,7 @@ fn run_on(threads: usize) -> Outcome {
         experiments: 6,
         ..Options::default()
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| run(&o, &NoProgress)).unwrap()
+    on_threads(threads, || run(&o, &NoProgress)).unwrap()
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! the result does not depend on the thread count, and the dissertation's qualitative claim
 //! shows: SPDE's mean error is significantly smaller at STD{v_a} = 1.9.
 
+use crate::common::on_threads;
 use flexhex::scenario::NoProgress;
 use flexhex::scenario::chen2001_fig3_3::{Options, Outcome, run};
 
@@ -11,11 +12,7 @@ fn run_on(threads: usize) -> Outcome {
         experiments: 1000,
         ..Options::default()
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| run(&o, &NoProgress)).unwrap()
+    on_threads(threads, || run(&o, &NoProgress)).unwrap()
 }
 
 #[test]

@@ -2,26 +2,10 @@
 //! multi-loop mu bound) on random MIMO loops: `tests/data/control/disk_margins_reference.json`,
 //! made by `tests/data/control/make_disk_margins.py`.
 
+use crate::common::dmatrix as mat;
 use flexhex::control::{disk_margins, loop_at_a_time};
 use flexhex::lti::{Continuous, StateSpace};
-use nalgebra::DMatrix;
 use serde_json::Value;
-
-fn mat(v: &Value) -> DMatrix<f64> {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        })
-        .collect();
-    DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
-}
 
 /// A number, or the strings "inf" / "-inf" the script writes for infinities.
 fn num(v: &Value) -> f64 {

@@ -5,26 +5,13 @@
 //! Sylvester (`solve_sylvester`), `cont2discrete` (ZOH, bilinear), `dlsim`,
 //! `frequency_response`.
 
+use crate::common::{data_json, dmatrix as mat};
 use flexhex::lti::{Continuous, Discrete, StateSpace, solve_sylvester};
 use nalgebra::DMatrix;
 use serde_json::Value;
 
 fn reference() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tests/data/lti/reference.json"
-    );
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn mat(v: &Value) -> DMatrix<f64> {
-    let rows = v.as_array().unwrap();
-    let nr = rows.len();
-    let nc = rows
-        .first()
-        .map(|r| r.as_array().unwrap().len())
-        .unwrap_or(0);
-    DMatrix::from_fn(nr, nc, |i, j| rows[i][j].as_f64().unwrap())
+    data_json("lti/reference.json")
 }
 
 /// Shape-aware matrix: python writes empty-row matrices as [] so use known sizes.

@@ -4,23 +4,12 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use crate::common::{data_json, floats};
 use flexhex::signal::{Band, SosCascade, butter, sosfilt};
 use serde_json::Value;
 
 fn load() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tests/data/signal/butter_sos.json"
-    );
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    data_json("signal/butter_sos.json")
 }
 
 fn band(kind: &str, f: &[f64]) -> Band {

@@ -5,23 +5,12 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use crate::common::{data_json, floats};
 use flexhex::frf::{WelchConfig, coherence, csd, h1, welch};
 use serde_json::Value;
 
 fn load() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tests/data/signal/welch.json"
-    );
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    data_json("signal/welch.json")
 }
 
 fn assert_close(got: &[f64], want: &[f64], scale: f64, tol: f64, what: &str) {

@@ -4,6 +4,7 @@
 //! masses, scipy `solve_ivp` DOP853 at rtol 1e-12), 2 s of 20 N RMS random forces at 5 kHz.
 //! See `tests/data/sim_reference/README.md`.
 
+use crate::common::rows;
 use flexhex::sim::{PlantInput, PlantKind, PlantOutput, SimulateOptions, simulate};
 use nalgebra::Vector3;
 use serde_json::Value;
@@ -29,20 +30,6 @@ fn excitation() -> (f64, Vec<Vec<f64>>) {
     }
     let rate = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
     (rate, fm)
-}
-
-fn rows(v: &Value) -> Vec<Vec<f64>> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        })
-        .collect()
 }
 
 /// max |ours - ref| / max |ref| over the listed columns of a group.

@@ -1,15 +1,8 @@
 //! `sim::zoh` against `scipy.signal.cont2discrete(method='zoh')` on three UW-shaped joint-space
 //! systems (tests/data/sim/zoh_reference.json; see the README there for how it was made).
 
+use crate::common::dmatrix as matrix;
 use flexhex::sim::zoh;
-use nalgebra::DMatrix;
-
-fn matrix(v: &serde_json::Value) -> DMatrix<f64> {
-    let rows = v.as_array().unwrap();
-    let n = rows.len();
-    let m = rows[0].as_array().unwrap().len();
-    DMatrix::from_fn(n, m, |r, c| rows[r][c].as_f64().unwrap())
-}
 
 #[test]
 fn zoh_matches_scipy_cont2discrete() {

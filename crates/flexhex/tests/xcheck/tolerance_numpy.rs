@@ -4,6 +4,7 @@
 //! frequencies (Mp = J^-T Mx J^-1 + Ms, Chen 2001 eq. 1.10, `K v = w^2 Mp v`) and the
 //! Cartesian stiffness diagonal about the nominal centre of mass agree to 1e-9 relative.
 
+use crate::common::floats;
 use flexhex::reference;
 use flexhex::scenario::tolerance::{HexapodData, N_PARAMETERS, Options, Spread, outputs_at};
 use serde_json::Value;
@@ -14,14 +15,6 @@ fn data(name: &str) -> String {
         env!("CARGO_MANIFEST_DIR")
     ))
     .unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 /// Same structure, numbers equal to 1e-15 relative (serde_json's parse may be 1 ulp off).
