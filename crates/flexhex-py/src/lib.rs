@@ -10,6 +10,9 @@
 //! crate the CLI uses too, so `Hexapod.from_toml` accepts exactly what `flexhex --config`
 //! accepts (same messages) and `calibrate(...).summary` is the CLI's `summary.json`.
 
+#![warn(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+
 mod experiments;
 mod fastgram;
 
