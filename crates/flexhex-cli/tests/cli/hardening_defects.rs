@@ -2,7 +2,7 @@
 //! right input, within 20 s, and leaves no output behind.
 
 use crate::common;
-use common::{flexhex, refused_within_20s as refused, tmpdir};
+use common::{excite_and_simulate, flexhex, refused_within_20s as refused, tmpdir};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -212,23 +212,7 @@ fn hardening_broken_stderr_keeps_the_exit_status() {
 fn hardening_frf_1e308_decoupler_blames_the_decoupler_not_the_data() {
     // issue 13: "--data data.csv: output 0 sample 176 is -inf" for a finite record
     let d = tmpdir("hard-defects-dec");
-    let (exc, data) = (d.join("exc.csv"), d.join("data.csv"));
-    let (code, _, err) = flexhex(&[
-        "excite",
-        "--samples",
-        "4096",
-        "--out",
-        exc.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let (code, _, err) = flexhex(&[
-        "simulate",
-        "--excitation",
-        exc.to_str().unwrap(),
-        "--out",
-        data.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let (data, _) = excite_and_simulate(&d, &["--samples", "4096"], &[]);
     let diag: Vec<Vec<f64>> = (0..6)
         .map(|i| (0..6).map(|j| if i == j { 1e308 } else { 0.0 }).collect())
         .collect();
@@ -260,23 +244,7 @@ fn hardening_frf_1e308_decoupler_blames_the_decoupler_not_the_data() {
 fn hardening_identify_1e307_data_is_a_gram_overflow_not_a_rank_loss() {
     // issue 13: "A is rank deficient (numerical rank 0 of 6)" for finite data of 1e307
     let d = tmpdir("hard-defects-gram");
-    let (exc, data) = (d.join("exc.csv"), d.join("data.csv"));
-    let (code, _, err) = flexhex(&[
-        "excite",
-        "--samples",
-        "2048",
-        "--out",
-        exc.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let (code, _, err) = flexhex(&[
-        "simulate",
-        "--excitation",
-        exc.to_str().unwrap(),
-        "--out",
-        data.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let (data, _) = excite_and_simulate(&d, &["--samples", "2048"], &[]);
     let text = std::fs::read_to_string(&data).unwrap();
     let big: Vec<String> = text
         .lines()

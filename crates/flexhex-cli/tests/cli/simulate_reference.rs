@@ -3,13 +3,22 @@
 //! `tests/data/sim_reference/make.py` (through the CLI, CSV in and out), the new flags'
 //! defaults and their input errors.
 
-use crate::common::{flexhex, tmpdir, write_excitation};
+use crate::common::{flexhex, s, tmpdir, write_excitation};
 use std::collections::HashMap;
+use std::path::Path;
 
 const DIR: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../tests/data/sim_reference"
 );
+
+/// `flexhex simulate --preset uw --excitation EXC --out OUT extra...`.
+fn simulate_uw(exc: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec!["simulate", "--preset", "uw", "--excitation", s(exc)];
+    args.extend(["--out", s(out)]);
+    args.extend_from_slice(extra);
+    flexhex(&args)
+}
 
 /// A dataset CSV as columns by name, and its `# rate_hz=` comment.
 fn read_table(path: &std::path::Path) -> (f64, HashMap<String, Vec<f64>>) {
@@ -36,19 +45,16 @@ fn read_table(path: &std::path::Path) -> (f64, HashMap<String, Vec<f64>>) {
 fn simulate_no_gravity_ideal_sensors_csv_matches_independent_rigid_body_to_1e_8() {
     let d = tmpdir("simref-cli");
     let out = d.join("ref.csv");
-    let (code, _, err) = flexhex(&[
-        "simulate",
-        "--preset",
-        "uw",
-        "--excitation",
-        &format!("{DIR}/excitation.csv"),
-        "--no-gravity",
-        "--ideal-sensors",
-        "--columns",
-        "fm,fb,acc,dl,ld,pose,twist,acc_home",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = simulate_uw(
+        Path::new(&format!("{DIR}/excitation.csv")),
+        &out,
+        &[
+            "--no-gravity",
+            "--ideal-sensors",
+            "--columns",
+            "fm,fb,acc,dl,ld,pose,twist,acc_home",
+        ],
+    );
     assert_eq!(code, 0, "{err}");
     let (rate, t) = read_table(&out);
     assert_eq!(rate, 5000.0);
@@ -101,23 +107,20 @@ fn simulate_initial_pose_and_twist_appear_in_the_first_row() {
     let exc = d.join("exc.csv");
     write_excitation(&exc, 3, |_, _| "0".into());
     let out = d.join("o.csv");
-    let (code, _, err) = flexhex(&[
-        "simulate",
-        "--preset",
-        "uw",
-        "--excitation",
-        exc.to_str().unwrap(),
-        "--gravity=0,0,0",
-        "--ideal-sensors",
-        "--substeps",
-        "8",
-        "--initial-pose=1e-4,-2e-4,3e-4,0,0,2e-3",
-        "--initial-twist=0,0,1e-3,0,0,0",
-        "--columns",
-        "pose,twist,dl",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = simulate_uw(
+        &exc,
+        &out,
+        &[
+            "--gravity=0,0,0",
+            "--ideal-sensors",
+            "--substeps",
+            "8",
+            "--initial-pose=1e-4,-2e-4,3e-4,0,0,2e-3",
+            "--initial-twist=0,0,1e-3,0,0,0",
+            "--columns",
+            "pose,twist,dl",
+        ],
+    );
     assert_eq!(code, 0, "{err}");
     let (_, t) = read_table(&out);
     let close = |a: f64, b: f64| (a - b).abs() < 1e-15;
@@ -153,33 +156,13 @@ fn simulate_new_flags_reject_bad_values_with_exit_2_and_no_output() {
         ),
     ];
     for (extra, needle) in cases {
-        let mut args = vec![
-            "simulate",
-            "--preset",
-            "uw",
-            "--excitation",
-            exc.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let (code, _, err) = flexhex(&args);
+        let (code, _, err) = simulate_uw(&exc, &out, extra);
         assert_eq!(code, 2, "{extra:?}: {err}");
         assert!(err.contains(needle), "{extra:?}: {err}");
         assert!(!out.exists(), "{extra:?} left {}", out.display());
     }
     // --gravity and --no-gravity together is a usage error
-    let (code, _, _) = flexhex(&[
-        "simulate",
-        "--preset",
-        "uw",
-        "--excitation",
-        exc.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--no-gravity",
-        "--gravity=0,0,-1",
-    ]);
+    let (code, _, _) = simulate_uw(&exc, &out, &["--no-gravity", "--gravity=0,0,-1"]);
     assert_eq!(code, 2);
 }
 
@@ -194,17 +177,7 @@ fn simulate_default_columns_equal_explicit_fb_acc_fm() {
     });
     let run = |name: &str, extra: &[&str]| {
         let out = d.join(name);
-        let mut args = vec![
-            "simulate",
-            "--preset",
-            "uw",
-            "--excitation",
-            exc.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let (code, _, err) = flexhex(&args);
+        let (code, _, err) = simulate_uw(&exc, &out, extra);
         assert_eq!(code, 0, "{err}");
         std::fs::read(out).unwrap()
     };

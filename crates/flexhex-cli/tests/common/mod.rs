@@ -158,36 +158,34 @@ pub fn write_excitation(path: &Path, rows: usize, cell: impl Fn(usize, usize) ->
     std::fs::write(path, t).unwrap();
 }
 
+/// `flexhex excite EXCITE... --out dir/ex.csv`, then `flexhex simulate --excitation
+/// dir/ex.csv SIMULATE... --out dir/data.csv`, both of which must succeed; returns the
+/// record's path and the stdout of `simulate`.
+pub fn excite_and_simulate(dir: &Path, excite: &[&str], simulate: &[&str]) -> (PathBuf, String) {
+    let (ex, data) = (dir.join("ex.csv"), dir.join("data.csv"));
+    let mut args = vec!["excite"];
+    args.extend_from_slice(excite);
+    args.extend(["--out", s(&ex)]);
+    let (c, _, e) = flexhex(&args);
+    assert_eq!(c, 0, "{args:?}: {e}");
+    let mut args = vec!["simulate", "--excitation", s(&ex)];
+    args.extend_from_slice(simulate);
+    args.extend(["--out", s(&data)]);
+    let (c, out, e) = flexhex(&args);
+    assert_eq!(c, 0, "{args:?}: {e}");
+    (data, out)
+}
+
 /// A simulated record `dir/data.csv` of hexapod `preset` (linear plant) driven by
 /// `flexhex excite --samples samples --rms 4 --seed seed` (`dir/ex.csv`); returns its path
 /// and the stdout of `simulate`.
 pub fn simulated_record(dir: &Path, preset: &str, samples: usize, seed: u64) -> (PathBuf, String) {
-    let p = |n: &str| dir.join(n).display().to_string();
-    let (c, _, e) = flexhex(&[
-        "excite",
-        "--samples",
-        &samples.to_string(),
-        "--rms",
-        "4",
-        "--seed",
-        &seed.to_string(),
-        "--out",
-        &p("ex.csv"),
-    ]);
-    assert_eq!(c, 0, "{e}");
-    let (c, out, e) = flexhex(&[
-        "simulate",
-        "--preset",
-        preset,
-        "--excitation",
-        &p("ex.csv"),
-        "--plant",
-        "linear",
-        "--out",
-        &p("data.csv"),
-    ]);
-    assert_eq!(c, 0, "{e}");
-    (dir.join("data.csv"), out)
+    let (n, seed) = (samples.to_string(), seed.to_string());
+    excite_and_simulate(
+        dir,
+        &["--samples", &n, "--rms", "4", "--seed", &seed],
+        &["--preset", preset, "--plant", "linear"],
+    )
 }
 
 /// The header of a 2-D little-endian float64 NPY (v1.0) of `rows x cols`, `fortran` order
