@@ -6,6 +6,17 @@ use flexhex::lti::log_grid_hz;
 use flexhex::model::{JointSpaceModel, Problem};
 use flexhex::reference;
 
+/// The plant decoupled by `method` (default options) for `problem`, at `f` (Hz).
+fn response(
+    m: &JointSpaceModel,
+    method: Method,
+    problem: Problem,
+    f: &[f64],
+) -> flexhex::lti::FreqResponse {
+    let d = decouple(m, method, problem, DecoupleOptions::default()).unwrap();
+    d.decoupled_response(m, f).unwrap()
+}
+
 fn max_offdiag_ratio(g: &flexhex::lti::FreqResponse) -> f64 {
     let mut worst: f64 = 0.0;
     for m in &g.h {
@@ -46,8 +57,7 @@ fn eq2_13_and_eq2_23_uw_dirty_box_decoupled_to_1e_9_over_0_1_to_1000_hz() {
     let m = JointSpaceModel::new(&reference::uw()).unwrap();
     let f = log_grid_hz(0.1, 1000.0, 400).unwrap();
     for method in [Method::Congruence, Method::Similarity] {
-        let d = decouple(&m, method, Problem::Dirty, DecoupleOptions::default()).unwrap();
-        let g = d.decoupled_response(&m, &f).unwrap();
+        let g = response(&m, method, Problem::Dirty, &f);
         let r = max_offdiag_ratio(&g);
         println!("{}: max off-diagonal / diagonal = {r:.3e}", method.name());
         assert!(r < 1e-9, "{}: {r}", method.name());
@@ -58,14 +68,7 @@ fn eq2_13_and_eq2_23_uw_dirty_box_decoupled_to_1e_9_over_0_1_to_1000_hz() {
 fn eq2_20_uw_quiet_box_congruence_decoupled() {
     let m = JointSpaceModel::new(&reference::uw()).unwrap();
     let f = log_grid_hz(0.1, 1000.0, 200).unwrap();
-    let d = decouple(
-        &m,
-        Method::Congruence,
-        Problem::Quiet,
-        DecoupleOptions::default(),
-    )
-    .unwrap();
-    let r = max_offdiag_ratio(&d.decoupled_response(&m, &f).unwrap());
+    let r = max_offdiag_ratio(&response(&m, Method::Congruence, Problem::Quiet, &f));
     assert!(r < 1e-9, "{r}");
 }
 
@@ -73,14 +76,7 @@ fn eq2_20_uw_quiet_box_congruence_decoupled() {
 fn eq2_34_jacobian_transpose_leaves_visible_coupling_on_uw() {
     let m = JointSpaceModel::new(&reference::uw()).unwrap();
     let f = log_grid_hz(30.0, 100.0, 100).unwrap();
-    let d = decouple(
-        &m,
-        Method::JacobianTranspose,
-        Problem::Dirty,
-        DecoupleOptions::default(),
-    )
-    .unwrap();
-    let c = coupling(&d.decoupled_response(&m, &f).unwrap());
+    let c = coupling(&response(&m, Method::JacobianTranspose, Problem::Dirty, &f));
     let sep = c.mean_separation_db();
     println!(
         "J^T separation 30-100 Hz (dB): {sep:?}, RGA number {:.3}",
@@ -94,14 +90,7 @@ fn eq2_34_jacobian_transpose_leaves_visible_coupling_on_uw() {
     assert!(sep.iter().any(|&s| s < 40.0), "{sep:?}");
     assert!(c.mean_rga_number() > 1e-3);
     // The same metric on the congruence-decoupled plant is enormous.
-    let dc = decouple(
-        &m,
-        Method::Congruence,
-        Problem::Dirty,
-        DecoupleOptions::default(),
-    )
-    .unwrap();
-    let cc = coupling(&dc.decoupled_response(&m, &f).unwrap());
+    let cc = coupling(&response(&m, Method::Congruence, Problem::Dirty, &f));
     assert!(
         cc.mean_separation_db().iter().all(|&s| s > 180.0),
         "{:?}",
@@ -114,14 +103,7 @@ fn jacobian_transpose_is_exact_on_cubic() {
     // The conditions of Sec. 2.1 hold on the cubic preset, so J^T decouples it.
     let m = JointSpaceModel::new(&reference::cubic()).unwrap();
     let f = log_grid_hz(1.0, 500.0, 100).unwrap();
-    let d = decouple(
-        &m,
-        Method::JacobianTranspose,
-        Problem::Dirty,
-        DecoupleOptions::default(),
-    )
-    .unwrap();
-    let r = max_offdiag_ratio(&d.decoupled_response(&m, &f).unwrap());
+    let r = max_offdiag_ratio(&response(&m, Method::JacobianTranspose, Problem::Dirty, &f));
     assert!(r < 1e-9, "{r}");
 }
 
