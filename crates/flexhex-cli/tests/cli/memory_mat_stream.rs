@@ -4,8 +4,8 @@
 //! within [`BOUND_KB`], uncompressed (`-v6`) and compressed (`-v7`), and the streamed
 //! result equals the CSV of the same values.
 //!
-//! Peak RSS is the child's maximum resident set size reported by GNU `/usr/bin/time -f %M`
-//! (skipped, with a note, where it is absent). Measured on the loaded 2-core machine
+//! Peak RSS is the child's maximum resident set size (`common::peak_rss_kb`: GNU
+//! `/usr/bin/time -f %M`, else `VmHWM` from `/proc`). Measured on the loaded 2-core machine
 //! (the 1e7-row case is ignored in CI: a 1.44 GB file, 104 s for the test):
 //!
 //! | rows | file | `identify` | `frf` | `calibrate --data` |
@@ -18,24 +18,13 @@
 //! on 1e6-row files of the same layout: 287 MB (v6) and 290 MB (v7). (The v7 file's
 //! numeric data passes through an unlinked temporary: disk, not resident memory.)
 
+use crate::common::{BIN, UW_MP, peak_rss_kb};
 use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
 use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_flexhex");
-
 /// Peak RSS bound of every command at any record length (kB): 64 MB.
 const BOUND_KB: u64 = 64 * 1024;
-
-/// The UW Mp of Chen 2001 Sec. 3.4 (kg): fb = Mp acc + small noise.
-const MP: [[f64; 6]; 6] = [
-    [4.688, 0.198, -0.404, 1.798, -0.405, 0.611],
-    [0.198, 4.688, 0.611, -0.405, 1.798, -0.404],
-    [-0.404, 0.611, 4.688, 0.198, -0.404, 1.798],
-    [1.798, -0.405, 0.198, 4.688, 0.611, -0.404],
-    [-0.405, 1.798, -0.404, 0.611, 4.688, 0.198],
-    [0.611, -0.404, 1.798, -0.404, 0.198, 4.688],
-];
 
 /// A uniform value in [-0.5, 0.5) for stream `c`, row `k` (splitmix64: any row of any
 /// channel without state, so the file is written one variable at a time).
@@ -47,15 +36,18 @@ fn u(c: u64, k: u64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
 }
 
-/// Channel `name` at row `k`: motor forces and accelerations independent, fb = Mp acc +
-/// noise.
+/// Channel `name` at row `k`: motor forces and accelerations independent, fb =
+/// `common::UW_MP` acc + noise.
 fn value(name: &str, k: u64) -> f64 {
     let i = name[name.len() - 1..].parse::<usize>().unwrap() - 1;
     match &name[..name.len() - 1] {
         "fm" => 10.0 * u(i as u64, k),
         "acc" => u(6 + i as u64, k),
         _ => {
-            (0..6).map(|j| MP[i][j] * u(6 + j as u64, k)).sum::<f64>() + 1e-3 * u(12 + i as u64, k)
+            (0..6)
+                .map(|j| UW_MP[i][j] * u(6 + j as u64, k))
+                .sum::<f64>()
+                + 1e-3 * u(12 + i as u64, k)
         }
     }
 }
@@ -145,63 +137,33 @@ fn write_mat(path: &Path, n: u64, compress: bool) {
     f.flush().unwrap();
 }
 
-/// Peak RSS (kB) of `BIN ARGS` and its stdout, which must succeed; `None` without GNU
-/// time.
-fn peak_kb(bin: &str, dir: &Path, args: &[&str]) -> Option<(u64, String)> {
-    let time = Path::new("/usr/bin/time");
-    if !time.exists() {
-        eprintln!("no /usr/bin/time: peak memory not measured");
-        return None;
-    }
-    let out = dir.join("time.txt");
-    let o = Command::new(time)
-        .arg("-f")
-        .arg("%M")
-        .arg("-o")
-        .arg(&out)
-        .arg(bin)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let text = std::fs::read_to_string(&out).unwrap();
-    let kb = text.trim().lines().last().unwrap().trim().parse().unwrap();
-    Some((kb, String::from_utf8_lossy(&o.stdout).into_owned()))
-}
-
 /// Peak RSS (kB) of `identify`, `frf` and `calibrate --data` on an `n`-row MAT-file.
-fn peaks(n: u64, compress: bool) -> Option<[u64; 3]> {
+fn peaks(n: u64, compress: bool) -> [u64; 3] {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     write_mat(&d.join("d.mat"), n, compress);
-    let (id, _) = peak_kb(BIN, d, &["identify", "--data", "d.mat", "--json"])?;
-    let (frf, _) = peak_kb(BIN, d, &["frf", "--data", "d.mat", "--out", "frf.json"])?;
-    let (cal, _) = peak_kb(
-        BIN,
+    let id = peak_rss_kb(d, &["identify", "--data", "d.mat", "--json"]);
+    let frf = peak_rss_kb(d, &["frf", "--data", "d.mat", "--out", "frf.json"]);
+    let cal = peak_rss_kb(
         d,
         &["calibrate", "--data", "d.mat", "--out", "rep", "--json"],
-    )?;
+    );
     eprintln!(
         "{n} rows ({}): peak RSS identify {id} kB, frf {frf} kB, calibrate --data {cal} kB",
         if compress { "v7" } else { "v6" }
     );
-    Some([id, frf, cal])
+    [id, frf, cal]
 }
 
-fn check(n: u64, compress: bool) -> Option<[u64; 3]> {
-    let p = peaks(n, compress)?;
+fn check(n: u64, compress: bool) -> [u64; 3] {
+    let p = peaks(n, compress);
     for (what, kb) in ["identify", "frf", "calibrate"].iter().zip(p) {
         assert!(
             kb < BOUND_KB,
             "{what} on {n} rows: peak RSS {kb} kB over {BOUND_KB} kB"
         );
     }
-    Some(p)
+    p
 }
 
 /// The streamed MAT-file gives the CSV's result exactly (a small file: the values are
@@ -240,9 +202,7 @@ fn identify_on_a_generated_v6_and_v7_mat_file_equals_the_csv_of_the_same_values(
 fn identify_frf_calibrate_peak_memory_on_1e6_row_mat_files_is_within_the_bound() {
     for compress in [false, true] {
         // The whole record alone (18 channels of 1e6 f64) would be 144 MB.
-        if check(1_000_000, compress).is_none() {
-            return;
-        }
+        check(1_000_000, compress);
     }
 }
 
@@ -250,12 +210,8 @@ fn identify_frf_calibrate_peak_memory_on_1e6_row_mat_files_is_within_the_bound()
 #[test]
 #[ignore = "1e7 rows: a 1.44 GB MAT-file and about 2 min; run with -- --ignored"]
 fn identify_frf_calibrate_peak_memory_does_not_grow_from_1e6_to_1e7_mat_rows() {
-    let Some(a) = check(1_000_000, false) else {
-        return;
-    };
-    let Some(b) = check(10_000_000, false) else {
-        return;
-    };
+    let a = check(1_000_000, false);
+    let b = check(10_000_000, false);
     for ((what, a), b) in ["identify", "frf", "calibrate"].iter().zip(a).zip(b) {
         // Ten times the rows: at most 4 MB more (allocator noise), not ten times the memory.
         assert!(

@@ -20,6 +20,7 @@ mod hardening_outputs;
 mod hardening_wide_datasets;
 mod identify_cli;
 mod ingest_csv;
+mod ingest_two_pass_csv;
 mod issue12_verbs;
 mod lti_norm_cli;
 mod mat_io;
