@@ -55,7 +55,8 @@ pub fn columns(path: &Path, map: Option<&Path>) -> Result<Columns> {
     })
 }
 
-/// Rows read per block by [`Rows::next_block`].
+/// Rows read per block by [`Rows::next_block`] (fewer when the file has more than 128
+/// channels: a block holds at most 2^20 values).
 pub const BLOCK_ROWS: usize = 8192;
 
 /// The dataset channels of a MAT-file, read in blocks of rows ([`open`]).
@@ -74,15 +75,16 @@ pub struct Rows {
 }
 
 impl Rows {
-    /// The next block of at most [`BLOCK_ROWS`] rows: `out[c]` gets channel `c`'s values
-    /// (cleared first); returns the number of rows, 0 at the end.
+    /// The next block of at most [`BLOCK_ROWS`] rows (and 2^20 values): `out[c]` gets
+    /// channel `c`'s values (cleared first); returns the number of rows, 0 at the end.
     ///
     /// # Errors
     /// [`Error::Input`] when the file cannot be read (it changed since it was indexed).
     pub fn next_block(&mut self, out: &mut Vec<Vec<f64>>) -> Result<usize> {
         out.resize_with(self.names.len(), Vec::new);
         out.iter_mut().for_each(Vec::clear);
-        let n = BLOCK_ROWS.min(self.rows - self.done);
+        let per = ((1usize << 20) / self.names.len().max(1)).clamp(1, BLOCK_ROWS);
+        let n = per.min(self.rows - self.done);
         if n == 0 {
             return Ok(0);
         }

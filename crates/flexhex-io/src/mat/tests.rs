@@ -685,3 +685,42 @@ proptest! {
         assert_same_verdict(dir.path(), &b);
     }
 }
+
+/// A wide `columns` + `data` file (300 channels: blocks of 3495 rows, not 8192), both
+/// orientations, compressed or not: streamed == whole file == the values written.
+#[test]
+fn streamed_wide_matrix_in_smaller_blocks_equals_the_whole_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (n, k) = (9000usize, 300usize);
+    let names: Vec<String> = NAMES
+        .iter()
+        .map(|s| s.to_string())
+        .chain((NAMES.len()..k).map(|c| format!("extra{c}")))
+        .collect();
+    let cols: Vec<Vec<f64>> = (0..k)
+        .map(|c| (0..n).map(|r| sig(c, r, false)).collect())
+        .collect();
+    for transpose in [false, true] {
+        for compress in [false, true] {
+            let mut m = Vec::with_capacity(n * k);
+            if transpose {
+                for r in 0..n {
+                    m.extend(cols.iter().map(|c| c[r]));
+                }
+            } else {
+                cols.iter().for_each(|c| m.extend(c));
+            }
+            let dims = if transpose { [k, n] } else { [n, k] };
+            let cells: Vec<Vec<u8>> = names.iter().map(|s| enc::chars("", s, false)).collect();
+            let vars = vec![
+                enc::cell("columns", &cells, false),
+                enc::num("data", &dims, &m, 9, false),
+            ];
+            let p = dir.path().join(format!("wide_{transpose}_{compress}.mat"));
+            std::fs::write(&p, enc::file(&vars, false, compress)).unwrap();
+            let got = assert_same(&p, None);
+            assert_eq!(got.names, names);
+            assert_eq!(got.data, cols, "transpose {transpose}, compress {compress}");
+        }
+    }
+}
