@@ -27,7 +27,8 @@
 //! does not need the rate; [`Summary::rate_hz`] is `None` when none is given.
 //!
 //! Reading streams ([`for_each_sample`]): one row (NPY), a few 1 MB blocks of lines (CSV,
-//! parsed on up to 4 threads and handed over in file order) or a block of 8192 rows (MAT) in
+//! parsed on up to 4 threads and handed over in file order) or a block of up to 8192 rows
+//! (MAT; at most 2^20 values) in
 //! memory at a time, so a recording of any length is processed in constant memory. What
 //! MAT still holds whole: the file's structure (names, dimensions, struct fields), its char
 //! arrays and numeric arrays of at most 64 values (a `rate_hz` scalar). Two-pass
