@@ -28,11 +28,11 @@
 //!
 //! Reading streams ([`for_each_sample`]): one row (NPY), a few 1 MB blocks of lines (CSV,
 //! parsed on up to 4 threads and handed over in file order) or a block of up to 8192 rows
-//! (MAT; at most 2^20 values) in
-//! memory at a time, so a recording of any length is processed in constant memory. What
-//! MAT still holds whole: the file's structure (names, dimensions, struct fields), its char
-//! arrays and numeric arrays of at most 64 values (a `rate_hz` scalar). Two-pass
-//! estimators read through [`TwoPass`], which parses a CSV once. Every error names the file, the data row (1-based,
+//! (MAT; at most 2^20 values) in memory at a time, so a recording of any length is
+//! processed in constant memory. What MAT still holds whole: the file's structure (names,
+//! dimensions, struct fields), its char arrays and numeric arrays of at most 64 values (a
+//! `rate_hz` scalar). Two-pass estimators read through [`TwoPass`], which parses a CSV once.
+//! Every error names the file, the data row (1-based,
 //! header and comments not counted), the physical file line for CSV (1-based, every line
 //! counted), and the column: non-numeric cells,
 //! NaN/Inf, ragged rows, missing channels, no rows, constant (dead) channels. Writing
