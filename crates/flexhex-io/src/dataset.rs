@@ -90,6 +90,12 @@ struct Layout {
     slots: Vec<Slot>,
     has_fm: bool,
     has_time: bool,
+    /// The file column of `time`, of `fb1..fb6`, `acc1..acc6` and `fm1..fm6` (the last
+    /// meaningful only with `has_fm`): the block path gathers a sample by these.
+    time_col: Option<usize>,
+    fb_cols: [usize; 6],
+    acc_cols: [usize; 6],
+    fm_cols: [usize; 6],
 }
 
 impl Layout {
@@ -148,9 +154,14 @@ impl Layout {
                 absent.join(", ")
             )));
         }
+        let col = |s: Slot| slots.iter().position(|&x| x == s).unwrap_or(0);
         Ok(Layout {
             has_fm: fm_count == 6,
             has_time: present(Slot::Time),
+            time_col: slots.iter().position(|&x| x == Slot::Time),
+            fb_cols: std::array::from_fn(|i| col(Slot::Fb(i))),
+            acc_cols: std::array::from_fn(|i| col(Slot::Acc(i))),
+            fm_cols: std::array::from_fn(|i| col(Slot::Fm(i))),
             names,
             slots,
         })
@@ -235,6 +246,84 @@ impl Tracker {
         }
         self.rows += 1;
         Ok(s)
+    }
+
+    /// Place the rows of a parsed CSV block into `out` (cleared first): the samples and
+    /// tracker state of [`Tracker::fill`] of each row in order. When every value of the
+    /// block is finite and its times increase (the common case, checked first over the
+    /// whole block) the checks and the min/max run in column loops; otherwise the block goes
+    /// row by row through [`Tracker::fill`], and the first failing row's error is returned
+    /// with the samples before it in `out` (the caller passes them on first, so the
+    /// callback sees what the row path would show it).
+    fn fill_block(
+        &mut self,
+        layout: &Layout,
+        b: &crate::numcsv::Block,
+        out: &mut Vec<Sample>,
+    ) -> Option<Error> {
+        out.clear();
+        let n = b.ncols;
+        let rows = b.rows();
+        let values = b.values.get(..rows * n).unwrap_or(&[]);
+        // columns not parsed are 0.0, so a check of every value is one of the parsed ones
+        let finite = values.iter().fold(true, |ok, v| ok & v.is_finite());
+        let increasing = match layout.time_col {
+            None => true,
+            Some(tc) => {
+                let mut prev = if self.rows > 0 {
+                    self.t_last
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let mut ok = true;
+                for row in values.chunks_exact(n) {
+                    let t = row.get(tc).copied().unwrap_or(f64::NAN);
+                    ok &= t > prev;
+                    prev = t;
+                }
+                ok
+            }
+        };
+        if !(finite && increasing && self.min.len() == n && self.max.len() == n) {
+            for k in 0..rows {
+                let Some(r) = b.row(k) else { break };
+                let where_ = || format!("row {} (line {})", r.row, r.line);
+                match self.fill(layout, r.values.iter().map(|&v| Ok(v)), &where_) {
+                    Ok(s) => out.push(s),
+                    Err(e) => return Some(e),
+                }
+            }
+            return None;
+        }
+        out.reserve(rows);
+        let get = |row: &[f64], c: usize| row.get(c).copied().unwrap_or(f64::NAN);
+        for row in values.chunks_exact(n) {
+            // every column: the min/max of columns not parsed (0.0) are never read
+            for ((lo, hi), &v) in self.min.iter_mut().zip(self.max.iter_mut()).zip(row) {
+                *lo = lo.min(v);
+                *hi = hi.max(v);
+            }
+            out.push(Sample {
+                t: layout.time_col.map(|c| get(row, c)),
+                fm: layout
+                    .has_fm
+                    .then(|| std::array::from_fn(|i| get(row, layout.fm_cols[i]))),
+                fb: std::array::from_fn(|i| get(row, layout.fb_cols[i])),
+                acc: std::array::from_fn(|i| get(row, layout.acc_cols[i])),
+            });
+        }
+        if let (Some(tc), Some(first), Some(last)) = (
+            layout.time_col,
+            values.chunks_exact(n).next(),
+            values.chunks_exact(n).last(),
+        ) {
+            if self.rows == 0 {
+                self.t_first = get(first, tc);
+            }
+            self.t_last = get(last, tc);
+        }
+        self.rows += rows as u64;
+        None
     }
 
     /// End-of-pass checks and the summary.
@@ -421,17 +510,68 @@ fn read_csv(
     opts: &ReadOptions,
     mut f: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Summary> {
+    read_csv_blocks(path, opts, |samples| samples.iter().try_for_each(&mut f))
+}
+
+/// The CSV reader, a parsed block at a time ([`crate::numcsv::Table::for_each_block`],
+/// checks in column loops by [`Tracker::fill_block`]).
+fn read_csv_blocks(
+    path: &Path,
+    opts: &ReadOptions,
+    mut f: impl FnMut(&[Sample]) -> Result<()>,
+) -> Result<Summary> {
     let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
     let meta_rate = table.rate_hz;
     let layout = Layout::new(path, table.names.clone())?;
     let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
     let mut tracker = Tracker::new(path, layout.names.len());
-    table.for_each_row(&parse, crate::numcsv::threads(), |r| {
-        let where_ = || format!("row {} (line {})", r.row, r.line);
-        let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
-        f(&s)
+    let mut samples = Vec::new();
+    table.for_each_block(&parse, crate::numcsv::threads(), |b| {
+        let err = tracker.fill_block(&layout, b, &mut samples);
+        if !samples.is_empty() {
+            f(&samples)?;
+        }
+        err.map_or(Ok(()), Err)
     })?;
     tracker.finish(&layout, opts.rate_hz.or(meta_rate))
+}
+
+/// Samples handed over at once by [`for_each_sample_block`] for NPY and MAT-files (a CSV
+/// file hands over its parsed blocks).
+const SAMPLE_CHUNK: usize = 1024;
+
+/// Stream the samples of a dataset through `f` in consecutive runs (any length >= 1), in
+/// file order: the samples, checks and errors of [`for_each_sample`] (which is this with
+/// a loop over each run), so a consumer can work on many samples at once (a CSV file hands
+/// over each parsed block, a few thousand rows; NPY and MAT-files runs of 1024).
+///
+/// # Errors
+/// As [`for_each_sample`].
+pub fn for_each_sample_block(
+    path: &Path,
+    opts: &ReadOptions,
+    mut f: impl FnMut(&[Sample]) -> Result<()>,
+) -> Result<Summary> {
+    if !is_npy(path) && !crate::mat::is_mat(path) {
+        return read_csv_blocks(path, opts, f);
+    }
+    let mut buf: Vec<Sample> = Vec::with_capacity(SAMPLE_CHUNK);
+    let mut f_failed = false;
+    let summary = for_each_sample(path, opts, |s| {
+        buf.push(*s);
+        if buf.len() == SAMPLE_CHUNK {
+            let r = f(&buf);
+            buf.clear();
+            f_failed = r.is_err();
+            r?;
+        }
+        Ok(())
+    });
+    // the samples before a bad row (or the end) reach `f` as on the row path
+    if !f_failed && !buf.is_empty() {
+        f(&buf)?;
+    }
+    summary
 }
 
 /// A six-channel excitation: the sample rate and the motor force commands `fm1..fm6`.

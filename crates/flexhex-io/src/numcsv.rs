@@ -68,6 +68,41 @@ pub struct Row<'a> {
     pub line: u64,
 }
 
+/// A run of consecutive data rows as the caller of [`Table::for_each_block`] sees it: the
+/// values of a parsed block, row-major, without a copy.
+#[derive(Debug, Clone, Copy)]
+pub struct Block<'a> {
+    /// Values, row-major, [`Block::ncols`] per row (shape rows x ncols); columns not asked
+    /// for are 0.0.
+    pub values: &'a [f64],
+    /// Columns per row (the header's).
+    pub ncols: usize,
+    /// Data row of the first row (1-based; header, comments and empty lines not counted).
+    pub first_row: u64,
+    /// Physical line just before the block (its lines are offsets from the next one).
+    base_line: u64,
+    /// Line offset of each row from `base_line + 1`.
+    offsets: &'a [u32],
+}
+
+impl<'a> Block<'a> {
+    /// Rows in the block.
+    pub fn rows(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// Row `k` (0-based within the block) as the row path gives it, `None` past the end.
+    pub fn row(&self, k: usize) -> Option<Row<'a>> {
+        let l = *self.offsets.get(k)?;
+        let n = self.ncols;
+        Some(Row {
+            values: self.values.get(k * n..(k + 1) * n)?,
+            row: self.first_row + k as u64,
+            line: self.base_line + 1 + u64::from(l),
+        })
+    }
+}
+
 fn read_more(file: &mut File, buf: &mut Vec<u8>, want: usize, what: &str) -> Result<bool> {
     // read_to_end fills the spare capacity without zeroing it first (a reused block buffer
     // was memset on every block before) and retries on `Interrupted`
@@ -253,10 +288,34 @@ impl Table {
     /// row, invalid UTF-8, an unterminated quote, a `rate_hz` comment after the header; IO
     /// errors; any error of `f`, unchanged (the rows before it were all passed to `f`).
     pub fn for_each_row(
-        mut self,
+        self,
         parse: &[bool],
         threads: usize,
         mut f: impl FnMut(&Row) -> Result<()>,
+    ) -> Result<u64> {
+        self.for_each_block(parse, threads, |b| {
+            for k in 0..b.rows() {
+                if let Some(r) = b.row(k) {
+                    f(&r)?;
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// Stream the data rows through `f` a parsed block at a time, in file order: the same
+    /// rows, values, lines and errors as [`Table::for_each_row`] (which is this with a loop
+    /// over each block's rows), without the per-row call. Blocks hold up to [`BLOCK`] bytes
+    /// of lines; a block with a bad line is passed up to the row before it, then the error
+    /// is returned. Returns the number of data rows.
+    ///
+    /// # Errors
+    /// As [`Table::for_each_row`].
+    pub fn for_each_block(
+        mut self,
+        parse: &[bool],
+        threads: usize,
+        mut f: impl FnMut(&Block) -> Result<()>,
     ) -> Result<u64> {
         let ncols = self.names.len();
         let parse: Vec<bool> = (0..ncols)
@@ -794,17 +853,19 @@ impl Consumer<'_> {
         &mut self,
         out: &Parsed,
         ncols: usize,
-        f: &mut impl FnMut(&Row) -> Result<()>,
+        f: &mut impl FnMut(&Block) -> Result<()>,
     ) -> Result<()> {
         let first = self.line + 1;
-        for (k, &l) in out.lines.iter().enumerate() {
-            self.rows += 1;
-            let values = out.values.get(k * ncols..(k + 1) * ncols).unwrap_or(&[]);
-            f(&Row {
-                values,
-                row: self.rows,
-                line: first + u64::from(l),
-            })?;
+        if !out.lines.is_empty() {
+            let block = Block {
+                values: out.values.get(..out.lines.len() * ncols).unwrap_or(&[]),
+                ncols,
+                first_row: self.rows + 1,
+                base_line: self.line,
+                offsets: &out.lines,
+            };
+            self.rows += out.lines.len() as u64;
+            f(&block)?;
         }
         if let Some(stop) = &out.stop {
             let what = self.what;

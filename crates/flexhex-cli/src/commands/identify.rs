@@ -12,7 +12,7 @@ use flexhex::identify::{
     Diagnostics, Gram, IdentifyError, SegmentedGram, ols, spde, spde_rank_deficient,
     symmetric_procrustes,
 };
-use flexhex_io::dataset::{ReadOptions, for_each_sample};
+use flexhex_io::dataset::{ReadOptions, for_each_sample_block};
 use flexhex_io::output::{rows, to_json, write_doc};
 use std::path::PathBuf;
 
@@ -125,10 +125,13 @@ pub fn run(args: Args) -> CliResult<()> {
     let mut gram = Gram::new(6).map_err(lib)?;
     let mut monitor = QualityMonitor::new();
     let mut segments = SegmentedGram::new(6).map_err(lib)?;
-    let summary = for_each_sample(path, &opts, |s| {
-        monitor.push(s);
-        segments.push_sample(s).map_err(lib)?;
-        gram.push_sample(s).map_err(lib)
+    let summary = for_each_sample_block(path, &opts, |samples| {
+        monitor.push_all(samples);
+        for s in samples {
+            segments.push_sample(s).map_err(lib)?;
+            gram.push_sample(s).map_err(lib)?;
+        }
+        Ok(())
     })?;
     let quality = monitor.report();
     let warnings = quality

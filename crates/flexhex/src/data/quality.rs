@@ -316,6 +316,138 @@ fn extreme(x: f64, ext: &mut f64, run: &mut usize, clipped: &mut usize, sign: f6
     }
 }
 
+/// Whether every channel value of a sample is finite.
+fn finite(s: &Sample) -> bool {
+    let fm = s.fm.unwrap_or_default();
+    s.fb.iter()
+        .chain(&s.acc)
+        .chain(&fm)
+        .fold(true, |ok, x| ok & x.is_finite())
+}
+
+/// `N` channels' [`Channel`] state as struct of arrays, updated in lockstep: the fast path
+/// of [`QualityMonitor::push_all`]. Each lane does, per sample, exactly the operations of
+/// [`Channel::push`] on a finite sample after the channel's first (the same subtractions,
+/// products and sums in the same order, the run bookkeeping of `extreme` as selects instead
+/// of branches), so the state and every report are bit-identical; the compiler runs the
+/// lanes in vector registers.
+struct Lanes<const N: usize> {
+    n: [usize; N],
+    first: [f64; N],
+    s1: [f64; N],
+    s2: [f64; N],
+    d1: [f64; N],
+    d2: [f64; N],
+    prev: [f64; N],
+    hi: [f64; N],
+    hi_run: [usize; N],
+    hi_clipped: [usize; N],
+    lo: [f64; N],
+    lo_run: [usize; N],
+    lo_clipped: [usize; N],
+    nonfinite: [bool; N],
+}
+
+impl<const N: usize> Lanes<N> {
+    /// The state of `N` channels (an iterator of exactly `N`).
+    fn load<'a>(chans: impl Iterator<Item = &'a Channel>) -> Self {
+        let mut l = Lanes {
+            n: [0; N],
+            first: [0.0; N],
+            s1: [0.0; N],
+            s2: [0.0; N],
+            d1: [0.0; N],
+            d2: [0.0; N],
+            prev: [0.0; N],
+            hi: [0.0; N],
+            hi_run: [0; N],
+            hi_clipped: [0; N],
+            lo: [0.0; N],
+            lo_run: [0; N],
+            lo_clipped: [0; N],
+            nonfinite: [false; N],
+        };
+        for (c, ch) in chans.take(N).enumerate() {
+            l.n[c] = ch.n;
+            l.first[c] = ch.first;
+            l.s1[c] = ch.s1;
+            l.s2[c] = ch.s2;
+            l.d1[c] = ch.d1;
+            l.d2[c] = ch.d2;
+            l.prev[c] = ch.prev;
+            l.hi[c] = ch.hi;
+            l.hi_run[c] = ch.hi_run;
+            l.hi_clipped[c] = ch.hi_clipped;
+            l.lo[c] = ch.lo;
+            l.lo_run[c] = ch.lo_run;
+            l.lo_clipped[c] = ch.lo_clipped;
+            l.nonfinite[c] = ch.nonfinite;
+        }
+        l
+    }
+
+    /// Write the state back into the same `N` channels.
+    fn store<'a>(&self, chans: impl Iterator<Item = &'a mut Channel>) {
+        for (c, ch) in chans.take(N).enumerate() {
+            *ch = Channel {
+                n: self.n[c],
+                first: self.first[c],
+                s1: self.s1[c],
+                s2: self.s2[c],
+                d1: self.d1[c],
+                d2: self.d2[c],
+                prev: self.prev[c],
+                hi: self.hi[c],
+                hi_run: self.hi_run[c],
+                hi_clipped: self.hi_clipped[c],
+                lo: self.lo[c],
+                lo_run: self.lo_run[c],
+                lo_clipped: self.lo_clipped[c],
+                nonfinite: self.nonfinite[c],
+            };
+        }
+    }
+
+    /// [`Channel::push`] of `x[c]` into lane `c`, for finite values on channels with
+    /// `n > 0` (the caller's precondition).
+    #[inline(always)]
+    fn push(&mut self, x: &[f64; N]) {
+        for c in 0..N {
+            let x = x[c];
+            let d = x - self.prev[c];
+            self.d1[c] += d;
+            self.d2[c] += d * d;
+            // extreme(x, hi, .., 1.0): 1.0 * x > 1.0 * hi is x > hi exactly
+            let gt = x > self.hi[c];
+            let run = if x == self.hi[c] {
+                self.hi_run[c] + 1
+            } else {
+                0
+            };
+            let add = usize::from(run == 2) * 2 + usize::from(run > 2);
+            self.hi_clipped[c] = if gt { 0 } else { self.hi_clipped[c] + add };
+            self.hi_run[c] = if gt { 1 } else { run };
+            self.hi[c] = if gt { x } else { self.hi[c] };
+            // extreme(x, lo, .., -1.0): -x > -lo is x < lo exactly
+            let lt = x < self.lo[c];
+            let run = if x == self.lo[c] {
+                self.lo_run[c] + 1
+            } else {
+                0
+            };
+            let add = usize::from(run == 2) * 2 + usize::from(run > 2);
+            self.lo_clipped[c] = if lt { 0 } else { self.lo_clipped[c] + add };
+            self.lo_run[c] = if lt { 1 } else { run };
+            self.lo[c] = if lt { x } else { self.lo[c] };
+            let y = x - self.first[c];
+            self.s1[c] += y;
+            self.s2[c] += y * y;
+            self.prev[c] = x;
+            self.n[c] += 1;
+        }
+    }
+}
+
 /// Streaming quality accumulator over the samples of a record or a file.
 #[derive(Debug, Clone, Default)]
 pub struct QualityMonitor {
@@ -350,10 +482,55 @@ impl QualityMonitor {
     }
 
     /// Add a chunk of consecutive samples (any length; the same as [`QualityMonitor::push`]
-    /// of each in order).
+    /// of each in order, bit for bit: see [`Lanes`]).
     pub fn push_all(&mut self, samples: &[Sample]) {
-        for s in samples {
-            self.push(s);
+        let mut rest = samples;
+        while let Some((s, tail)) = rest.split_first() {
+            // runs of samples that are finite, after each channel's first sample, with the
+            // motor forces present or absent as before go through the lanes
+            let fm = s.fm.is_some();
+            let seen = |g: &[Channel; 6]| g.iter().all(|c| c.n > 0);
+            let ready = seen(&self.fb) && seen(&self.acc) && (!fm || seen(&self.fm));
+            let run = if ready {
+                rest.iter()
+                    .position(|x| x.fm.is_some() != fm || !finite(x))
+                    .unwrap_or(rest.len())
+            } else {
+                0
+            };
+            if run == 0 {
+                self.push(s);
+                rest = tail;
+                continue;
+            }
+            let (chunk, after) = rest.split_at(run);
+            if fm {
+                let mut l = Lanes::<18>::load(self.fm.iter().chain(&self.fb).chain(&self.acc));
+                for x in chunk {
+                    let fmv = x.fm.unwrap_or_default();
+                    l.push(&std::array::from_fn(|c| match c {
+                        0..6 => fmv[c],
+                        6..12 => x.fb[c - 6],
+                        _ => x.acc[c - 12],
+                    }));
+                }
+                l.store(
+                    self.fm
+                        .iter_mut()
+                        .chain(self.fb.iter_mut())
+                        .chain(self.acc.iter_mut()),
+                );
+            } else {
+                let mut l = Lanes::<12>::load(self.fb.iter().chain(&self.acc));
+                for x in chunk {
+                    l.push(&std::array::from_fn(|c| {
+                        if c < 6 { x.fb[c] } else { x.acc[c - 6] }
+                    }));
+                }
+                l.store(self.fb.iter_mut().chain(self.acc.iter_mut()));
+            }
+            self.rows += run;
+            rest = after;
         }
     }
 
