@@ -325,127 +325,274 @@ fn finite(s: &Sample) -> bool {
         .fold(true, |ok, x| ok & x.is_finite())
 }
 
-/// `N` channels' [`Channel`] state as struct of arrays, updated in lockstep: the fast path
+/// `W` channels' [`Channel`] state held in registers (struct of arrays, the counts as exact
+/// integers in `f64`, below 2^53), updated in lockstep over a run of samples: the fast path
 /// of [`QualityMonitor::push_all`]. Each lane does, per sample, exactly the operations of
 /// [`Channel::push`] on a finite sample after the channel's first (the same subtractions,
 /// products and sums in the same order, the run bookkeeping of `extreme` as selects instead
-/// of branches), so the state and every report are bit-identical; the compiler runs the
-/// lanes in vector registers.
-struct Lanes<const N: usize> {
-    n: [usize; N],
-    first: [f64; N],
-    s1: [f64; N],
-    s2: [f64; N],
-    d1: [f64; N],
-    d2: [f64; N],
-    prev: [f64; N],
-    hi: [f64; N],
-    hi_run: [usize; N],
-    hi_clipped: [usize; N],
-    lo: [f64; N],
-    lo_run: [usize; N],
-    lo_clipped: [usize; N],
-    nonfinite: [bool; N],
+/// of branches), so the state and every report are bit-identical; the lanes run in vector
+/// registers (the loop is over samples with the state of `W` channels live, so nothing is
+/// stored per sample).
+#[derive(Clone, Copy)]
+struct Lanes<const W: usize> {
+    n: [f64; W],
+    first: [f64; W],
+    s1: [f64; W],
+    s2: [f64; W],
+    d1: [f64; W],
+    d2: [f64; W],
+    prev: [f64; W],
+    hi: [f64; W],
+    hi_run: [f64; W],
+    hi_clipped: [f64; W],
+    lo: [f64; W],
+    lo_run: [f64; W],
+    lo_clipped: [f64; W],
 }
 
-impl<const N: usize> Lanes<N> {
-    /// The state of `N` channels (an iterator of exactly `N`).
-    fn load<'a>(chans: impl Iterator<Item = &'a Channel>) -> Self {
-        let mut l = Lanes {
-            n: [0; N],
-            first: [0.0; N],
-            s1: [0.0; N],
-            s2: [0.0; N],
-            d1: [0.0; N],
-            d2: [0.0; N],
-            prev: [0.0; N],
-            hi: [0.0; N],
-            hi_run: [0; N],
-            hi_clipped: [0; N],
-            lo: [0.0; N],
-            lo_run: [0; N],
-            lo_clipped: [0; N],
-            nonfinite: [false; N],
-        };
-        for (c, ch) in chans.take(N).enumerate() {
-            l.n[c] = ch.n;
-            l.first[c] = ch.first;
-            l.s1[c] = ch.s1;
-            l.s2[c] = ch.s2;
-            l.d1[c] = ch.d1;
-            l.d2[c] = ch.d2;
-            l.prev[c] = ch.prev;
-            l.hi[c] = ch.hi;
-            l.hi_run[c] = ch.hi_run;
-            l.hi_clipped[c] = ch.hi_clipped;
-            l.lo[c] = ch.lo;
-            l.lo_run[c] = ch.lo_run;
-            l.lo_clipped[c] = ch.lo_clipped;
-            l.nonfinite[c] = ch.nonfinite;
-        }
-        l
-    }
-
-    /// Write the state back into the same `N` channels.
-    fn store<'a>(&self, chans: impl Iterator<Item = &'a mut Channel>) {
-        for (c, ch) in chans.take(N).enumerate() {
-            *ch = Channel {
-                n: self.n[c],
-                first: self.first[c],
-                s1: self.s1[c],
-                s2: self.s2[c],
-                d1: self.d1[c],
-                d2: self.d2[c],
-                prev: self.prev[c],
-                hi: self.hi[c],
-                hi_run: self.hi_run[c],
-                hi_clipped: self.hi_clipped[c],
-                lo: self.lo[c],
-                lo_run: self.lo_run[c],
-                lo_clipped: self.lo_clipped[c],
-                nonfinite: self.nonfinite[c],
-            };
-        }
-    }
-
-    /// [`Channel::push`] of `x[c]` into lane `c`, for finite values on channels with
-    /// `n > 0` (the caller's precondition).
+impl<const W: usize> Lanes<W> {
+    /// The state of `chans` (exactly `W`).
     #[inline(always)]
-    fn push(&mut self, x: &[f64; N]) {
-        for c in 0..N {
-            let x = x[c];
-            let d = x - self.prev[c];
-            self.d1[c] += d;
-            self.d2[c] += d * d;
-            // extreme(x, hi, .., 1.0): 1.0 * x > 1.0 * hi is x > hi exactly
-            let gt = x > self.hi[c];
-            let run = if x == self.hi[c] {
-                self.hi_run[c] + 1
-            } else {
-                0
-            };
-            let add = usize::from(run == 2) * 2 + usize::from(run > 2);
-            self.hi_clipped[c] = if gt { 0 } else { self.hi_clipped[c] + add };
-            self.hi_run[c] = if gt { 1 } else { run };
-            self.hi[c] = if gt { x } else { self.hi[c] };
-            // extreme(x, lo, .., -1.0): -x > -lo is x < lo exactly
-            let lt = x < self.lo[c];
-            let run = if x == self.lo[c] {
-                self.lo_run[c] + 1
-            } else {
-                0
-            };
-            let add = usize::from(run == 2) * 2 + usize::from(run > 2);
-            self.lo_clipped[c] = if lt { 0 } else { self.lo_clipped[c] + add };
-            self.lo_run[c] = if lt { 1 } else { run };
-            self.lo[c] = if lt { x } else { self.lo[c] };
-            let y = x - self.first[c];
-            self.s1[c] += y;
-            self.s2[c] += y * y;
-            self.prev[c] = x;
-            self.n[c] += 1;
+    fn load(chans: &[Channel]) -> Self {
+        let f = |g: fn(&Channel) -> f64| -> [f64; W] {
+            std::array::from_fn(|c| chans.get(c).map_or(0.0, g))
+        };
+        Lanes {
+            n: f(|c| c.n as f64),
+            first: f(|c| c.first),
+            s1: f(|c| c.s1),
+            s2: f(|c| c.s2),
+            d1: f(|c| c.d1),
+            d2: f(|c| c.d2),
+            prev: f(|c| c.prev),
+            hi: f(|c| c.hi),
+            hi_run: f(|c| c.hi_run as f64),
+            hi_clipped: f(|c| c.hi_clipped as f64),
+            lo: f(|c| c.lo),
+            lo_run: f(|c| c.lo_run as f64),
+            lo_clipped: f(|c| c.lo_clipped as f64),
         }
     }
+
+    /// Write the state back into `chans` (their `nonfinite` flags are unchanged).
+    #[inline(always)]
+    fn store(&self, chans: &mut [Channel]) {
+        for (c, ch) in chans.iter_mut().take(W).enumerate() {
+            ch.n = self.n[c] as usize;
+            ch.first = self.first[c];
+            ch.s1 = self.s1[c];
+            ch.s2 = self.s2[c];
+            ch.d1 = self.d1[c];
+            ch.d2 = self.d2[c];
+            ch.prev = self.prev[c];
+            ch.hi = self.hi[c];
+            ch.hi_run = self.hi_run[c] as usize;
+            ch.hi_clipped = self.hi_clipped[c] as usize;
+            ch.lo = self.lo[c];
+            ch.lo_run = self.lo_run[c] as usize;
+            ch.lo_clipped = self.lo_clipped[c] as usize;
+        }
+    }
+
+    /// Push lanes `o..o + W` of `get(sample)` of every sample into `chans[o..o + W]`:
+    /// [`Channel::push`] of each value, for finite values on channels with `n > 0` (the
+    /// caller's precondition). The state lives in local arrays (registers) over the loop,
+    /// every update an unconditional select.
+    #[cfg(any(test, not(target_arch = "x86_64")))]
+    #[inline(always)]
+    fn run(
+        chans: &mut [Channel; 6],
+        o: usize,
+        samples: &[Sample],
+        get: impl Fn(&Sample) -> &[f64; 6],
+    ) {
+        let Some(ch) = chans.get_mut(o..o + W) else {
+            return;
+        };
+        let Lanes {
+            mut n,
+            first,
+            mut s1,
+            mut s2,
+            mut d1,
+            mut d2,
+            mut prev,
+            mut hi,
+            mut hi_run,
+            mut hi_clipped,
+            mut lo,
+            mut lo_run,
+            mut lo_clipped,
+        } = Self::load(ch);
+        for s in samples {
+            let g = get(s);
+            let x: [f64; W] = std::array::from_fn(|c| g.get(o + c).copied().unwrap_or(0.0));
+            for c in 0..W {
+                let x = x[c];
+                let d = x - prev[c];
+                d1[c] += d;
+                d2[c] += d * d;
+                // extreme(x, hi, .., 1.0): 1.0 * x > 1.0 * hi is x > hi exactly
+                let gt = x > hi[c];
+                let run = if x == hi[c] { hi_run[c] + 1.0 } else { 0.0 };
+                let add = if run == 2.0 {
+                    2.0
+                } else if run > 2.0 {
+                    1.0
+                } else {
+                    0.0
+                };
+                hi_clipped[c] = if gt { 0.0 } else { hi_clipped[c] + add };
+                hi_run[c] = if gt { 1.0 } else { run };
+                hi[c] = if gt { x } else { hi[c] };
+                // extreme(x, lo, .., -1.0): -x > -lo is x < lo exactly
+                let lt = x < lo[c];
+                let run = if x == lo[c] { lo_run[c] + 1.0 } else { 0.0 };
+                let add = if run == 2.0 {
+                    2.0
+                } else if run > 2.0 {
+                    1.0
+                } else {
+                    0.0
+                };
+                lo_clipped[c] = if lt { 0.0 } else { lo_clipped[c] + add };
+                lo_run[c] = if lt { 1.0 } else { run };
+                lo[c] = if lt { x } else { lo[c] };
+                let y = x - first[c];
+                s1[c] += y;
+                s2[c] += y * y;
+                prev[c] = x;
+                n[c] += 1.0;
+            }
+        }
+        Lanes {
+            n,
+            first,
+            s1,
+            s2,
+            d1,
+            d2,
+            prev,
+            hi,
+            hi_run,
+            hi_clipped,
+            lo,
+            lo_run,
+            lo_clipped,
+        }
+        .store(ch);
+    }
+}
+
+/// Channels `0..6` of `get(sample)` over `samples` through [`Lanes`] (portable: 4 + 2
+/// lanes, vectorized as the compiler can).
+#[cfg(not(target_arch = "x86_64"))]
+fn lanes_group(
+    chans: &mut [Channel; 6],
+    samples: &[Sample],
+    get: impl Fn(&Sample) -> &[f64; 6] + Copy,
+) {
+    Lanes::<4>::run(chans, 0, samples, get);
+    Lanes::<2>::run(chans, 4, samples, get);
+}
+
+/// Channels `0..6` of `get(sample)` over `samples`, two lanes per SSE2 register (x86_64's
+/// baseline): the operations of [`Lanes::run`] written as intrinsics (the compiler turned
+/// the portable selects into masked stores), the same IEEE operations in the same order.
+#[cfg(target_arch = "x86_64")]
+fn lanes_group(
+    chans: &mut [Channel; 6],
+    samples: &[Sample],
+    get: impl Fn(&Sample) -> &[f64; 6] + Copy,
+) {
+    for o in [0, 2, 4] {
+        // SAFETY: SSE2 is part of the x86_64 baseline (every x86_64 CPU has it), the only
+        // precondition of calling a `#[target_feature(enable = "sse2")]` function.
+        unsafe { pair_sse2(chans, o, samples, get) };
+    }
+}
+
+/// Lanes `o, o + 1` of [`lanes_group`] (SSE2 is part of x86_64, so the attribute only lets
+/// the intrinsics be called safely).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+fn pair_sse2(
+    chans: &mut [Channel; 6],
+    o: usize,
+    samples: &[Sample],
+    get: impl Fn(&Sample) -> &[f64; 6],
+) {
+    use std::arch::x86_64::*;
+    let Some(ch) = chans.get_mut(o..o + 2) else {
+        return;
+    };
+    let l = Lanes::<2>::load(ch);
+    // lane 0 in the low half
+    let v = |a: [f64; 2]| _mm_set_pd(a[1], a[0]);
+    let (mut n, first, mut s1, mut s2) = (v(l.n), v(l.first), v(l.s1), v(l.s2));
+    let (mut d1, mut d2, mut prev) = (v(l.d1), v(l.d2), v(l.prev));
+    let (mut hi, mut hi_run, mut hi_clipped) = (v(l.hi), v(l.hi_run), v(l.hi_clipped));
+    let (mut lo, mut lo_run, mut lo_clipped) = (v(l.lo), v(l.lo_run), v(l.lo_clipped));
+    let one = _mm_set1_pd(1.0);
+    let two = _mm_set1_pd(2.0);
+    // m ? a : b
+    let sel = |m: __m128d, a: __m128d, b: __m128d| _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b));
+    // the clip count increment of a run of length `run`: 2 at 2, 1 above, else 0
+    let inc = |run: __m128d| {
+        _mm_or_pd(
+            _mm_and_pd(_mm_cmpeq_pd(run, two), two),
+            _mm_and_pd(_mm_cmpgt_pd(run, two), one),
+        )
+    };
+    for s in samples {
+        let g = get(s);
+        let x = _mm_set_pd(
+            g.get(o + 1).copied().unwrap_or(0.0),
+            g.get(o).copied().unwrap_or(0.0),
+        );
+        let d = _mm_sub_pd(x, prev);
+        d1 = _mm_add_pd(d1, d);
+        d2 = _mm_add_pd(d2, _mm_mul_pd(d, d));
+        // extreme(x, hi, .., 1.0)
+        let gt = _mm_cmpgt_pd(x, hi);
+        let run = _mm_and_pd(_mm_cmpeq_pd(x, hi), _mm_add_pd(hi_run, one));
+        hi_clipped = _mm_andnot_pd(gt, _mm_add_pd(hi_clipped, inc(run)));
+        hi_run = sel(gt, one, run);
+        hi = sel(gt, x, hi);
+        // extreme(x, lo, .., -1.0)
+        let lt = _mm_cmplt_pd(x, lo);
+        let run = _mm_and_pd(_mm_cmpeq_pd(x, lo), _mm_add_pd(lo_run, one));
+        lo_clipped = _mm_andnot_pd(lt, _mm_add_pd(lo_clipped, inc(run)));
+        lo_run = sel(lt, one, run);
+        lo = sel(lt, x, lo);
+        let y = _mm_sub_pd(x, first);
+        s1 = _mm_add_pd(s1, y);
+        s2 = _mm_add_pd(s2, _mm_mul_pd(y, y));
+        prev = x;
+        n = _mm_add_pd(n, one);
+    }
+    let a = |m: __m128d| -> [f64; 2] {
+        let mut out = [0.0; 2];
+        // SAFETY: `out` holds two f64, the 16 bytes `_mm_storeu_pd` writes (unaligned).
+        unsafe { _mm_storeu_pd(out.as_mut_ptr(), m) };
+        out
+    };
+    Lanes::<2> {
+        n: a(n),
+        first: a(first),
+        s1: a(s1),
+        s2: a(s2),
+        d1: a(d1),
+        d2: a(d2),
+        prev: a(prev),
+        hi: a(hi),
+        hi_run: a(hi_run),
+        hi_clipped: a(hi_clipped),
+        lo: a(lo),
+        lo_run: a(lo_run),
+        lo_clipped: a(lo_clipped),
+    }
+    .store(ch);
 }
 
 /// Streaming quality accumulator over the samples of a record or a file.
@@ -505,30 +652,10 @@ impl QualityMonitor {
             }
             let (chunk, after) = rest.split_at(run);
             if fm {
-                let mut l = Lanes::<18>::load(self.fm.iter().chain(&self.fb).chain(&self.acc));
-                for x in chunk {
-                    let fmv = x.fm.unwrap_or_default();
-                    l.push(&std::array::from_fn(|c| match c {
-                        0..6 => fmv[c],
-                        6..12 => x.fb[c - 6],
-                        _ => x.acc[c - 12],
-                    }));
-                }
-                l.store(
-                    self.fm
-                        .iter_mut()
-                        .chain(self.fb.iter_mut())
-                        .chain(self.acc.iter_mut()),
-                );
-            } else {
-                let mut l = Lanes::<12>::load(self.fb.iter().chain(&self.acc));
-                for x in chunk {
-                    l.push(&std::array::from_fn(|c| {
-                        if c < 6 { x.fb[c] } else { x.acc[c - 6] }
-                    }));
-                }
-                l.store(self.fb.iter_mut().chain(self.acc.iter_mut()));
+                lanes_group(&mut self.fm, chunk, |x| x.fm.as_ref().unwrap_or(&[0.0; 6]));
             }
+            lanes_group(&mut self.fb, chunk, |x| &x.fb);
+            lanes_group(&mut self.acc, chunk, |x| &x.acc);
             self.rows += run;
             rest = after;
         }
@@ -645,6 +772,82 @@ mod tests {
             other => panic!("{other:?}"),
         }
         assert!(r.gate(true).is_ok());
+    }
+
+    /// Samples with clipped runs at both extremes, repeated values, a channel whose first
+    /// value is non-finite, a NaN and an infinity later, and motor forces that come and go.
+    fn awkward_samples(n: usize) -> Vec<Sample> {
+        let mut st = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            st
+        };
+        (0..n)
+            .map(|k| {
+                let mut v = [0.0; 18];
+                for (c, x) in v.iter_mut().enumerate() {
+                    let r = next();
+                    let u = (r >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                    *x = match c % 6 {
+                        0 => (3.0 * u).clamp(-1.0, 1.0),
+                        1 => (r % 3) as f64 - 1.0,
+                        2 => u.clamp(-0.2, 0.45),
+                        3 if k == 0 && c == 9 => f64::NAN,
+                        4 if k == 300 => f64::INFINITY,
+                        4 if k == 301 => f64::NAN,
+                        _ => u * 1e3 + 7.0,
+                    };
+                }
+                Sample {
+                    t: None,
+                    fm: (k / 97 % 3 != 1).then(|| std::array::from_fn(|i| v[i])),
+                    fb: std::array::from_fn(|i| v[6 + i]),
+                    acc: std::array::from_fn(|i| v[12 + i]),
+                }
+            })
+            .collect()
+    }
+
+    /// `push_all` (the lanes) gives the state of `push` of each sample, bit for bit, for
+    /// any chunking, across non-finite values and motor forces coming and going.
+    #[test]
+    fn push_all_equals_push_bit_for_bit() {
+        let samples = awkward_samples(2000);
+        let mut one = QualityMonitor::new();
+        for s in &samples {
+            one.push(s);
+        }
+        let want = format!("{:?}", (&one.fm, &one.fb, &one.acc, one.rows, one.has_fm));
+        for size in [1, 2, 5, 64, 333, 2000] {
+            let mut m = QualityMonitor::new();
+            for chunk in samples.chunks(size) {
+                m.push_all(chunk);
+            }
+            let got = format!("{:?}", (&m.fm, &m.fb, &m.acc, m.rows, m.has_fm));
+            assert_eq!(got, want, "chunk {size}");
+        }
+        let r = one.report();
+        assert!(r.channels.iter().any(|c| c.clipped > 0), "{r:?}");
+        assert!(r.channels.iter().any(|c| c.dead), "{r:?}");
+    }
+
+    /// The portable lanes and the SSE2 kernel agree bit for bit.
+    #[test]
+    fn portable_lanes_equal_the_platform_kernel() {
+        let samples: Vec<Sample> = awkward_samples(3000)
+            .into_iter()
+            .filter(|s| s.fb.iter().all(|x| x.is_finite()))
+            .collect();
+        let mut a = QualityMonitor::new();
+        a.push_all(&samples[..1]);
+        let mut b = a.clone();
+        lanes_group(&mut a.fb, &samples[1..], |x| &x.fb);
+        Lanes::<4>::run(&mut b.fb, 0, &samples[1..], |x| &x.fb);
+        Lanes::<2>::run(&mut b.fb, 4, &samples[1..], |x| &x.fb);
+        assert_eq!(format!("{:?}", a.fb), format!("{:?}", b.fb));
+        assert!(a.fb.iter().all(|c| c.n == samples.len()));
     }
 
     #[test]
