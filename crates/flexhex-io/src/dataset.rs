@@ -510,7 +510,9 @@ fn read_csv(
     opts: &ReadOptions,
     mut f: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Summary> {
-    read_csv_blocks(path, opts, |samples| samples.iter().try_for_each(&mut f))
+    read_csv_blocks(path, opts, crate::numcsv::threads(), |samples| {
+        samples.iter().try_for_each(&mut f)
+    })
 }
 
 /// The CSV reader, a parsed block at a time ([`crate::numcsv::Table::for_each_block`],
@@ -518,6 +520,7 @@ fn read_csv(
 fn read_csv_blocks(
     path: &Path,
     opts: &ReadOptions,
+    threads: usize,
     mut f: impl FnMut(&[Sample]) -> Result<()>,
 ) -> Result<Summary> {
     let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
@@ -526,7 +529,7 @@ fn read_csv_blocks(
     let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
     let mut tracker = Tracker::new(path, layout.names.len());
     let mut samples = Vec::new();
-    table.for_each_block(&parse, crate::numcsv::threads(), |b| {
+    table.for_each_block(&parse, threads, |b| {
         let err = tracker.fill_block(&layout, b, &mut samples);
         if !samples.is_empty() {
             f(&samples)?;
@@ -553,7 +556,7 @@ pub fn for_each_sample_block(
     mut f: impl FnMut(&[Sample]) -> Result<()>,
 ) -> Result<Summary> {
     if !is_npy(path) && !crate::mat::is_mat(path) {
-        return read_csv_blocks(path, opts, f);
+        return read_csv_blocks(path, opts, crate::numcsv::threads(), f);
     }
     let mut buf: Vec<Sample> = Vec::with_capacity(SAMPLE_CHUNK);
     let mut f_failed = false;
@@ -1315,5 +1318,108 @@ mod tests {
         };
         let back = read(&p, &opts).unwrap();
         assert_eq!(back, d);
+    }
+    /// The reader before the block path: each row through [`Tracker::fill`] (the oracle of
+    /// [`Tracker::fill_block`]).
+    fn read_csv_rows(
+        path: &Path,
+        threads: usize,
+        mut f: impl FnMut(&Sample) -> Result<()>,
+    ) -> Result<Summary> {
+        let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
+        let meta_rate = table.rate_hz;
+        let layout = Layout::new(path, table.names.clone())?;
+        let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
+        let mut tracker = Tracker::new(path, layout.names.len());
+        table.for_each_row(&parse, threads, |r| {
+            let where_ = || format!("row {} (line {})", r.row, r.line);
+            let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
+            f(&s)
+        })?;
+        tracker.finish(&layout, meta_rate)
+    }
+
+    /// The block path (samples, summary, errors) equals the row path on random datasets
+    /// with a bad value at a random place (not finite, time not increasing, not a number,
+    /// ragged, a constant channel), on 1 and 2 threads.
+    #[test]
+    fn block_reader_equals_row_reader_on_random_files() {
+        let dir = tempfile::tempdir().unwrap();
+        for seed in 1..=7u64 {
+            let mut x = seed.wrapping_mul(0x2545_F491_4F6C_DD1D) | 1;
+            let mut next = move || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x
+            };
+            let fm = seed % 2 == 0;
+            let mut text = String::from("# rate_hz=1000\ntime,extra,");
+            text.push_str(&FB.join(","));
+            text.push(',');
+            text.push_str(&ACC.join(","));
+            if fm {
+                text.push(',');
+                text.push_str(&FM.join(","));
+            }
+            text.push('\n');
+            let rows = 30_000 + (next() % 5000) as usize;
+            let bad = 1000 + (next() as usize) % (rows - 2000);
+            let ncols = if fm { 18 } else { 12 };
+            for k in 0..rows {
+                let mut t = k as f64 / 1000.0;
+                let mut cells: Vec<String> = (0..ncols)
+                    .map(|c| {
+                        if seed == 5 && c == 3 {
+                            "0.5".to_string()
+                        } else {
+                            format!(
+                                "{:.10}",
+                                ((next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10.0
+                            )
+                        }
+                    })
+                    .collect();
+                if k == bad {
+                    match seed {
+                        1 => cells[4] = "inf".into(),
+                        2 => t = (k as f64 - 1.5) / 1000.0,
+                        3 => cells[7] = "x".into(),
+                        4 => cells.push("1".into()),
+                        6 => cells[2] = "NaN".into(),
+                        _ => {}
+                    }
+                }
+                text.push_str(&format!("{t},q,{}\n", cells.join(",")));
+            }
+            let p = dir.path().join(format!("d{seed}.csv"));
+            std::fs::write(&p, &text).unwrap();
+            for threads in [1, 2] {
+                let mut a = Vec::new();
+                let ra = read_csv_rows(&p, threads, |s| {
+                    a.push(*s);
+                    Ok(())
+                });
+                let mut b = Vec::new();
+                let mut runs = 0;
+                let rb = read_csv_blocks(&p, &ReadOptions::default(), threads, |ss| {
+                    runs += 1;
+                    b.extend_from_slice(ss);
+                    Ok(())
+                });
+                assert!(runs > 1, "seed {seed}");
+                let bits = |v: &[Sample]| format!("{v:?}");
+                assert_eq!(a.len(), b.len(), "seed {seed}, {threads} threads");
+                assert!(bits(&a) == bits(&b), "seed {seed}, {threads} threads");
+                match (ra, rb) {
+                    (Ok(x), Ok(y)) => {
+                        assert_eq!(x, y);
+                        assert_eq!(seed, 7, "seed {seed}: no error");
+                    }
+                    (Err(x), Err(y)) => assert_eq!(x.to_string(), y.to_string()),
+                    (x, y) => panic!("seed {seed}: rows {x:?}, blocks {y:?}"),
+                }
+            }
+        }
     }
 }

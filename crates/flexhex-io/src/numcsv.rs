@@ -1135,4 +1135,112 @@ mod tests {
             assert!(parse_clinger(declined.as_bytes()).is_none(), "{declined}");
         }
     }
+    /// A random table of about `bytes` bytes (comments, empty lines, CRLF, quoted and
+    /// spaced fields) with, unless `clean`, one bad line at a random place: a word, a
+    /// ragged row, an unterminated quote or a late `rate_hz` comment.
+    fn random_table(seed: u64, bytes: usize, clean: bool) -> Vec<u8> {
+        let mut x = seed | 1;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut text = b"# rate_hz=100\na,b,c\n".to_vec();
+        let bad_at = bytes / 4 + (next() as usize) % (bytes / 2);
+        let mut bad_done = clean;
+        while text.len() < bytes {
+            if !bad_done && text.len() >= bad_at {
+                bad_done = true;
+                let bad: &[u8] = match next() % 4 {
+                    0 => b"1,zz,3\n",
+                    1 => b"1,2\n",
+                    2 => b"1,\"2,3\n",
+                    _ => b"# rate_hz=7\n",
+                };
+                text.extend_from_slice(bad);
+                continue;
+            }
+            let r = next();
+            match r % 40 {
+                0 => text.extend_from_slice(b"# note\n"),
+                1 => text.extend_from_slice(b"\n"),
+                2 => text.extend_from_slice(
+                    format!("\"{}\", {} ,-{}e-3\r\n", r % 97, r % 13, r % 1000).as_bytes(),
+                ),
+                _ => text.extend_from_slice(
+                    format!(
+                        "{:.10},{},{:e}\n",
+                        (r % 10_000) as f64 / 7.0,
+                        r % 1000,
+                        (r >> 40) as f64 * 1e-9
+                    )
+                    .as_bytes(),
+                ),
+            }
+        }
+        text
+    }
+
+    /// The block path gives the rows, values (bits), row numbers, physical lines and error
+    /// of the row path, on 1 and 2 threads, whatever the block boundaries and wherever the
+    /// bad line falls.
+    #[test]
+    fn block_path_equals_row_path_on_random_tables() {
+        for seed in 1..=6u64 {
+            let text = random_table(
+                seed * 0x9E37_79B9,
+                3 * BLOCK + 1000 * seed as usize,
+                seed == 6,
+            );
+            let dir = tempfile::tempdir().unwrap();
+            let p = dir.path().join("t.csv");
+            std::fs::write(&p, &text).unwrap();
+            let parse = [true, seed % 2 == 0, true];
+            for threads in [1, 2] {
+                let mut by_row = Vec::new();
+                let r1 = Table::open(&p, "t".into()).and_then(|t| {
+                    t.for_each_row(&parse, threads, |r| {
+                        by_row.push((
+                            r.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                            r.row,
+                            r.line,
+                        ));
+                        Ok(())
+                    })
+                });
+                let mut by_block = Vec::new();
+                let mut blocks = 0;
+                let r2 = Table::open(&p, "t".into()).and_then(|t| {
+                    t.for_each_block(&parse, threads, |b| {
+                        blocks += 1;
+                        assert_eq!(b.values.len(), b.rows() * b.ncols);
+                        for k in 0..b.rows() {
+                            let r = b.row(k).unwrap();
+                            by_block.push((
+                                r.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                                r.row,
+                                r.line,
+                            ));
+                        }
+                        assert!(b.row(b.rows()).is_none());
+                        Ok(())
+                    })
+                });
+                assert!(
+                    blocks > if seed == 6 { 2 } else { 0 },
+                    "seed {seed}: {blocks} blocks"
+                );
+                assert_eq!(by_row, by_block, "seed {seed}, {threads} threads");
+                match (r1, r2) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(a, b);
+                        assert_eq!(seed, 6, "seed {seed}: the bad line was not reported");
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+                    (a, b) => panic!("seed {seed}: row path {a:?}, block path {b:?}"),
+                }
+            }
+        }
+    }
 }

@@ -127,11 +127,8 @@ pub fn run(args: Args) -> CliResult<()> {
     let mut segments = SegmentedGram::new(6).map_err(lib)?;
     let summary = for_each_sample_block(path, &opts, |samples| {
         monitor.push_all(samples);
-        for s in samples {
-            segments.push_sample(s).map_err(lib)?;
-            gram.push_sample(s).map_err(lib)?;
-        }
-        Ok(())
+        segments.push_samples(samples).map_err(lib)?;
+        gram.push_samples(samples).map_err(lib)
     })?;
     let quality = monitor.report();
     let warnings = quality

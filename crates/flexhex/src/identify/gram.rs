@@ -173,6 +173,42 @@ impl Gram {
         self.push(&s.acc, &s.fb)
     }
 
+    /// Add consecutive samples (`n = 6`): the same sums, bit for bit, as
+    /// [`Gram::push_sample`] of each in order (the samples are copied into the same pending
+    /// buffer and folded at the same sample counts), with one finiteness check over all of
+    /// them instead of one call per sample. Does not allocate.
+    ///
+    /// # Errors
+    /// As [`Gram::push`]: for a NaN/Inf the samples before it are added, then the error
+    /// names it.
+    pub fn push_samples(&mut self, samples: &[crate::data::Sample]) -> Result<(), IdentifyError> {
+        let finite = samples.iter().fold(true, |ok, s| {
+            ok & s
+                .acc
+                .iter()
+                .chain(&s.fb)
+                .fold(true, |o, v| o & v.is_finite())
+        });
+        if self.n != 6 || !finite {
+            return samples.iter().try_for_each(|s| self.push_sample(s));
+        }
+        const M: usize = 12;
+        for s in samples {
+            let base = self.pending * M;
+            if let Some(slot) = self.buf.get_mut(base..base + M) {
+                let (a, b) = slot.split_at_mut(6);
+                a.copy_from_slice(&s.acc);
+                b.copy_from_slice(&s.fb);
+            }
+            self.pending += 1;
+            self.samples += 1;
+            if self.pending == BLOCK {
+                self.flush();
+            }
+        }
+        Ok(())
+    }
+
     /// The Gram (`n = 6`) of a whole record, sample by sample as [`Gram::push_sample`].
     ///
     /// # Errors

@@ -70,6 +70,25 @@ impl SegmentedGram {
         self.roll()
     }
 
+    /// Add consecutive samples: the same chunks and sums, bit for bit, as
+    /// [`SegmentedGram::push_sample`] of each in order ([`Gram::push_samples`] up to each
+    /// chunk end).
+    ///
+    /// # Errors
+    /// As [`Gram::push`].
+    pub fn push_samples(&mut self, samples: &[crate::data::Sample]) -> Result<(), IdentifyError> {
+        let mut rest = samples;
+        while !rest.is_empty() {
+            let room = self.chunk_len.saturating_sub(self.current.samples()).max(1);
+            let k = usize::try_from(room).unwrap_or(usize::MAX).min(rest.len());
+            let (now, later) = rest.split_at(k);
+            self.current.push_samples(now)?;
+            self.roll()?;
+            rest = later;
+        }
+        Ok(())
+    }
+
     /// Add one row pair ([`Gram::push`]).
     ///
     /// # Errors
