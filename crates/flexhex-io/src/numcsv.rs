@@ -527,55 +527,64 @@ impl Chunks {
         let hi = (lo + block).min(self.end);
         // from the byte before `lo`: whether a line begins at `lo`
         let from = if k == 0 { lo } else { lo - 1 };
-        buf.clear();
-        // bytes from + buf.len() .. from + buf.len() + want appended (fewer at the end)
-        let more = |buf: &mut Vec<u8>, want: u64| -> std::io::Result<bool> {
-            let at = from + buf.len() as u64;
+        // `buf[..len]` holds the file bytes from `from`; the buffer keeps its length from
+        // read to read (zeroed once when it grows, not on every block), bytes past `len`
+        // are stale
+        let mut len = 0usize;
+        // bytes from + len .. from + len + want read into buf (fewer at the end)
+        let more = |buf: &mut Vec<u8>, len: &mut usize, want: u64| -> std::io::Result<bool> {
+            let at = from + *len as u64;
             let want = usize::try_from(want.min(self.end.saturating_sub(at))).unwrap_or(0);
             if want == 0 {
                 return Ok(false);
             }
-            let old = buf.len();
-            buf.resize(old + want, 0);
+            let old = *len;
+            if buf.len() < old + want {
+                buf.resize(old + want, 0);
+            }
             let mut got = 0;
             while got < want {
-                match file.read_at(buf.get_mut(old + got..).unwrap_or(&mut []), at + got as u64) {
+                match file.read_at(
+                    buf.get_mut(old + got..old + want).unwrap_or(&mut []),
+                    at + got as u64,
+                ) {
                     Ok(0) => break,
                     Ok(n) => got += n,
                     Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                     Err(e) => return Err(e),
                 }
             }
-            buf.truncate(old + got);
+            *len = old + got;
             Ok(got > 0)
         };
-        // the first `\n` at or after index `i` of buf, reading on as needed
-        let find = |buf: &mut Vec<u8>, i: usize| -> std::io::Result<Option<usize>> {
-            let mut scanned = i;
-            loop {
-                if let Some(p) = buf
-                    .get(scanned..)
-                    .and_then(|rest| memchr::memchr(b'\n', rest))
-                {
-                    return Ok(Some(scanned + p));
+        // the first `\n` at or after index `i` of buf[..len], reading on as needed
+        let find =
+            |buf: &mut Vec<u8>, len: &mut usize, i: usize| -> std::io::Result<Option<usize>> {
+                let mut scanned = i;
+                loop {
+                    if let Some(p) = buf
+                        .get(scanned..*len)
+                        .and_then(|rest| memchr::memchr(b'\n', rest))
+                    {
+                        return Ok(Some(scanned + p));
+                    }
+                    scanned = scanned.max(*len);
+                    if !more(buf, len, block)? {
+                        return Ok(None);
+                    }
                 }
-                scanned = scanned.max(buf.len());
-                if !more(buf, block)? {
-                    return Ok(None);
-                }
-            }
-        };
-        more(buf, hi - from + 4096)?;
+            };
+        more(buf, &mut len, hi - from + 4096)?;
         let first = if k == 0 {
             0
         } else {
-            find(buf, 0)?.map_or(buf.len(), |p| p + 1)
+            find(buf, &mut len, 0)?.map_or(len, |p| p + 1)
         };
         let nominal = usize::try_from(hi - from).unwrap_or(usize::MAX);
         if first >= nominal {
             return Ok(0..0);
         }
-        let last = find(buf, nominal - 1)?.map_or(buf.len(), |p| p + 1);
+        let last = find(buf, &mut len, nominal - 1)?.map_or(len, |p| p + 1);
         Ok(first..last)
     }
 
