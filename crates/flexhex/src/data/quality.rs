@@ -629,7 +629,8 @@ impl QualityMonitor {
     }
 
     /// Add a chunk of consecutive samples (any length; the same as [`QualityMonitor::push`]
-    /// of each in order, bit for bit: see [`Lanes`]).
+    /// of each in order, bit for bit: runs of finite samples update the channels in vector
+    /// lanes with the same operations in the same order).
     pub fn push_all(&mut self, samples: &[Sample]) {
         let mut rest = samples;
         while let Some((s, tail)) = rest.split_first() {
