@@ -10,6 +10,7 @@ mod geometry_errors;
 mod identify_errors;
 mod identify_monte_carlo_thread_independence;
 mod identify_noise_free_recovery;
+mod identify_push_samples;
 mod identify_standard_errors;
 mod isolation_iff_linear_attenuation;
 mod lti_balance_badly_scaled;
