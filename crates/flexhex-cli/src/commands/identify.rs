@@ -127,8 +127,7 @@ pub fn run(args: Args) -> CliResult<()> {
     let mut segments = SegmentedGram::new(6).map_err(lib)?;
     let summary = for_each_sample_block(path, &opts, |samples| {
         monitor.push_all(samples);
-        segments.push_samples(samples).map_err(lib)?;
-        gram.push_samples(samples).map_err(lib)
+        segments.push_samples_and(&mut gram, samples).map_err(lib)
     })?;
     let quality = monitor.report();
     let warnings = quality

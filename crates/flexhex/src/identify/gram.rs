@@ -209,6 +209,58 @@ impl Gram {
         Ok(())
     }
 
+    /// [`Gram::push_samples`] of finite samples into `self` and `twin` at once, for two
+    /// accumulators (`n = 6`) holding the same pending samples (checked bit for bit; else
+    /// each is fed on its own): each full block of [`BLOCK`] samples is folded once, its
+    /// partial sums (the kernel's, added to `-0.0`, which leaves every value and sign as it
+    /// is) added to both, so each ends bit for bit as after its own `push_samples`.
+    pub(crate) fn push_samples_twin(
+        &mut self,
+        twin: &mut Gram,
+        samples: &[crate::data::Sample],
+    ) -> Result<(), IdentifyError> {
+        const M: usize = 12;
+        let same = self.n == 6
+            && twin.n == 6
+            && self.pending == twin.pending
+            && self
+                .buf
+                .iter()
+                .zip(&twin.buf)
+                .take(self.pending * M)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same {
+            self.push_samples(samples)?;
+            return twin.push_samples(samples);
+        }
+        for s in samples {
+            let base = self.pending * M;
+            if let Some(slot) = self.buf.get_mut(base..base + M) {
+                let (a, b) = slot.split_at_mut(6);
+                a.copy_from_slice(&s.acc);
+                b.copy_from_slice(&s.fb);
+            }
+            self.pending += 1;
+            self.samples += 1;
+            if self.pending == BLOCK {
+                let mut part = [-0.0f64; M * M];
+                accumulate(&mut part, M, &self.buf[..BLOCK * M]);
+                for ((x, y), p) in self.g.iter_mut().zip(twin.g.iter_mut()).zip(&part) {
+                    *x += p;
+                    *y += p;
+                }
+                self.pending = 0;
+            }
+        }
+        let k = self.pending * M;
+        if let (Some(dst), Some(src)) = (twin.buf.get_mut(..k), self.buf.get(..k)) {
+            dst.copy_from_slice(src);
+        }
+        twin.pending = self.pending;
+        twin.samples += samples.len() as u64;
+        Ok(())
+    }
+
     /// The Gram (`n = 6`) of a whole record, sample by sample as [`Gram::push_sample`].
     ///
     /// # Errors

@@ -89,6 +89,41 @@ impl SegmentedGram {
         Ok(())
     }
 
+    /// [`SegmentedGram::push_samples`] then [`Gram::push_samples`] of `total` with the
+    /// same samples, bit for bit, with each 256-sample block's partial sums computed once
+    /// for both (the segments and the total fold the same blocks: chunks are multiples of
+    /// 256 samples; `flexhex identify` keeps both).
+    ///
+    /// # Errors
+    /// As [`Gram::push`] (a non-finite sample: as the two calls in turn).
+    pub fn push_samples_and(
+        &mut self,
+        total: &mut Gram,
+        samples: &[crate::data::Sample],
+    ) -> Result<(), IdentifyError> {
+        let finite = samples.iter().fold(true, |ok, s| {
+            ok & s
+                .acc
+                .iter()
+                .chain(&s.fb)
+                .fold(true, |o, v| o & v.is_finite())
+        });
+        if !finite {
+            self.push_samples(samples)?;
+            return total.push_samples(samples);
+        }
+        let mut rest = samples;
+        while !rest.is_empty() {
+            let room = self.chunk_len.saturating_sub(self.current.samples()).max(1);
+            let k = usize::try_from(room).unwrap_or(usize::MAX).min(rest.len());
+            let (now, later) = rest.split_at(k);
+            self.current.push_samples_twin(total, now)?;
+            self.roll()?;
+            rest = later;
+        }
+        Ok(())
+    }
+
     /// Add one row pair ([`Gram::push`]).
     ///
     /// # Errors

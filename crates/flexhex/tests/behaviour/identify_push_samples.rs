@@ -3,7 +3,8 @@
 //! state of one [`Gram::push_sample`] per sample, bit for bit (the Debug text of every sum
 //! and pending value), for any chunking, across the chunk rolls of the segmented Gram
 //! (which double their length past 128 chunks), and stop at a non-finite sample with the
-//! same error.
+//! same error. The segments fed together with the total ([`SegmentedGram::push_samples_and`])
+//! give the same segments and the same total sums.
 
 use flexhex::data::Sample;
 use flexhex::identify::{Gram, SegmentedGram};
@@ -44,7 +45,37 @@ fn push_samples_equals_push_sample_bit_for_bit() {
         }
         assert_eq!(format!("{g1:?}"), format!("{g2:?}"), "chunk {size}");
         assert_eq!(format!("{s1:?}"), format!("{s2:?}"), "chunk {size}");
+        // the segments and the total fed together (shared partial sums)
+        let mut g3 = Gram::new(6).unwrap();
+        let mut s3 = SegmentedGram::new(6).unwrap();
+        for chunk in s.chunks(size) {
+            s3.push_samples_and(&mut g3, chunk).unwrap();
+        }
+        // (the total's buffer past its pending samples is stale, never read: compare the
+        // sums with the pending samples folded, and the count)
+        assert_eq!(g1.samples(), g3.samples());
+        assert_eq!(
+            format!("{:?}", g1.matrices()),
+            format!("{:?}", g3.matrices()),
+            "together, chunk {size}"
+        );
+        assert_eq!(
+            format!("{s1:?}"),
+            format!("{s3:?}"),
+            "together, chunk {size}"
+        );
     }
+    // a total that already holds other samples is fed on its own, still exact
+    let mut g4 = Gram::new(6).unwrap();
+    g4.push_sample(&s[5]).unwrap();
+    let mut g5 = g4.clone();
+    let mut s4 = SegmentedGram::new(6).unwrap();
+    s4.push_samples_and(&mut g4, &s[..3000]).unwrap();
+    g5.push_samples(&s[..3000]).unwrap();
+    assert_eq!(format!("{g4:?}"), format!("{g5:?}"));
+    let mut s5 = SegmentedGram::new(6).unwrap();
+    s5.push_samples(&s[..3000]).unwrap();
+    assert_eq!(format!("{s4:?}"), format!("{s5:?}"));
 }
 
 #[test]
