@@ -297,11 +297,20 @@ impl Tracker {
         }
         out.reserve(rows);
         let get = |row: &[f64], c: usize| row.get(c).copied().unwrap_or(f64::NAN);
+        // min and max are read only for the constant-channel check (`min == max`), so a
+        // channel that has shown two distinct values (min != max, which stays so) needs
+        // no more updates; once every channel has, the block skips them
+        let varied = self.rows > 0
+            && layout.slots.iter().enumerate().all(|(c, s)| {
+                matches!(s, Slot::Ignore | Slot::Time) || self.min.get(c) != self.max.get(c)
+            });
         for row in values.chunks_exact(n) {
             // every column: the min/max of columns not parsed (0.0) are never read
-            for ((lo, hi), &v) in self.min.iter_mut().zip(self.max.iter_mut()).zip(row) {
-                *lo = lo.min(v);
-                *hi = hi.max(v);
+            if !varied {
+                for ((lo, hi), &v) in self.min.iter_mut().zip(self.max.iter_mut()).zip(row) {
+                    *lo = lo.min(v);
+                    *hi = hi.max(v);
+                }
             }
             out.push(Sample {
                 t: layout.time_col.map(|c| get(row, c)),
@@ -1371,7 +1380,8 @@ mod tests {
                 let mut cells: Vec<String> = (0..ncols)
                     .map(|c| {
                         if seed == 5 && c == 3 {
-                            "0.5".to_string()
+                            // constant at zero of both signs: the message names the minimum
+                            if (k + c) % 3 == 0 { "-0" } else { "0" }.to_string()
                         } else {
                             format!(
                                 "{:.10}",
