@@ -25,7 +25,10 @@
 //! worker its own byte range) and parsed in parallel, round robin, and handed to the caller
 //! in file order, so the rows, their order and every error are those of a sequential read.
 //! Plain lines (numbers and commas) are parsed in one pass by a fast path that declines any
-//! other line to the general path (see the `numcsv_fast.rs` module doc).
+//! other line to the general path (see the `numcsv_fast.rs` module doc). A caller that works
+//! on many rows at once takes each parsed block whole ([`Table::for_each_block`], row-major
+//! values without a copy; the dataset reader does); [`Table::for_each_row`] is the same
+//! stream a row at a time.
 
 use crate::error::{Error, Result};
 use std::fs::File;
