@@ -95,6 +95,12 @@ struct Layout {
     slots: Vec<Slot>,
     has_fm: bool,
     has_time: bool,
+    /// The file column of `time`, of `fb1..fb6`, `acc1..acc6` and `fm1..fm6` (the last
+    /// meaningful only with `has_fm`): the block path gathers a sample by these.
+    time_col: Option<usize>,
+    fb_cols: [usize; 6],
+    acc_cols: [usize; 6],
+    fm_cols: [usize; 6],
 }
 
 impl Layout {
@@ -153,9 +159,14 @@ impl Layout {
                 absent.join(", ")
             )));
         }
+        let col = |s: Slot| slots.iter().position(|&x| x == s).unwrap_or(0);
         Ok(Layout {
             has_fm: fm_count == 6,
             has_time: present(Slot::Time),
+            time_col: slots.iter().position(|&x| x == Slot::Time),
+            fb_cols: std::array::from_fn(|i| col(Slot::Fb(i))),
+            acc_cols: std::array::from_fn(|i| col(Slot::Acc(i))),
+            fm_cols: std::array::from_fn(|i| col(Slot::Fm(i))),
             names,
             slots,
         })
@@ -240,6 +251,93 @@ impl Tracker {
         }
         self.rows += 1;
         Ok(s)
+    }
+
+    /// Place the rows of a parsed CSV block into `out` (cleared first): the samples and
+    /// tracker state of [`Tracker::fill`] of each row in order. When every value of the
+    /// block is finite and its times increase (the common case, checked first over the
+    /// whole block) the checks and the min/max run in column loops; otherwise the block goes
+    /// row by row through [`Tracker::fill`], and the first failing row's error is returned
+    /// with the samples before it in `out` (the caller passes them on first, so the
+    /// callback sees what the row path would show it).
+    fn fill_block(
+        &mut self,
+        layout: &Layout,
+        b: &crate::numcsv::Block,
+        out: &mut Vec<Sample>,
+    ) -> Option<Error> {
+        out.clear();
+        let n = b.ncols;
+        let rows = b.rows();
+        let values = b.values.get(..rows * n).unwrap_or(&[]);
+        // columns not parsed are 0.0, so a check of every value is one of the parsed ones
+        let finite = values.iter().fold(true, |ok, v| ok & v.is_finite());
+        let increasing = match layout.time_col {
+            None => true,
+            Some(tc) => {
+                let mut prev = if self.rows > 0 {
+                    self.t_last
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let mut ok = true;
+                for row in values.chunks_exact(n) {
+                    let t = row.get(tc).copied().unwrap_or(f64::NAN);
+                    ok &= t > prev;
+                    prev = t;
+                }
+                ok
+            }
+        };
+        if !(finite && increasing && self.min.len() == n && self.max.len() == n) {
+            for k in 0..rows {
+                let Some(r) = b.row(k) else { break };
+                let where_ = || format!("row {} (line {})", r.row, r.line);
+                match self.fill(layout, r.values.iter().map(|&v| Ok(v)), &where_) {
+                    Ok(s) => out.push(s),
+                    Err(e) => return Some(e),
+                }
+            }
+            return None;
+        }
+        out.reserve(rows);
+        let get = |row: &[f64], c: usize| row.get(c).copied().unwrap_or(f64::NAN);
+        // min and max are read only for the constant-channel check (`min == max`), so a
+        // channel that has shown two distinct values (min != max, which stays so) needs
+        // no more updates; once every channel has, the block skips them
+        let varied = self.rows > 0
+            && layout.slots.iter().enumerate().all(|(c, s)| {
+                matches!(s, Slot::Ignore | Slot::Time) || self.min.get(c) != self.max.get(c)
+            });
+        for row in values.chunks_exact(n) {
+            // every column: the min/max of columns not parsed (0.0) are never read
+            if !varied {
+                for ((lo, hi), &v) in self.min.iter_mut().zip(self.max.iter_mut()).zip(row) {
+                    *lo = lo.min(v);
+                    *hi = hi.max(v);
+                }
+            }
+            out.push(Sample {
+                t: layout.time_col.map(|c| get(row, c)),
+                fm: layout
+                    .has_fm
+                    .then(|| std::array::from_fn(|i| get(row, layout.fm_cols[i]))),
+                fb: std::array::from_fn(|i| get(row, layout.fb_cols[i])),
+                acc: std::array::from_fn(|i| get(row, layout.acc_cols[i])),
+            });
+        }
+        if let (Some(tc), Some(first), Some(last)) = (
+            layout.time_col,
+            values.chunks_exact(n).next(),
+            values.chunks_exact(n).last(),
+        ) {
+            if self.rows == 0 {
+                self.t_first = get(first, tc);
+            }
+            self.t_last = get(last, tc);
+        }
+        self.rows += rows as u64;
+        None
     }
 
     /// End-of-pass checks and the summary.
@@ -631,17 +729,71 @@ fn read_csv(
     opts: &ReadOptions,
     mut f: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Summary> {
+    read_csv_blocks(path, opts, crate::numcsv::threads(), |samples| {
+        samples.iter().try_for_each(&mut f)
+    })
+}
+
+/// The CSV reader, a parsed block at a time ([`crate::numcsv::Table::for_each_block`],
+/// checks in column loops by [`Tracker::fill_block`]).
+fn read_csv_blocks(
+    path: &Path,
+    opts: &ReadOptions,
+    threads: usize,
+    mut f: impl FnMut(&[Sample]) -> Result<()>,
+) -> Result<Summary> {
     let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
     let meta_rate = table.rate_hz;
     let layout = Layout::new(path, table.names.clone())?;
     let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
     let mut tracker = Tracker::new(path, layout.names.len());
-    table.for_each_row(&parse, crate::numcsv::threads(), |r| {
-        let where_ = || format!("row {} (line {})", r.row, r.line);
-        let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
-        f(&s)
+    let mut samples = Vec::new();
+    table.for_each_block(&parse, threads, |b| {
+        let err = tracker.fill_block(&layout, b, &mut samples);
+        if !samples.is_empty() {
+            f(&samples)?;
+        }
+        err.map_or(Ok(()), Err)
     })?;
     tracker.finish(&layout, opts.rate_hz.or(meta_rate))
+}
+
+/// Samples handed over at once by [`for_each_sample_block`] for NPY and MAT-files (a CSV
+/// file hands over its parsed blocks).
+const SAMPLE_CHUNK: usize = 1024;
+
+/// Stream the samples of a dataset through `f` in consecutive runs (any length >= 1), in
+/// file order: the samples, checks and errors of [`for_each_sample`] (which is this with
+/// a loop over each run), so a consumer can work on many samples at once (a CSV file hands
+/// over each parsed block, a few thousand rows; NPY and MAT-files runs of 1024).
+///
+/// # Errors
+/// As [`for_each_sample`].
+pub fn for_each_sample_block(
+    path: &Path,
+    opts: &ReadOptions,
+    mut f: impl FnMut(&[Sample]) -> Result<()>,
+) -> Result<Summary> {
+    if !is_npy(path) && !crate::mat::is_mat(path) {
+        return read_csv_blocks(path, opts, crate::numcsv::threads(), f);
+    }
+    let mut buf: Vec<Sample> = Vec::with_capacity(SAMPLE_CHUNK);
+    let mut f_failed = false;
+    let summary = for_each_sample(path, opts, |s| {
+        buf.push(*s);
+        if buf.len() == SAMPLE_CHUNK {
+            let r = f(&buf);
+            buf.clear();
+            f_failed = r.is_err();
+            r?;
+        }
+        Ok(())
+    });
+    // the samples before a bad row (or the end) reach `f` as on the row path
+    if !f_failed && !buf.is_empty() {
+        f(&buf)?;
+    }
+    summary
 }
 
 /// A six-channel excitation: the sample rate and the motor force commands `fm1..fm6`.
@@ -1435,6 +1587,111 @@ mod tests {
                 assert_eq!(got, want, "{}: pass {}", p.display(), k + 1);
             }
             assert_eq!(tp.spill.is_some(), spills, "{}", p.display());
+        }
+    }
+
+    /// The reader before the block path: each row through [`Tracker::fill`] (the oracle of
+    /// [`Tracker::fill_block`]).
+    fn read_csv_rows(
+        path: &Path,
+        threads: usize,
+        mut f: impl FnMut(&Sample) -> Result<()>,
+    ) -> Result<Summary> {
+        let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
+        let meta_rate = table.rate_hz;
+        let layout = Layout::new(path, table.names.clone())?;
+        let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
+        let mut tracker = Tracker::new(path, layout.names.len());
+        table.for_each_row(&parse, threads, |r| {
+            let where_ = || format!("row {} (line {})", r.row, r.line);
+            let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
+            f(&s)
+        })?;
+        tracker.finish(&layout, meta_rate)
+    }
+
+    /// The block path (samples, summary, errors) equals the row path on random datasets
+    /// with a bad value at a random place (not finite, time not increasing, not a number,
+    /// ragged, a constant channel), on 1 and 2 threads.
+    #[test]
+    fn block_reader_equals_row_reader_on_random_files() {
+        let dir = tempfile::tempdir().unwrap();
+        for seed in 1..=7u64 {
+            let mut x = seed.wrapping_mul(0x2545_F491_4F6C_DD1D) | 1;
+            let mut next = move || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x
+            };
+            let fm = seed % 2 == 0;
+            let mut text = String::from("# rate_hz=1000\ntime,extra,");
+            text.push_str(&FB.join(","));
+            text.push(',');
+            text.push_str(&ACC.join(","));
+            if fm {
+                text.push(',');
+                text.push_str(&FM.join(","));
+            }
+            text.push('\n');
+            let rows = 30_000 + (next() % 5000) as usize;
+            let bad = 1000 + (next() as usize) % (rows - 2000);
+            let ncols = if fm { 18 } else { 12 };
+            for k in 0..rows {
+                let mut t = k as f64 / 1000.0;
+                let mut cells: Vec<String> = (0..ncols)
+                    .map(|c| {
+                        if seed == 5 && c == 3 {
+                            // constant at zero of both signs: the message names the minimum
+                            if (k + c) % 3 == 0 { "-0" } else { "0" }.to_string()
+                        } else {
+                            format!(
+                                "{:.10}",
+                                ((next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10.0
+                            )
+                        }
+                    })
+                    .collect();
+                if k == bad {
+                    match seed {
+                        1 => cells[4] = "inf".into(),
+                        2 => t = (k as f64 - 1.5) / 1000.0,
+                        3 => cells[7] = "x".into(),
+                        4 => cells.push("1".into()),
+                        6 => cells[2] = "NaN".into(),
+                        _ => {}
+                    }
+                }
+                text.push_str(&format!("{t},q,{}\n", cells.join(",")));
+            }
+            let p = dir.path().join(format!("d{seed}.csv"));
+            std::fs::write(&p, &text).unwrap();
+            for threads in [1, 2] {
+                let mut a = Vec::new();
+                let ra = read_csv_rows(&p, threads, |s| {
+                    a.push(*s);
+                    Ok(())
+                });
+                let mut b = Vec::new();
+                let mut runs = 0;
+                let rb = read_csv_blocks(&p, &ReadOptions::default(), threads, |ss| {
+                    runs += 1;
+                    b.extend_from_slice(ss);
+                    Ok(())
+                });
+                assert!(runs > 1, "seed {seed}");
+                let bits = |v: &[Sample]| format!("{v:?}");
+                assert_eq!(a.len(), b.len(), "seed {seed}, {threads} threads");
+                assert!(bits(&a) == bits(&b), "seed {seed}, {threads} threads");
+                match (ra, rb) {
+                    (Ok(x), Ok(y)) => {
+                        assert_eq!(x, y);
+                        assert_eq!(seed, 7, "seed {seed}: no error");
+                    }
+                    (Err(x), Err(y)) => assert_eq!(x.to_string(), y.to_string()),
+                    (x, y) => panic!("seed {seed}: rows {x:?}, blocks {y:?}"),
+                }
+            }
         }
     }
 }
