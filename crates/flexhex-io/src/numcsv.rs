@@ -21,9 +21,12 @@
 //!
 //! Reading streams in blocks of [`BLOCK`] bytes split at line ends: memory is constant in the
 //! record length. With more than one thread (the `RAYON_NUM_THREADS` variable, else the
-//! available parallelism, at most 4) blocks are read (a regular file: by position, each
-//! worker its own byte range) and parsed in parallel, round robin, and handed to the caller
-//! in file order, so the rows, their order and every error are those of a sequential read.
+//! available parallelism, at most 4) blocks are read and parsed in parallel and handed to the
+//! caller in file order, so the rows, their order and every error are those of a sequential
+//! read. A regular file is read by position, each chunk its own byte range, by that many
+//! threads in all, the calling thread one of them (it parses a chunk whenever the next one
+//! in order is not ready, so no thread only waits); a pipe is read by the caller and parsed
+//! by workers.
 //! Plain lines (numbers and commas) are parsed in one pass by a fast path that declines any
 //! other line to the general path (see the `numcsv_fast.rs` module doc). A caller that works
 //! on many rows at once takes each parsed block whole ([`Table::for_each_block`], row-major
@@ -344,15 +347,16 @@ impl Table {
         }
         let workers = threads.min(4);
         let parse = &parse;
-        // a regular file is read by the workers themselves, each its own byte range (the
-        // reads run in parallel and the consumer only consumes); anything else (a pipe) is
-        // read here and handed over in blocks
-        let chunks = self.chunks()?;
-        let file = self
-            .file
-            .try_clone()
-            .map_err(|e| Error::input(format!("{what}: cannot read: {e}")))?;
-        let file = &file;
+        // a regular file is read by the parsing threads themselves, the caller one of them
+        // (each chunk its own byte range, see `parse_chunks`); anything else (a pipe) is read
+        // here and handed to `workers` threads in blocks
+        if let Some(chunks) = self.chunks()? {
+            let file = &self.file;
+            parse_chunks(&chunks, file, workers, parse, |out| {
+                consumer.consume(out, ncols, &mut f)
+            })?;
+            return Ok(consumer.rows);
+        }
         std::thread::scope(|scope| {
             let mut to_w = Vec::new();
             let mut from_w = Vec::new();
@@ -360,18 +364,9 @@ impl Table {
                 let (tx, rx) = std::sync::mpsc::sync_channel::<Job>(2);
                 let (rtx, rrx) = std::sync::mpsc::sync_channel::<Job>(2);
                 scope.spawn(move || {
-                    while let Ok((chunk, mut block, mut out)) = rx.recv() {
-                        match chunk.map(|(c, k)| c.read(file, k, &mut block)) {
-                            None => parse_block(&block, parse, &mut out),
-                            Some(Ok(r)) => {
-                                parse_block(block.get(r).unwrap_or(&[]), parse, &mut out);
-                            }
-                            Some(Err(e)) => {
-                                parse_block(&[], parse, &mut out);
-                                out.stop = Some(Stop::Io(e.to_string()));
-                            }
-                        }
-                        if rtx.send((chunk, block, out)).is_err() {
+                    while let Ok((block, mut out)) = rx.recv() {
+                        parse_block(&block, parse, &mut out);
+                        if rtx.send((block, out)).is_err() {
                             return;
                         }
                     }
@@ -386,14 +381,7 @@ impl Table {
                 loop {
                     while !finished && sent - done < 2 * workers {
                         let (buf, out) = spare.pop().unwrap_or_default();
-                        let job = match chunks {
-                            Some(c) if (sent as u64) < c.count => {
-                                Some((Some((c, sent as u64)), buf, out))
-                            }
-                            Some(_) => None,
-                            None => self.next_block(buf)?.map(|b| (None, b, out)),
-                        };
-                        match job {
+                        match self.next_block(buf)?.map(|b| (b, out)) {
                             Some(job) => {
                                 let Some(tx) = to_w.get(sent % workers) else {
                                     break;
@@ -414,7 +402,7 @@ impl Table {
                     let Some(rx) = from_w.get(done % workers) else {
                         break Ok(());
                     };
-                    let Ok((_, block, out)) = rx.recv() else {
+                    let Ok((block, out)) = rx.recv() else {
                         return Err(Error::input(format!("{what}: a parse worker stopped")));
                     };
                     done += 1;
@@ -482,6 +470,120 @@ impl Table {
     }
 }
 
+/// What the threads of [`parse_chunks`] share: the next chunk to claim, the number handed to
+/// the consumer, the parsed chunks waiting for it (chunk `k` in slot `k % slots.len()`),
+/// buffers to reuse, and whether the read is over.
+struct Pool {
+    next: u64,
+    done: u64,
+    slots: Vec<Option<(Vec<u8>, Parsed)>>,
+    spare: Vec<(Vec<u8>, Parsed)>,
+    stop: bool,
+}
+
+/// Read and parse the chunks of a regular file on `threads` threads, the calling thread one
+/// of them, and hand each parsed chunk to `consume` on the calling thread in file order.
+/// Chunks are claimed in order by whichever thread is free, at most `2 threads` ahead of the
+/// one consumed (memory is constant); the caller parses a chunk itself whenever the next one
+/// in order is not ready yet, so `threads` threads keep `threads` cores busy and the split
+/// between parsing and consuming balances itself. Each chunk's rows and errors do not depend
+/// on the thread that parsed it, so the result is that of a sequential read.
+fn parse_chunks(
+    chunks: &Chunks,
+    file: &File,
+    threads: usize,
+    parse: &[bool],
+    mut consume: impl FnMut(&Parsed) -> Result<()>,
+) -> Result<()> {
+    use std::sync::PoisonError;
+    let window = 2 * threads.max(1) as u64;
+    let pool = std::sync::Mutex::new(Pool {
+        next: 0,
+        done: 0,
+        slots: (0..window).map(|_| None).collect(),
+        spare: Vec::new(),
+        stop: false,
+    });
+    let cv = std::sync::Condvar::new();
+    let lock = || pool.lock().unwrap_or_else(PoisonError::into_inner);
+    // the next chunk to parse, if any is left and the window has room: index and buffers
+    let claim = |g: &mut Pool| -> Option<(u64, Vec<u8>, Parsed)> {
+        if g.stop || g.next >= chunks.count || g.next >= g.done + window {
+            return None;
+        }
+        let k = g.next;
+        g.next += 1;
+        let (block, out) = g.spare.pop().unwrap_or_default();
+        Some((k, block, out))
+    };
+    let work = |k: u64, mut block: Vec<u8>, mut out: Parsed| -> (Vec<u8>, Parsed) {
+        match chunks.read(file, k, &mut block) {
+            Ok(r) => parse_block(block.get(r).unwrap_or(&[]), parse, &mut out),
+            Err(e) => {
+                parse_block(&[], parse, &mut out);
+                out.stop = Some(Stop::Io(e.to_string()));
+            }
+        }
+        (block, out)
+    };
+    let store = |g: &mut Pool, k: u64, job: (Vec<u8>, Parsed)| {
+        if let Some(s) = usize::try_from(k % window)
+            .ok()
+            .and_then(|i| g.slots.get_mut(i))
+        {
+            *s = Some(job);
+        }
+    };
+    std::thread::scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(|| {
+                let mut g = lock();
+                while !g.stop && g.next < chunks.count {
+                    match claim(&mut g) {
+                        Some((k, block, out)) => {
+                            drop(g);
+                            let job = work(k, block, out);
+                            g = lock();
+                            store(&mut g, k, job);
+                            cv.notify_all();
+                        }
+                        None => g = cv.wait(g).unwrap_or_else(PoisonError::into_inner),
+                    }
+                }
+            });
+        }
+        let result = (|| {
+            let mut g = lock();
+            while g.done < chunks.count {
+                let ready = usize::try_from(g.done % window)
+                    .ok()
+                    .and_then(|i| g.slots.get_mut(i))
+                    .and_then(Option::take);
+                if let Some(job) = ready {
+                    g.done += 1;
+                    cv.notify_all();
+                    drop(g);
+                    let r = consume(&job.1);
+                    g = lock();
+                    g.spare.push(job);
+                    r?;
+                } else if let Some((k, block, out)) = claim(&mut g) {
+                    drop(g);
+                    let job = work(k, block, out);
+                    g = lock();
+                    store(&mut g, k, job);
+                } else {
+                    g = cv.wait(g).unwrap_or_else(PoisonError::into_inner);
+                }
+            }
+            Ok(())
+        })();
+        lock().stop = true;
+        cv.notify_all();
+        result
+    })
+}
+
 /// Why a block stopped early (offsets within the block).
 #[derive(Debug, Clone, PartialEq)]
 enum Stop {
@@ -499,9 +601,9 @@ enum Stop {
     Io(String),
 }
 
-/// A worker's job: the chunk to read itself (see [`Chunks`]) or `None` for the block in the
-/// buffer, and the [`Parsed`] to fill.
-type Job = (Option<(Chunks, u64)>, Vec<u8>, Parsed);
+/// A worker's job on a stream that is not a regular file: the block read by the caller and
+/// the [`Parsed`] to fill.
+type Job = (Vec<u8>, Parsed);
 
 /// The data bytes `start..end` of a regular file in chunks of [`BLOCK`] bytes. Chunk `k`
 /// holds the lines that begin in `start + k BLOCK .. start + (k + 1) BLOCK` (a line begins
@@ -1019,6 +1121,43 @@ mod tests {
             for ((v, _, _), w) in rows.iter().zip(&want) {
                 assert_eq!(v[0].to_bits(), w.to_bits(), "{w}");
             }
+        }
+    }
+
+    /// An error of the callback many chunks into a parallel read (the calling thread parses
+    /// chunks too) is returned unchanged, after exactly the rows before it, on every thread
+    /// count, and the read stops (no thread is left waiting: the test would hang).
+    #[test]
+    fn callback_error_stops_a_parallel_read_at_its_row() {
+        let mut text = b"a,b\n".to_vec();
+        let mut k = 0u64;
+        while text.len() < 12 * BLOCK {
+            k += 1;
+            text.extend_from_slice(format!("{k},{}.25\n", k % 97).as_bytes());
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, &text).unwrap();
+        let stop_at = k * 2 / 3;
+        for threads in [1, 2, 3, 4] {
+            let t = Table::open(&p, "t".to_string()).unwrap();
+            let mut seen = 0u64;
+            let e = t
+                .for_each_row(&[true, true], threads, |r| {
+                    assert_eq!(r.values[0], r.row as f64);
+                    if r.row == stop_at {
+                        return Err(Error::input(format!("stop at {}", r.row)));
+                    }
+                    seen += 1;
+                    Ok(())
+                })
+                .unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!("stop at {stop_at}"),
+                "{threads} threads"
+            );
+            assert_eq!(seen, stop_at - 1, "{threads} threads");
         }
     }
 
