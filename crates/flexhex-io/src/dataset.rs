@@ -860,6 +860,125 @@ pub fn write_npy(path: &Path, d: &Record) -> Result<()> {
     )
 }
 
+/// Append the finite `v` to `out` exactly as Rust's `{}` (`Display`) prints it: the shortest
+/// digit string that reads back to the same `f64` (the closest such string to the exact
+/// value), in positional notation with no exponent, no trailing `.0` (`1`, `-0`, `0.00025`,
+/// `1000000000000000000000`). The digits come from `ryu` (the same shortest, closest digits
+/// as the standard library's Grisu/Dragon, and several times faster); only the notation is
+/// rewritten here. Checked against `format!("{v}")` on random bit patterns, random short
+/// decimals and the binade edges (tests below).
+fn push_display(v: f64, out: &mut Vec<u8>, buf: &mut ryu::Buffer) {
+    let s = buf.format_finite(v).as_bytes();
+    let (neg, s) = match s.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, s),
+    };
+    // ryu prints `D.DDDeX`, `DDD.DDD`, `0.000DDD` or `DDD.0`: split off the exponent
+    let (mant, exp) = match memchr::memchr(b'e', s) {
+        Some(i) => {
+            let e = s.get(i + 1..).unwrap_or(&[]);
+            let (sign, e) = match e.split_first() {
+                Some((b'-', rest)) => (-1i32, rest),
+                _ => (1, e),
+            };
+            let mag = e
+                .iter()
+                .fold(0i32, |a, &d| a * 10 + i32::from(d.wrapping_sub(b'0')));
+            (s.get(..i).unwrap_or(&[]), sign * mag)
+        }
+        None => (s, 0),
+    };
+    // digits without the point, leading and trailing zeros; `point`: the value is
+    // 0.DIGITS * 10^point
+    let mut digits = [0u8; 24];
+    let mut n = 0usize;
+    let mut point = exp;
+    let mut seen_point = false;
+    for &c in mant {
+        if c == b'.' {
+            seen_point = true;
+            continue;
+        }
+        if n == 0 && c == b'0' {
+            if seen_point {
+                point -= 1;
+            }
+            continue;
+        }
+        if !seen_point {
+            point += 1;
+        }
+        if let Some(d) = digits.get_mut(n) {
+            *d = c;
+            n += 1;
+        }
+    }
+    while n > 0 && digits.get(n - 1) == Some(&b'0') {
+        n -= 1;
+    }
+    // ryu breaks an exact tie between two shortest candidates to even, the standard
+    // library up (dragon.rs, format_shortest): d + 1/2 exactly -> d + 1
+    if n >= 16
+        && digits.get(n - 1).is_some_and(|c| (c - b'0') % 2 == 0)
+        && tie_above(v, digits.get(..n).unwrap_or(&[]), point)
+        && let Some(last) = digits.get_mut(n - 1)
+    {
+        *last += 1;
+    }
+    if neg {
+        out.push(b'-');
+    }
+    let digits = digits.get(..n).unwrap_or(&[]);
+    if digits.is_empty() {
+        out.push(b'0');
+    } else if point <= 0 {
+        out.extend_from_slice(b"0.");
+        out.resize(out.len() + point.unsigned_abs() as usize, b'0');
+        out.extend_from_slice(digits);
+    } else if (point as usize) < n {
+        let (int, frac) = digits.split_at(point as usize);
+        out.extend_from_slice(int);
+        out.push(b'.');
+        out.extend_from_slice(frac);
+    } else {
+        out.extend_from_slice(digits);
+        out.resize(out.len() + (point as usize - n), b'0');
+    }
+}
+
+/// Whether `|v|` is exactly `(DIGITS + 1/2) * 10^(point - len)`, i.e. `DIGITS5 * 10^q` with
+/// `q = point - len - 1`. With `|v| = m 2^e` (`m` odd) and `D = DIGITS5` (odd): equal iff
+/// `e == q` and `m * 5^-q == D` (`q < 0`) or `m == D * 5^q` (`q >= 0`), in exact integers.
+fn tie_above(v: f64, digits: &[u8], point: i32) -> bool {
+    let bits = v.to_bits();
+    let (frac, exp) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), exp - 1075)
+    };
+    if m == 0 {
+        return false;
+    }
+    let tz = m.trailing_zeros();
+    let (m, e) = (u128::from(m >> tz), e + tz as i32);
+    let d = digits
+        .iter()
+        .fold(0u128, |a, &c| a * 10 + u128::from(c - b'0'))
+        * 10
+        + 5;
+    let q = point - digits.len() as i32 - 1;
+    if e != q {
+        return false;
+    }
+    let pow5 = |k: u32| 5u128.checked_pow(k);
+    if q < 0 {
+        pow5(q.unsigned_abs()).and_then(|p| m.checked_mul(p)) == Some(d)
+    } else {
+        pow5(q.unsigned_abs()).and_then(|p| d.checked_mul(p)) == Some(m)
+    }
+}
+
 /// A table written row by row, in constant memory, into a staged temporary of
 /// [`crate::output::Staged`] (renamed into place by the set's commit, removed if the run
 /// fails): the streaming form of [`write_csv`] and [`write_npy`], byte for byte the same file
@@ -880,7 +999,7 @@ pub struct RowWriter {
     names: Vec<String>,
     npy_rows: Option<u64>,
     rows: u64,
-    line: String,
+    line: Vec<u8>,
 }
 
 impl RowWriter {
@@ -894,7 +1013,7 @@ impl RowWriter {
             names: names.to_vec(),
             npy_rows: None,
             rows: 0,
-            line: String::new(),
+            line: Vec::new(),
         })
     }
 
@@ -982,7 +1101,6 @@ impl RowWriter {
     /// [`Error::Input`] naming the file, row (1-based) and column when a value is not finite;
     /// [`Error::Runtime`] for a row of the wrong width or an IO failure.
     pub fn row(&mut self, values: &[f64]) -> Result<()> {
-        use std::fmt::Write as _;
         use std::io::Write as _;
         if values.len() != self.names.len() {
             return Err(Error::runtime(format!(
@@ -1009,14 +1127,15 @@ impl RowWriter {
                 .try_for_each(|v| self.w.write_all(&v.to_le_bytes()))
         } else {
             self.line.clear();
-            for (j, v) in values.iter().enumerate() {
+            let mut fmt = ryu::Buffer::new();
+            for (j, &v) in values.iter().enumerate() {
                 if j > 0 {
-                    self.line.push(',');
+                    self.line.push(b',');
                 }
-                let _ = write!(self.line, "{v}");
+                push_display(v, &mut self.line, &mut fmt);
             }
-            self.line.push('\n');
-            self.w.write_all(self.line.as_bytes())
+            self.line.push(b'\n');
+            self.w.write_all(&self.line)
         };
         res.map_err(|e| self.io(e))
     }
@@ -1175,5 +1294,77 @@ mod tests {
         };
         let back = read(&p, &opts).unwrap();
         assert_eq!(back, d);
+    }
+
+    /// `push_display` prints every value byte for byte as `format!("{v}")` does: random bit
+    /// patterns (every binade, subnormals), random short decimals (the values CSV files
+    /// hold), both neighbours of every power of two and of ten, small odd multiples of powers
+    /// of two (where the exact value can be a tie between two shortest strings), and the
+    /// extremes.
+    #[test]
+    fn push_display_is_byte_identical_to_display() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut vals: Vec<f64> = vec![0.0, -0.0, f64::MIN_POSITIVE, f64::MAX, f64::MIN];
+        vals.extend([
+            1.0,
+            -1.0,
+            0.1,
+            0.2,
+            0.3,
+            1e21,
+            1e22,
+            1e-7,
+            5e-324,
+            123456789012345680.0,
+        ]);
+        for e in -1074..=1023 {
+            let p = 2f64.powi(e);
+            vals.extend([
+                p,
+                f64::from_bits(p.to_bits() + 1),
+                f64::from_bits(p.to_bits() - 1),
+            ]);
+        }
+        for e in -323..=308 {
+            let p: f64 = format!("1e{e}").parse().unwrap();
+            vals.extend([
+                p,
+                f64::from_bits(p.to_bits() + 1),
+                f64::from_bits(p.to_bits() - 1),
+            ]);
+        }
+        // exact ties (17 digits + a final 5) are small odd multiples of powers of two
+        for m in (1..1u64 << 14).step_by(2) {
+            for e in -64..=80 {
+                vals.push(m as f64 * 2f64.powi(e));
+            }
+        }
+        for _ in 0..300_000 {
+            let v = f64::from_bits(next());
+            if v.is_finite() {
+                vals.push(v);
+            }
+            let digits = next() % 10_000_000;
+            let e = (next() % 40) as i32 - 25;
+            vals.push(format!("{digits}e{e}").parse().unwrap());
+            vals.push(-((next() % 100_000) as f64) * 1e-4);
+        }
+        let (mut out, mut buf) = (Vec::new(), ryu::Buffer::new());
+        for v in vals.into_iter().filter(|v| v.is_finite()) {
+            out.clear();
+            push_display(v, &mut out, &mut buf);
+            assert_eq!(
+                String::from_utf8_lossy(&out),
+                format!("{v}"),
+                "{:#x}",
+                v.to_bits()
+            );
+        }
     }
 }
