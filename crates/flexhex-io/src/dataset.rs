@@ -1174,6 +1174,234 @@ impl RowWriter {
     }
 }
 
+/// Rows per block handed from [`PipedRows::row`] to the writer thread.
+const PIPE_ROWS: usize = 512;
+
+/// Blocks in flight between [`PipedRows`] and its thread (memory: `PIPE_BLOCKS` blocks of
+/// [`PIPE_ROWS`] rows, whatever the table's length).
+const PIPE_BLOCKS: usize = 4;
+
+/// A block of rows: `rows` rows of the writer's width, flattened.
+type PipeBlock = (Vec<f64>, usize);
+
+/// The writer thread's result: the writer, or the 1-based row that failed and its error.
+type PipeResult = std::result::Result<RowWriter, (u64, Error)>;
+
+/// A [`RowWriter`] on a thread of its own ([`RowWriter::piped`]): [`PipedRows::row`] only
+/// copies the values into a block, and full blocks go through a bounded channel to the
+/// thread that checks, formats and writes them with [`RowWriter::row`], in order. The file
+/// is byte for byte the one the writer would write on the calling thread, and memory stays
+/// constant (a few blocks in flight). The writer's errors (a non-finite value, IO) surface
+/// at [`PipedRows::finish`] or [`PipedRows::first_error`] with the row they refer to.
+#[derive(Debug)]
+pub struct PipedRows {
+    tx: Option<std::sync::mpsc::SyncSender<PipeBlock>>,
+    spare: std::sync::mpsc::Receiver<Vec<f64>>,
+    thread: Option<std::thread::JoinHandle<PipeResult>>,
+    block: Vec<f64>,
+    in_block: usize,
+    width: usize,
+    rows: u64,
+    path: PathBuf,
+}
+
+impl RowWriter {
+    /// Move this writer to a thread of its own (see [`PipedRows`]).
+    ///
+    /// # Errors
+    /// [`Error::Runtime`] when the thread cannot be started.
+    pub fn piped(self) -> Result<PipedRows> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<PipeBlock>(PIPE_BLOCKS);
+        let (back, spare) = std::sync::mpsc::sync_channel::<Vec<f64>>(PIPE_BLOCKS + 2);
+        let (width, path) = (self.names.len(), self.path.clone());
+        let mut w = self;
+        let thread = std::thread::Builder::new()
+            .name("rows".into())
+            .spawn(move || -> PipeResult {
+                while let Ok((block, rows)) = rx.recv() {
+                    for k in 0..rows {
+                        let row = block.get(k * width..(k + 1) * width).unwrap_or(&[]);
+                        w.row(row).map_err(|e| (w.rows + 1, e))?;
+                    }
+                    let _ = back.try_send(block);
+                }
+                Ok(w)
+            })
+            .map_err(|e| Error::runtime(format!("cannot write {}: {e}", path.display())))?;
+        Ok(PipedRows {
+            tx: Some(tx),
+            spare,
+            thread: Some(thread),
+            block: Vec::with_capacity(PIPE_ROWS * width),
+            in_block: 0,
+            width,
+            rows: 0,
+            path,
+        })
+    }
+}
+
+impl PipedRows {
+    /// Append one row (one value per column), as [`RowWriter::row`]; the values are checked
+    /// and written on the writer's thread.
+    ///
+    /// # Errors
+    /// [`Error::Runtime`] for a row of the wrong width, or when the writer's thread has
+    /// stopped (its own error, with its row, is returned by [`PipedRows::finish`] and
+    /// [`PipedRows::first_error`]).
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        if values.len() != self.width {
+            return Err(Error::runtime(format!(
+                "{}: row {} has {} values for {} columns",
+                self.path.display(),
+                self.rows + 1,
+                values.len(),
+                self.width
+            )));
+        }
+        self.block.extend_from_slice(values);
+        self.in_block += 1;
+        self.rows += 1;
+        if self.in_block == PIPE_ROWS {
+            self.send()?;
+        }
+        Ok(())
+    }
+
+    /// Hand the current block to the thread.
+    fn send(&mut self) -> Result<()> {
+        let next = self
+            .spare
+            .try_recv()
+            .map(|mut b| {
+                b.clear();
+                b
+            })
+            .unwrap_or_else(|_| Vec::with_capacity(PIPE_ROWS * self.width));
+        let block = (std::mem::replace(&mut self.block, next), self.in_block);
+        self.in_block = 0;
+        match self.tx.as_ref().map(|tx| tx.send(block)) {
+            Some(Ok(())) => Ok(()),
+            _ => Err(Error::runtime(format!(
+                "cannot write {}: the writer stopped",
+                self.path.display()
+            ))),
+        }
+    }
+
+    /// Send what is left, close the channel and wait for the thread.
+    fn join(&mut self) -> PipeResult {
+        let stopped = |path: &Path| {
+            Error::runtime(format!(
+                "cannot write {}: the writer stopped",
+                path.display()
+            ))
+        };
+        if self.in_block > 0 {
+            let _ = self.send();
+        }
+        self.tx = None;
+        match self.thread.take().map(std::thread::JoinHandle::join) {
+            Some(Ok(r)) => r,
+            _ => Err((self.rows, stopped(&self.path))),
+        }
+    }
+
+    /// Write the rows still in flight, then [`RowWriter::finish`].
+    ///
+    /// # Errors
+    /// The writer's first error, else those of [`RowWriter::finish`].
+    pub fn finish(mut self) -> Result<u64> {
+        self.join().map_err(|(_, e)| e)?.finish()
+    }
+
+    /// Write the rows still in flight and stop, without finishing the file (a run that
+    /// failed elsewhere): the writer's first error and its 1-based row, if any.
+    pub fn first_error(mut self) -> Option<(u64, Error)> {
+        self.join().err()
+    }
+}
+
+impl Drop for PipedRows {
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            let _ = self.join();
+        }
+    }
+}
+
+/// A cheap guess of what [`for_each_excitation`] will find, without parsing the numbers: the
+/// data lines counted (non-empty, not `#`), the `time` fields of the first and the last one
+/// parsed, the rate computed as [`for_each_excitation`] computes it (else the `rate_hz`
+/// comment). `None` when the file is not a regular file or the guess cannot be made. Only a
+/// guess: a caller that streams on it compares it with the pass's [`ExcitationInfo`] and
+/// falls back on a disagreement (a file the guess misreads costs a second pass, never a
+/// different result). Constant memory (blocks of [`crate::numcsv::BLOCK`] bytes).
+pub fn excitation_hint(path: &Path) -> Option<ExcitationInfo> {
+    let table = crate::numcsv::Table::open(path, String::new()).ok()?;
+    let ti = table.names.iter().position(|h| h == TIME);
+    let (header_line, meta_rate) = (table.header_line, table.rate_hz);
+    drop(table);
+    let mut file = File::open(path).ok()?;
+    if !file.metadata().ok()?.is_file() {
+        return None;
+    }
+    let mut buf = vec![0u8; crate::numcsv::BLOCK];
+    let (mut carry, mut line_no, mut rows) = (Vec::new(), 0u64, 0u64);
+    let (mut first, mut last): (Option<Vec<u8>>, Vec<u8>) = (None, Vec::new());
+    let mut on_line = |line: &[u8]| {
+        line_no += 1;
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        if line_no <= header_line || line.is_empty() || line.first() == Some(&b'#') {
+            return;
+        }
+        rows += 1;
+        if first.is_none() {
+            first = Some(line.to_vec());
+        }
+        last.clear();
+        last.extend_from_slice(line);
+    };
+    loop {
+        let n = file.read(&mut buf).ok()?;
+        let chunk = buf.get(..n)?;
+        if n == 0 {
+            if !carry.is_empty() {
+                on_line(&carry);
+            }
+            break;
+        }
+        let mut start = 0;
+        for nl in memchr::memchr_iter(b'\n', chunk) {
+            let piece = chunk.get(start..nl)?;
+            if carry.is_empty() {
+                on_line(piece);
+            } else {
+                carry.extend_from_slice(piece);
+                on_line(&carry);
+                carry.clear();
+            }
+            start = nl + 1;
+        }
+        carry.extend_from_slice(chunk.get(start..)?);
+    }
+    let time = |line: &[u8]| -> Option<f64> {
+        let field = line.split(|&b| b == b',').nth(ti?)?;
+        let field = std::str::from_utf8(field).ok()?.trim();
+        let field = field
+            .strip_prefix('"')
+            .and_then(|f| f.strip_suffix('"'))
+            .unwrap_or(field);
+        field.trim().parse().ok()
+    };
+    let rate_hz = match ti {
+        Some(_) if rows >= 2 => (rows - 1) as f64 / (time(&last)? - time(first.as_deref()?)?),
+        Some(_) => return None,
+        None => meta_rate?,
+    };
+    Some(ExcitationInfo { rate_hz, rows })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1366,5 +1594,114 @@ mod tests {
                 v.to_bits()
             );
         }
+    }
+
+    /// A piped writer writes the bytes of the writer on the calling thread (CSV and NPY, a
+    /// row count that is not a multiple of the block), and a non-finite value comes back
+    /// with its row and the writer's own message.
+    #[test]
+    fn piped_rows_write_the_row_writers_bytes_and_name_the_failing_row() {
+        let dir = tempfile::tempdir().unwrap();
+        let names: Vec<String> = ["time", "a", "b"].map(String::from).to_vec();
+        let rows = 3 * PIPE_ROWS + 17;
+        let value = |k: usize, c: usize| (k as f64 * 0.37 + c as f64).sin() * 1e-3;
+        for npy in [false, true] {
+            let mut bytes = Vec::new();
+            for piped in [false, true] {
+                let p = dir
+                    .path()
+                    .join(format!("t{piped}.{}", if npy { "npy" } else { "csv" }));
+                let mut staged = crate::output::Staged::new();
+                let w = if npy {
+                    RowWriter::npy(&mut staged, &p, rows as u64, &names, 10.0, true).unwrap()
+                } else {
+                    RowWriter::csv(&mut staged, &p, Some(10.0), &names).unwrap()
+                };
+                if piped {
+                    let mut w = w.piped().unwrap();
+                    for k in 0..rows {
+                        w.row(&[k as f64, value(k, 0), value(k, 1)]).unwrap();
+                    }
+                    assert_eq!(w.finish().unwrap(), rows as u64);
+                } else {
+                    let mut w = w;
+                    for k in 0..rows {
+                        w.row(&[k as f64, value(k, 0), value(k, 1)]).unwrap();
+                    }
+                    assert_eq!(w.finish().unwrap(), rows as u64);
+                }
+                staged.commit().unwrap();
+                bytes.push(std::fs::read(&p).unwrap());
+            }
+            assert!(bytes[0] == bytes[1], "npy {npy}: piped bytes differ");
+        }
+        let p = dir.path().join("bad.csv");
+        let mut staged = crate::output::Staged::new();
+        let mut direct = RowWriter::csv(&mut staged, &p, None, &names).unwrap();
+        let q = dir.path().join("bad2.csv");
+        let mut piped = RowWriter::csv(&mut staged, &q, None, &names)
+            .unwrap()
+            .piped()
+            .unwrap();
+        let mut want = None;
+        for k in 0..rows {
+            let v = if k == 1000 { f64::NAN } else { 1.0 };
+            if want.is_none()
+                && let Err(e) = direct.row(&[0.0, v, 1.0])
+            {
+                want = Some(e.to_string());
+            }
+            if piped.row(&[0.0, v, 1.0]).is_err() {
+                break;
+            }
+        }
+        let (row, e) = piped.first_error().unwrap();
+        assert_eq!(row, 1001);
+        assert_eq!(Some(e.to_string()), want);
+        assert!(want.unwrap().contains("row 1001, column 2"));
+    }
+
+    /// The hint of a one-pass read is what the pass finds, for plain files and for BOM,
+    /// CRLF, comments, empty lines, quoted times and no final line end; no hint without a
+    /// rate.
+    #[test]
+    fn excitation_hint_is_what_the_pass_finds() {
+        let dir = tempfile::tempdir().unwrap();
+        let body = |nl: &str, quote: bool| {
+            let mut t = String::new();
+            for k in 0..2500 {
+                let time = format!("{}", k as f64 / 4800.0);
+                let time = if quote { format!("\"{time}\"") } else { time };
+                t.push_str(&format!("{time},1,2,3,4,5,{k}{nl}"));
+                if k % 700 == 3 {
+                    t.push_str(&format!("# c{nl}{nl}"));
+                }
+            }
+            t
+        };
+        let head = "time,fm1,fm2,fm3,fm4,fm5,fm6";
+        let files = [
+            format!("{head}\n{}", body("\n", false)),
+            format!(
+                "\u{feff}# x\n\n# rate_hz=4800\n{head}\r\n{}",
+                body("\r\n", true)
+            ),
+            format!("{head}\n{}", body("\n", false).trim_end()),
+            format!("{head}\n{}\n\n# end\n", body("\n", false)),
+            format!(
+                "# rate_hz=4800\nfm1,fm2,fm3,fm4,fm5,fm6\n{}",
+                "1,2,3,4,5,6\n".repeat(99)
+            ),
+        ];
+        for (i, text) in files.iter().enumerate() {
+            let p = dir.path().join(format!("e{i}.csv"));
+            std::fs::write(&p, text).unwrap();
+            let info = for_each_excitation(&p, |_| Ok(())).unwrap();
+            assert_eq!(excitation_hint(&p), Some(info), "file {i}");
+        }
+        let p = dir.path().join("no_rate.csv");
+        std::fs::write(&p, "fm1,fm2,fm3,fm4,fm5,fm6\n1,2,3,4,5,6\n1,2,3,4,5,6\n").unwrap();
+        assert_eq!(excitation_hint(&p), None);
+        assert_eq!(excitation_hint(&dir.path().join("missing.csv")), None);
     }
 }

@@ -8,7 +8,9 @@ use crate::args::{HexapodArgs, PlantArg};
 use crate::error::{CliError, CliResult};
 use flexhex::Vector6;
 use flexhex::sim::{ChainConfig, SimSample, SimulateOptions};
-use flexhex_io::dataset::{RowWriter, for_each_excitation};
+use flexhex_io::dataset::{
+    ExcitationInfo, PipedRows, RowWriter, excitation_hint, for_each_excitation,
+};
 use flexhex_io::output::Staged;
 use nalgebra::Vector3;
 use std::path::PathBuf;
@@ -190,10 +192,24 @@ fn row_values(groups: &[&str], s: &SimSample, row: &mut Vec<f64>) {
     }
 }
 
-/// Run `flexhex simulate`: a first pass over the excitation checks it and gives its rate and
-/// length, the second streams it through the [`flexhex::sim::Simulator`] and the rows out into
-/// staged temporaries (data file, NPY sidecar, `--truth`), renamed into place only when the
-/// whole run succeeded. Memory does not grow with the record length.
+/// A finished, not yet committed run: its staged outputs, the simulator, what the pass over
+/// the excitation found.
+struct Done {
+    staged: Staged,
+    sim: flexhex::sim::Simulator,
+    opts: SimulateOptions,
+    info: ExcitationInfo,
+}
+
+/// Run `flexhex simulate`: one pass over the excitation streams it through the
+/// [`flexhex::sim::Simulator`] and the rows out (formatted and written on a second thread,
+/// [`flexhex_io::dataset::PipedRows`]) into staged temporaries (data file, NPY sidecar,
+/// `--truth`), renamed into place only when the whole run succeeded. The rate (and the NPY
+/// row count) the run needs first come from [`excitation_hint`] (lines counted, first and
+/// last time parsed); when the pass finds otherwise, or fails, the run is redone as before:
+/// a first pass checks the excitation and gives its rate and length, the second streams (so
+/// results and messages are those of the two-pass run). Memory does not grow with the
+/// record length.
 ///
 /// # Errors
 /// Bad arguments or files, a divergence or a non-finite result: [`CliError::Input`] (and no
@@ -212,59 +228,26 @@ pub fn run(args: Args) -> CliResult<()> {
         )));
     }
     let groups = parse_columns(&args.columns)?;
-    let info = for_each_excitation(&args.excitation, |_| Ok(()))?;
-    let opts = options(&args, info.rate_hz)?;
-    let sim_err = |e: flexhex::sim::SimError| CliError::input(format!("simulate: {e}"));
-    let mut sim = opts.simulator(&hex).map_err(sim_err)?;
-    let mut cols = vec!["time".to_string()];
-    groups.iter().for_each(|g| cols.extend(names(g)));
-    let mut staged = Staged::new();
-    let mut out = if ext == "npy" {
-        let default = groups == ["fb", "acc", "fm"]; // write_npy's sidecar ends in a newline
-        RowWriter::npy(
-            &mut staged,
-            &args.out,
-            info.rows,
-            &cols,
-            info.rate_hz,
-            default,
-        )?
-    } else {
-        RowWriter::csv(&mut staged, &args.out, Some(info.rate_hz), &cols)?
+    let same = |a: &ExcitationInfo, b: &ExcitationInfo| {
+        a.rows == b.rows && a.rate_hz.to_bits() == b.rate_hz.to_bits()
     };
-    let truth_cols: Vec<String> = ["fm", "fb", "acc", "dl"]
-        .iter()
-        .flat_map(|g| names(g))
-        .collect();
-    let mut truth = match &args.truth {
-        Some(p) => Some(RowWriter::csv(
-            &mut staged,
-            p,
-            None,
-            &[vec!["time".into()], truth_cols].concat(),
-        )?),
-        None => None,
-    };
-    let (mut s, mut row) = (SimSample::default(), Vec::with_capacity(cols.len()));
-    for_each_excitation(&args.excitation, |fm| {
-        sim.step(fm, &mut s).map_err(sim_err)?;
-        row_values(&groups, &s, &mut row);
-        out.row(&row)?;
-        if let Some(w) = truth.as_mut() {
-            row_values(&["fm"], &s, &mut row);
-            row.extend(
-                s.truth
-                    .f_b
-                    .iter()
-                    .chain(&s.truth.acc)
-                    .chain(&s.truth.extension),
-            );
-            w.row(&row)?;
+    let fast = excitation_hint(&args.excitation).and_then(|h| {
+        attempt(&args, &hex, &groups, ext, h)
+            .ok()
+            .filter(|d| same(&d.info, &h))
+    });
+    let Done {
+        staged,
+        sim,
+        opts,
+        info,
+    } = match fast {
+        Some(d) => d,
+        None => {
+            let info = for_each_excitation(&args.excitation, |_| Ok(()))?;
+            attempt(&args, &hex, &groups, ext, info)?
         }
-        Ok(())
-    })?;
-    out.finish()?;
-    truth.map(RowWriter::finish).transpose()?;
+    };
     staged.commit()?;
     let s = sim.clips();
     println!(
@@ -281,4 +264,89 @@ pub fn run(args: Args) -> CliResult<()> {
         s.max_abs_extension_m.iter().copied().fold(0.0, f64::max)
     );
     Ok(())
+}
+
+/// One streaming pass at the rate and row count of `info`: the outputs staged, not committed.
+/// A writer's error at a row comes before the excitation's or the simulator's error at a
+/// later one (the order of a run that writes each row before it steps the next).
+fn attempt(
+    args: &Args,
+    hex: &flexhex::geometry::Hexapod,
+    groups: &[&str],
+    ext: &str,
+    info: ExcitationInfo,
+) -> CliResult<Done> {
+    let opts = options(args, info.rate_hz)?;
+    let sim_err = |e: flexhex::sim::SimError| CliError::input(format!("simulate: {e}"));
+    let mut sim = opts.simulator(hex).map_err(sim_err)?;
+    let mut cols = vec!["time".to_string()];
+    groups.iter().for_each(|g| cols.extend(names(g)));
+    let mut staged = Staged::new();
+    let mut out = if ext == "npy" {
+        let default = groups == ["fb", "acc", "fm"]; // write_npy's sidecar ends in a newline
+        RowWriter::npy(
+            &mut staged,
+            &args.out,
+            info.rows,
+            &cols,
+            info.rate_hz,
+            default,
+        )?
+    } else {
+        RowWriter::csv(&mut staged, &args.out, Some(info.rate_hz), &cols)?
+    }
+    .piped()?;
+    let truth_cols: Vec<String> = ["fm", "fb", "acc", "dl"]
+        .iter()
+        .flat_map(|g| names(g))
+        .collect();
+    let mut truth = match &args.truth {
+        Some(p) => Some(
+            RowWriter::csv(
+                &mut staged,
+                p,
+                None,
+                &[vec!["time".into()], truth_cols].concat(),
+            )?
+            .piped()?,
+        ),
+        None => None,
+    };
+    let (mut s, mut row) = (SimSample::default(), Vec::with_capacity(cols.len()));
+    let pass = for_each_excitation(&args.excitation, |fm| {
+        sim.step(fm, &mut s).map_err(sim_err)?;
+        row_values(groups, &s, &mut row);
+        out.row(&row)?;
+        if let Some(w) = truth.as_mut() {
+            row_values(&["fm"], &s, &mut row);
+            row.extend(
+                s.truth
+                    .f_b
+                    .iter()
+                    .chain(&s.truth.acc)
+                    .chain(&s.truth.extension),
+            );
+            w.row(&row)?;
+        }
+        Ok(())
+    });
+    let found = match pass {
+        Ok(found) => found,
+        Err(e) => {
+            let first = [Some(out.first_error()), truth.map(PipedRows::first_error)]
+                .into_iter()
+                .flatten()
+                .flatten()
+                .min_by_key(|(row, _)| *row);
+            return Err(first.map_or(e, |(_, w)| w));
+        }
+    };
+    out.finish()?;
+    truth.map(PipedRows::finish).transpose()?;
+    Ok(Done {
+        staged,
+        sim,
+        opts,
+        info: found,
+    })
 }

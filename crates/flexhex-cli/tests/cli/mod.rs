@@ -35,5 +35,6 @@ mod reproduce_isolation_outputs;
 mod shard_merge;
 mod simulate_reference;
 mod stream_simulate_excite;
+mod stream_simulate_one_pass;
 mod stroke_dehaeze;
 mod tolerance;
