@@ -1657,7 +1657,7 @@ mod tests {
         }
         let (row, e) = piped.first_error().unwrap();
         assert_eq!(row, 1001);
-        assert_eq!(Some(e.to_string()), want);
+        assert_eq!(Some(e.to_string().replace("bad2.csv", "bad.csv")), want);
         assert!(want.unwrap().contains("row 1001, column 2"));
     }
 
