@@ -12,7 +12,8 @@ Accuracy: strut extensions dl over 2 s of 20 N RMS random forces at 5 kHz
 (tests/data/sim_reference/excitation.csv) against the independent fine reference
 (tests/data/sim_reference/reference.json: scipy DOP853 at rtol 1e-12), max |dl - dl_ref| / peak.
 Speed: ms of wall time per simulated second on the same excitation tiled to TILE x 2 s, best of
-REPS; MuJoCo through `mujoco.rollout` (its C loop, one thread) and through a Python mj_step loop.
+REPS rounds that interleave CLI, library and MuJoCo; MuJoCo through `mujoco.rollout` (its C loop,
+one thread) and through a Python mj_step loop (one run).
 "Equal accuracy": MuJoCo's time interpolated (log-log) at flexhex's error. Writes
 bench/plant_vs_mujoco.json.
 """
@@ -210,15 +211,20 @@ def main():
         rows = [l for l in open(o) if not l.startswith("#")][1:]
         dl = np.array([[float(c) for c in l.split(",")[1:7]] for l in rows])
         e_f = err(dl)
-        t_cli, _ = best(lambda: (cli_run(exc_long, sub, os.path.join(tmp, "long.csv")), None), REPS)
-        lib_out = json.loads(subprocess.check_output([lib, exc_long, str(sub), str(REPS)]))
-        t_lib = lib_out["seconds"]
+        _, dlm = mujoco_run(h, fm2, rate, sub)
+        e_m = err(dlm)
+        # interleaved rounds (CLI, library, MuJoCo), best of REPS each: a load that comes and
+        # goes hits all three alike
+        t_cli = t_lib = t_m = float("inf")
+        lib_out = None
+        for _ in range(REPS):
+            t_cli = min(t_cli, cli_run(exc_long, sub, os.path.join(tmp, "long.csv")))
+            lib_out = json.loads(subprocess.check_output([lib, exc_long, str(sub), "1"]))
+            t_lib = min(t_lib, lib_out["seconds"])
+            t_m = min(t_m, mujoco_run(h, fm_long, rate, sub)[0])
         e_lib = err(np.array(lib_out["dl"])[: len(fm2)])
         res["flexhex_cli"].append({"substeps": sub, "error": e_f, "ms_per_s": 1e3 * t_cli / seconds})
         res["flexhex_lib"].append({"substeps": sub, "error": e_lib, "ms_per_s": 1e3 * t_lib / seconds})
-        _, dlm = mujoco_run(h, fm2, rate, sub)
-        e_m = err(dlm)
-        t_m, _ = best(lambda: mujoco_run(h, fm_long, rate, sub), REPS)
         res["mujoco_rollout"].append({"substeps": sub, "error": e_m, "ms_per_s": 1e3 * t_m / seconds})
         t_p, _ = best(lambda: mujoco_run(h, fm_long, rate, sub, python_loop=True), 1)
         res["mujoco_python_loop"].append({"substeps": sub, "error": e_m,

@@ -478,7 +478,8 @@ pub struct ExcitationInfo {
 /// Stream the rows `[fm1, ..., fm6]` (N) of an excitation CSV through `f`, in file order and
 /// constant memory (the blocks of [`crate::numcsv::Table::for_each_row`]), with every check
 /// of [`read_excitation`]; the rate is known only at the end (it comes from the time column),
-/// so a caller that needs it first makes two passes.
+/// so a caller that needs it first makes two passes, or streams on the guess of
+/// [`excitation_hint`] and redoes the run when the returned [`ExcitationInfo`] differs.
 ///
 /// # Errors
 /// As [`read_excitation`]; any error `f` returns, unchanged.
