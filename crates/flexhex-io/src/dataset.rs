@@ -870,6 +870,11 @@ pub fn write_npy(path: &Path, d: &Record) -> Result<()> {
 /// decimals and the binade edges (tests below).
 fn push_display(v: f64, out: &mut Vec<u8>, buf: &mut ryu::Buffer) {
     let s = buf.format_finite(v).as_bytes();
+    if !tie_possible(v) && memchr::memchr(b'e', s).is_none() {
+        // `0.000DDD` and `DDD.DDD` are Display's own spelling; `DDD000.0` and `0.0` lose `.0`
+        out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+        return;
+    }
     let (neg, s) = match s.split_first() {
         Some((b'-', rest)) => (true, rest),
         _ => (false, s),
@@ -945,6 +950,32 @@ fn push_display(v: f64, out: &mut Vec<u8>, buf: &mut ryu::Buffer) {
         out.extend_from_slice(digits);
         out.resize(out.len() + (point as usize - n), b'0');
     }
+}
+
+/// Whether `v` can be a tie between two shortest strings at all (a cheap necessary condition
+/// for [`tie_above`]): a tie's exact value is `D * 10^q` with `D` of `n + 1` digits ending in
+/// 5, where `n` (16 or 17) is the shortest length. With `|v| = m 2^e`, `m` odd: for `e >= 0`
+/// the exact value is an integer, `m = D 5^q < 2^53` has at most 16 digits, no tie; for
+/// `e = -k < 0` it is `m 5^k / 10^k` with `m 5^k` not divisible by 10, so it has as many
+/// significant digits as `m 5^k`, which must be 17 or 18: `10^16 <= m 5^k < 10^18` (`k <= 25`).
+fn tie_possible(v: f64) -> bool {
+    let bits = v.to_bits();
+    let (frac, exp) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), exp - 1075)
+    };
+    if m == 0 {
+        return false;
+    }
+    let tz = m.trailing_zeros();
+    let (m, e) = (u128::from(m >> tz), e + tz as i32);
+    if !(-25..0).contains(&e) {
+        return false;
+    }
+    let exact = m * 5u128.pow(e.unsigned_abs());
+    (10u128.pow(16)..10u128.pow(18)).contains(&exact)
 }
 
 /// Whether `|v|` is exactly `(DIGITS + 1/2) * 10^(point - len)`, i.e. `DIGITS5 * 10^q` with
