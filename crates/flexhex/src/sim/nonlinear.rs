@@ -5,7 +5,7 @@ use crate::geometry::Hexapod;
 use crate::spatial::{Pose, join, rigid_body_inertia, split};
 use crate::{Matrix6, Vector6};
 use nalgebra::{
-    Cholesky, Matrix3, Point3, Quaternion, SVector, Translation3, UnitQuaternion, Vector3, Vector4,
+    Matrix3, Point3, Quaternion, SVector, Translation3, UnitQuaternion, Vector3, Vector4,
 };
 
 /// Standard gravity (m/s^2).
@@ -148,6 +148,62 @@ pub struct NonlinearPlant {
     x0: State,
     x: State,
     step_index: u64,
+}
+
+/// `M^-1 rhs` by the Cholesky factorization `M = L L^T` of the symmetric 6x6 `m` (only its
+/// lower triangle is read), then `L y = rhs` forward and `L^T x = y` backward: nalgebra's
+/// `Cholesky::new(m)?.solve(rhs)` (nalgebra 0.35 `cholesky.rs` `new_internal`, `solve.rs`
+/// `solve_lower_triangular_vector_unchecked_mut` and `xx_solve_lower_triangular_vector_
+/// unchecked_mut`) operation for operation, so the same bits, on fixed arrays instead of
+/// strided views. `None` when a pivot is zero, negative or NaN (not positive definite).
+// the factor and the two substitutions index rows and columns of one array in lockstep
+#[allow(clippy::needless_range_loop)]
+fn cholesky_solve(m: &Matrix6, rhs: &Vector6) -> Option<Vector6> {
+    // a[c][r] = m[(r, c)]: column-major, as nalgebra stores it
+    let mut a = [[0.0f64; 6]; 6];
+    for (c, col) in a.iter_mut().enumerate() {
+        for (r, x) in col.iter_mut().enumerate() {
+            *x = m[(r, c)];
+        }
+    }
+    for j in 0..6 {
+        for k in 0..j {
+            // column j, rows j..: y = (-L_jk) x + y with x column k (axpy with b = 1)
+            let factor = -a[k][j];
+            let col_k = a[k];
+            for i in j..6 {
+                a[j][i] = factor * col_k[i] + a[j][i];
+            }
+        }
+        let diag = a[j][j];
+        // `is_zero`, then `try_sqrt` (None below zero and for NaN)
+        if diag == 0.0 || !(diag >= 0.0) {
+            return None;
+        }
+        let denom = diag.sqrt();
+        a[j][j] = denom;
+        for i in j + 1..6 {
+            a[j][i] /= denom;
+        }
+    }
+    let mut b = [0.0f64; 6];
+    b.copy_from_slice(rhs.as_slice());
+    for i in 0..6 {
+        let coeff = b[i] / a[i][i];
+        b[i] = coeff;
+        for r in i + 1..6 {
+            b[r] = -coeff * a[i][r] + b[r];
+        }
+    }
+    for i in (0..6).rev() {
+        // nalgebra's dot on a dynamic view shorter than 8: 0 + the products in order
+        let mut dot = 0.0;
+        for r in i + 1..6 {
+            dot += a[i][r] * b[r];
+        }
+        b[i] = (b[i] - dot) / a[i][i];
+    }
+    Some(Vector6::from(b))
 }
 
 fn quat(s: &State) -> Quaternion<f64> {
@@ -535,9 +591,8 @@ impl NonlinearPlant {
             let q = std::array::from_fn(|i| base.at(i, tau).0);
             rhs += self.joint_wrench(&c, &r, &input.base.pose.rotation, &q);
         }
-        let chol = Cholesky::new(m)
+        let acc = cholesky_solve(&m, &rhs)
             .ok_or_else(|| self.diverged(tau, "mass matrix not positive definite"))?;
-        let acc = chol.solve(&rhs);
         let (wd, vd) = split(&acc);
         for i in 0..6 {
             sig.joint_acc[i] = vd + wd.cross(&offsets[i]) + cent[i];
@@ -648,5 +703,66 @@ impl Plant for NonlinearPlant {
         self.x = x;
         self.step_index += 1;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `cholesky_solve` gives nalgebra's `Cholesky::new(m)?.solve(rhs)` bit for bit (every
+    /// component's bits, signed zeros included) on random symmetric positive definite
+    /// matrices over many scales (a perturbed upper triangle, which is never read), and refuses the
+    /// same indefinite, singular and NaN matrices.
+    #[test]
+    fn cholesky_solve_is_nalgebras_bit_for_bit() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let same = |m: &Matrix6, r: &Vector6| {
+            let want = nalgebra::Cholesky::new(*m).map(|c| c.solve(r));
+            let got = cholesky_solve(m, r);
+            match (want, got) {
+                (None, None) => true,
+                (Some(w), Some(g)) => w
+                    .iter()
+                    .zip(g.iter())
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                _ => false,
+            }
+        };
+        for case in 0..200_000 {
+            let g = Matrix6::from_fn(|_, _| next());
+            let scale = 10f64.powi((case % 13) as i32 - 6);
+            let mut m = g * g.transpose() * scale;
+            if case % 7 == 0 {
+                m += Matrix6::identity() * (next() * 1e-3);
+            }
+            if case % 11 == 0 {
+                m[(0, 3)] = next(); // the upper triangle is never read
+            }
+            let r = Vector6::from_fn(|_, _| next() * 10f64.powi((case % 5) as i32));
+            assert!(same(&m, &r), "case {case}: {m} {r}");
+        }
+        let r = Vector6::from_fn(|i, _| i as f64 - 2.5);
+        for m in [
+            Matrix6::zeros(),
+            -Matrix6::identity(),
+            Matrix6::identity() * f64::NAN,
+        ] {
+            assert!(same(&m, &r));
+            assert!(cholesky_solve(&m, &r).is_none());
+        }
+        let mut m = Matrix6::identity();
+        m[(4, 4)] = 0.0;
+        assert!(same(&m, &r) && cholesky_solve(&m, &r).is_none());
+        let mut m = Matrix6::identity() * 2.0;
+        m[(5, 0)] = -0.0;
+        assert!(same(&m, &Vector6::zeros()));
+        assert!(same(&m, &(-Vector6::zeros())));
     }
 }
