@@ -172,7 +172,7 @@ fn cholesky_solve(m: &Matrix6, rhs: &Vector6) -> Option<Vector6> {
             let factor = -a[k][j];
             let col_k = a[k];
             for i in j..6 {
-                a[j][i] = factor * col_k[i] + a[j][i];
+                a[j][i] += factor * col_k[i];
             }
         }
         let diag = a[j][j];
@@ -192,7 +192,7 @@ fn cholesky_solve(m: &Matrix6, rhs: &Vector6) -> Option<Vector6> {
         let coeff = b[i] / a[i][i];
         b[i] = coeff;
         for r in i + 1..6 {
-            b[r] = -coeff * a[i][r] + b[r];
+            b[r] += -coeff * a[i][r];
         }
     }
     for i in (0..6).rev() {
@@ -735,7 +735,7 @@ mod tests {
                 _ => false,
             }
         };
-        for case in 0..200_000 {
+        for case in 0..200_000u32 {
             let g = Matrix6::from_fn(|_, _| next());
             let scale = 10f64.powi((case % 13) as i32 - 6);
             let mut m = g * g.transpose() * scale;
