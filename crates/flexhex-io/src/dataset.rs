@@ -1172,6 +1172,14 @@ impl RowWriter {
         res.map_err(|e| self.io(e))
     }
 
+    /// Flush the buffer and sync the data written so far to disk (what [`RowWriter::finish`]
+    /// then has left to sync is only what came after).
+    fn sync_so_far(&mut self) -> Result<()> {
+        use std::io::Write as _;
+        self.w.flush().map_err(|e| self.io(e))?;
+        self.w.get_ref().sync_data().map_err(|e| self.io(e))
+    }
+
     /// Rows written so far.
     pub fn rows(&self) -> u64 {
         self.rows
@@ -1210,8 +1218,12 @@ impl RowWriter {
 const PIPE_ROWS: usize = 512;
 
 /// Blocks in flight between [`PipedRows`] and its thread (memory: `PIPE_BLOCKS` blocks of
-/// [`PIPE_ROWS`] rows, whatever the table's length).
-const PIPE_BLOCKS: usize = 4;
+/// [`PIPE_ROWS`] rows, whatever the table's length; room for the caller to go on while the
+/// thread waits for a sync).
+const PIPE_BLOCKS: usize = 16;
+
+/// Blocks between two syncs of the data written so far on the writer thread.
+const PIPE_SYNC_BLOCKS: usize = 8;
 
 /// A block of rows: `rows` rows of the writer's width, flattened.
 type PipeBlock = (Vec<f64>, usize);
@@ -1250,12 +1262,20 @@ impl RowWriter {
         let thread = std::thread::Builder::new()
             .name("rows".into())
             .spawn(move || -> PipeResult {
+                let mut since_sync = 0usize;
                 while let Ok((block, rows)) = rx.recv() {
                     for k in 0..rows {
                         let row = block.get(k * width..(k + 1) * width).unwrap_or(&[]);
                         w.row(row).map_err(|e| (w.rows + 1, e))?;
                     }
                     let _ = back.try_send(block);
+                    // start the disk writes on this thread while the caller computes, so
+                    // that the final sync of `finish` finds little left to write
+                    since_sync += 1;
+                    if since_sync == PIPE_SYNC_BLOCKS {
+                        since_sync = 0;
+                        w.sync_so_far().map_err(|e| (w.rows, e))?;
+                    }
                 }
                 Ok(w)
             })
