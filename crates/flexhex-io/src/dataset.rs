@@ -16,8 +16,9 @@
 //! comment `# rate_hz=5000` before the header gives the sample rate. **NPY**: a 2-D little-endian float64 array (C or Fortran order), one row per sample;
 //! the column names and rate come from a sidecar `FILE.npy.json`
 //! (`{"columns": ["time", "fb1", ...], "rate_hz": 5000}`) or from the `--columns` flag.
-//! **MAT** (`.mat`, or a file starting with `MATLAB`): level 5 / v7, read whole; the
-//! layouts (named variables, a matrix with `columns`, a `--map` channel map) are in
+//! **MAT** (`.mat`, or a file starting with `MATLAB`): level 5 / v7, streamed (an index
+//! pass over the file's structure, then one cursor per channel: [`crate::mat::select::open`]);
+//! the layouts (named variables, a matrix with `columns`, a `--map` channel map) are in
 //! [`crate::mat::select`].
 //!
 //! **Sample rate**, first found of: the `--rate` flag, the `rate_hz` metadata (CSV comment or
@@ -25,9 +26,13 @@
 //! is present it must increase strictly and agree with a given rate to 0.1 %. Identification
 //! does not need the rate; [`Summary::rate_hz`] is `None` when none is given.
 //!
-//! Reading streams ([`for_each_sample`]): one row (NPY) or a few 1 MB blocks of lines (CSV,
-//! parsed on up to 4 threads and handed over in file order) in memory at a time, so a
-//! recording of any length is processed in constant memory. Every error names the file, the data row (1-based,
+//! Reading streams ([`for_each_sample`]): one row (NPY), a few 1 MB blocks of lines (CSV,
+//! parsed on up to 4 threads and handed over in file order) or a block of up to 8192 rows
+//! (MAT; at most 2^20 values) in memory at a time, so a recording of any length is
+//! processed in constant memory. What MAT still holds whole: the file's structure (names,
+//! dimensions, struct fields), its char arrays and numeric arrays of at most 64 values (a
+//! `rate_hz` scalar). Two-pass estimators read through [`TwoPass`], which parses a CSV once.
+//! Every error names the file, the data row (1-based,
 //! header and comments not counted), the physical file line for CSV (1-based, every line
 //! counted), and the column: non-numeric cells,
 //! NaN/Inf, ragged rows, missing channels, no rows, constant (dead) channels. Writing
@@ -90,6 +95,12 @@ struct Layout {
     slots: Vec<Slot>,
     has_fm: bool,
     has_time: bool,
+    /// The file column of `time`, of `fb1..fb6`, `acc1..acc6` and `fm1..fm6` (the last
+    /// meaningful only with `has_fm`): the block path gathers a sample by these.
+    time_col: Option<usize>,
+    fb_cols: [usize; 6],
+    acc_cols: [usize; 6],
+    fm_cols: [usize; 6],
 }
 
 impl Layout {
@@ -148,9 +159,14 @@ impl Layout {
                 absent.join(", ")
             )));
         }
+        let col = |s: Slot| slots.iter().position(|&x| x == s).unwrap_or(0);
         Ok(Layout {
             has_fm: fm_count == 6,
             has_time: present(Slot::Time),
+            time_col: slots.iter().position(|&x| x == Slot::Time),
+            fb_cols: std::array::from_fn(|i| col(Slot::Fb(i))),
+            acc_cols: std::array::from_fn(|i| col(Slot::Acc(i))),
+            fm_cols: std::array::from_fn(|i| col(Slot::Fm(i))),
             names,
             slots,
         })
@@ -235,6 +251,93 @@ impl Tracker {
         }
         self.rows += 1;
         Ok(s)
+    }
+
+    /// Place the rows of a parsed CSV block into `out` (cleared first): the samples and
+    /// tracker state of [`Tracker::fill`] of each row in order. When every value of the
+    /// block is finite and its times increase (the common case, checked first over the
+    /// whole block) the checks and the min/max run in column loops; otherwise the block goes
+    /// row by row through [`Tracker::fill`], and the first failing row's error is returned
+    /// with the samples before it in `out` (the caller passes them on first, so the
+    /// callback sees what the row path would show it).
+    fn fill_block(
+        &mut self,
+        layout: &Layout,
+        b: &crate::numcsv::Block,
+        out: &mut Vec<Sample>,
+    ) -> Option<Error> {
+        out.clear();
+        let n = b.ncols;
+        let rows = b.rows();
+        let values = b.values.get(..rows * n).unwrap_or(&[]);
+        // columns not parsed are 0.0, so a check of every value is one of the parsed ones
+        let finite = values.iter().fold(true, |ok, v| ok & v.is_finite());
+        let increasing = match layout.time_col {
+            None => true,
+            Some(tc) => {
+                let mut prev = if self.rows > 0 {
+                    self.t_last
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let mut ok = true;
+                for row in values.chunks_exact(n) {
+                    let t = row.get(tc).copied().unwrap_or(f64::NAN);
+                    ok &= t > prev;
+                    prev = t;
+                }
+                ok
+            }
+        };
+        if !(finite && increasing && self.min.len() == n && self.max.len() == n) {
+            for k in 0..rows {
+                let Some(r) = b.row(k) else { break };
+                let where_ = || format!("row {} (line {})", r.row, r.line);
+                match self.fill(layout, r.values.iter().map(|&v| Ok(v)), &where_) {
+                    Ok(s) => out.push(s),
+                    Err(e) => return Some(e),
+                }
+            }
+            return None;
+        }
+        out.reserve(rows);
+        let get = |row: &[f64], c: usize| row.get(c).copied().unwrap_or(f64::NAN);
+        // min and max are read only for the constant-channel check (`min == max`), so a
+        // channel that has shown two distinct values (min != max, which stays so) needs
+        // no more updates; once every channel has, the block skips them
+        let varied = self.rows > 0
+            && layout.slots.iter().enumerate().all(|(c, s)| {
+                matches!(s, Slot::Ignore | Slot::Time) || self.min.get(c) != self.max.get(c)
+            });
+        for row in values.chunks_exact(n) {
+            // every column: the min/max of columns not parsed (0.0) are never read
+            if !varied {
+                for ((lo, hi), &v) in self.min.iter_mut().zip(self.max.iter_mut()).zip(row) {
+                    *lo = lo.min(v);
+                    *hi = hi.max(v);
+                }
+            }
+            out.push(Sample {
+                t: layout.time_col.map(|c| get(row, c)),
+                fm: layout
+                    .has_fm
+                    .then(|| std::array::from_fn(|i| get(row, layout.fm_cols[i]))),
+                fb: std::array::from_fn(|i| get(row, layout.fb_cols[i])),
+                acc: std::array::from_fn(|i| get(row, layout.acc_cols[i])),
+            });
+        }
+        if let (Some(tc), Some(first), Some(last)) = (
+            layout.time_col,
+            values.chunks_exact(n).next(),
+            values.chunks_exact(n).last(),
+        ) {
+            if self.rows == 0 {
+                self.t_first = get(first, tc);
+            }
+            self.t_last = get(last, tc);
+        }
+        self.rows += rows as u64;
+        None
     }
 
     /// End-of-pass checks and the summary.
@@ -327,8 +430,8 @@ pub fn for_each_sample(
     if is_npy(path) {
         read_npy(path, opts, f)
     } else if crate::mat::is_mat(path) {
-        let c = crate::mat::select::columns(path, opts.map.as_deref())?;
-        read_columns(path, c.names, &c.data, opts.rate_hz.or(c.rate_hz), f)
+        let rows = crate::mat::select::open(path, opts.map.as_deref())?;
+        read_columns(path, rows, opts.rate_hz, f)
     } else {
         read_csv(path, opts, f)
     }
@@ -381,7 +484,7 @@ pub fn required_rate(path: &Path, summary: &Summary) -> Result<f64> {
 }
 
 /// One pass of a streaming estimator over a dataset: every sample to `f` in file order
-/// ([`for_each_sample`], constant memory for CSV and NPY; a MAT-file is read whole), then
+/// ([`for_each_sample`], constant memory for CSV, NPY and MAT), then
 /// the summary and the required sample rate ([`required_rate`]).
 ///
 /// # Errors
@@ -395,23 +498,228 @@ pub fn pass(path: &Path, opts: &ReadOptions, f: &mut dyn FnMut(&Sample)) -> Resu
     Ok((summary, rate))
 }
 
-/// Feed in-memory columns (one vector per name, equal lengths) through the same checks as
-/// a file's rows (the MAT-file reader, [`crate::mat::select`]).
+/// A dataset read by a two-pass estimator (`frf`, `calibrate --data`): call
+/// [`TwoPass::pass`] once per pass, each feeding every sample in file order.
+///
+/// A CSV file is parsed once: the first pass writes the parsed samples (8 bytes per value,
+/// only the channels present) to an anonymous temporary in [`std::env::temp_dir`] (removed
+/// from the directory as soon as it is opened, so nothing is left behind even on a kill),
+/// and later passes read them back, the same `f64` bits in the same order. The temporary is
+/// never larger than the CSV itself: a spill that would outgrow it, or that cannot be
+/// created or written, is dropped and the next pass parses the file again. NPY and
+/// MAT-files, whose second read is a binary read, are read again. Memory stays independent
+/// of the record length (a 256 kB write buffer, one block of rows on reading back).
+#[derive(Debug)]
+pub struct TwoPass {
+    path: PathBuf,
+    opts: ReadOptions,
+    spill: Option<Spill>,
+    first: Option<(Summary, f64)>,
+}
+
+/// The parsed samples of a first pass, on disk.
+#[derive(Debug)]
+struct Spill {
+    w: Option<std::io::BufWriter<File>>,
+    file: Option<File>,
+    /// The directory entry, if it could not be removed when opened (removed on drop).
+    name: Option<PathBuf>,
+    /// (time, motor forces) present: fixed by the first sample.
+    shape: Option<(bool, bool)>,
+    bytes: u64,
+    cap: u64,
+}
+
+impl Spill {
+    fn create(cap: u64) -> Option<Spill> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static COUNT: AtomicU64 = AtomicU64::new(0);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let name = std::env::temp_dir().join(format!(
+            ".flexhex-pass-{}-{nanos}-{}",
+            std::process::id(),
+            COUNT.fetch_add(1, Ordering::Relaxed)
+        ));
+        let f = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&name)
+            .ok()?;
+        let name = std::fs::remove_file(&name).err().map(|_| name);
+        Some(Spill {
+            w: Some(std::io::BufWriter::with_capacity(1 << 18, f)),
+            file: None,
+            name,
+            shape: None,
+            bytes: 0,
+            cap,
+        })
+    }
+
+    /// Append one sample; `false` when the spill is given up.
+    fn push(&mut self, s: &Sample) -> bool {
+        use std::io::Write as _;
+        let shape = (s.t.is_some(), s.fm.is_some());
+        if *self.shape.get_or_insert(shape) != shape {
+            return false;
+        }
+        let Some(w) = self.w.as_mut() else {
+            return false;
+        };
+        let n = 12 + usize::from(shape.0) + 6 * usize::from(shape.1);
+        self.bytes += 8 * n as u64;
+        if self.bytes > self.cap {
+            return false;
+        }
+        let mut buf = [0u8; 8 * 19];
+        let vals =
+            s.t.iter()
+                .chain(&s.fb)
+                .chain(&s.acc)
+                .chain(s.fm.iter().flatten());
+        for (c, v) in buf.chunks_exact_mut(8).zip(vals) {
+            c.copy_from_slice(&v.to_le_bytes());
+        }
+        w.write_all(&buf[..8 * n]).is_ok()
+    }
+
+    /// Flush and rewind for reading; `false` if that fails.
+    fn finish(&mut self) -> bool {
+        let Some(w) = self.w.take() else {
+            return false;
+        };
+        match w.into_inner() {
+            Ok(mut f) => {
+                let ok = f.seek(SeekFrom::Start(0)).is_ok();
+                self.file = Some(f);
+                ok
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// Feed every spilled sample to `f`.
+    fn replay(&mut self, path: &Path, f: &mut dyn FnMut(&Sample)) -> Result<()> {
+        let fail = |e: std::io::Error| {
+            Error::runtime(format!(
+                "dataset {}: reading back the parsed samples (temporary file): {e}",
+                path.display()
+            ))
+        };
+        let (Some(file), Some((has_t, has_fm))) = (self.file.as_mut(), self.shape) else {
+            return Ok(());
+        };
+        file.seek(SeekFrom::Start(0)).map_err(fail)?;
+        let n = 12 + usize::from(has_t) + 6 * usize::from(has_fm);
+        let rows = usize::try_from(self.bytes / (8 * n as u64)).unwrap_or(usize::MAX);
+        let mut r = BufReader::with_capacity(1 << 18, &*file);
+        let mut buf = vec![0u8; 8 * n * 4096];
+        let mut left = rows;
+        while left > 0 {
+            let k = left.min(4096);
+            let b = &mut buf[..8 * n * k];
+            r.read_exact(b).map_err(fail)?;
+            for row in b.chunks_exact(8 * n) {
+                let v = |i: usize| {
+                    let mut x = [0u8; 8];
+                    x.copy_from_slice(&row[8 * i..8 * i + 8]);
+                    f64::from_le_bytes(x)
+                };
+                let o = usize::from(has_t);
+                let s = Sample {
+                    t: has_t.then(|| v(0)),
+                    fb: std::array::from_fn(|i| v(o + i)),
+                    acc: std::array::from_fn(|i| v(o + 6 + i)),
+                    fm: has_fm.then(|| std::array::from_fn(|i| v(o + 12 + i))),
+                };
+                f(&s);
+            }
+            left -= k;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Spill {
+    fn drop(&mut self) {
+        if let Some(n) = &self.name {
+            let _ = std::fs::remove_file(n);
+        }
+    }
+}
+
+impl TwoPass {
+    /// The dataset at `path`, read with `opts`.
+    pub fn new(path: &Path, opts: &ReadOptions) -> Self {
+        TwoPass {
+            path: path.to_path_buf(),
+            opts: opts.clone(),
+            spill: None,
+            first: None,
+        }
+    }
+
+    /// One pass: every sample to `f` in file order, then the summary and the required
+    /// sample rate (as [`pass`]). The first pass parses the file; later ones replay the
+    /// spill when there is one (type doc).
+    ///
+    /// # Errors
+    /// As [`pass`]; [`Error::Runtime`] if the temporary cannot be read back.
+    pub fn pass(&mut self, f: &mut dyn FnMut(&Sample)) -> Result<(Summary, f64)> {
+        if let (Some(first), Some(sp)) = (&self.first, self.spill.as_mut()) {
+            sp.replay(&self.path, f)?;
+            return Ok(first.clone());
+        }
+        let is_csv = !is_npy(&self.path) && !crate::mat::is_mat(&self.path);
+        let cap = std::fs::metadata(&self.path).map_or(0, |m| m.len());
+        let mut spill = if is_csv && self.first.is_none() {
+            Spill::create(cap)
+        } else {
+            None
+        };
+        let got = pass(&self.path, &self.opts, &mut |s| {
+            f(s);
+            if let Some(sp) = spill.as_mut()
+                && !sp.push(s)
+            {
+                spill = None;
+            }
+        })?;
+        self.spill = spill.and_then(|mut sp| sp.finish().then_some(sp));
+        self.first = Some(got.clone());
+        Ok(got)
+    }
+}
+
+/// Feed the blocks of rows of a MAT-file ([`crate::mat::select::open`]) through the same
+/// checks as a file's rows; `rate_flag` (`--rate`) overrides the file's rate.
 fn read_columns(
     path: &Path,
-    names: Vec<String>,
-    data: &[Vec<f64>],
-    meta_rate: Option<f64>,
+    mut rows: crate::mat::select::Rows,
+    rate_flag: Option<f64>,
     mut f: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Summary> {
-    let layout = Layout::new(path, names)?;
-    let mut tracker = Tracker::new(path, data.len());
-    for row in 0..data.first().map_or(0, Vec::len) {
-        let values = data
-            .iter()
-            .map(|c| Ok(c.get(row).copied().unwrap_or(f64::NAN)));
-        let s = tracker.fill(&layout, values, &|| format!("row {}", row + 1))?;
-        f(&s)?;
+    let meta_rate = rate_flag.or(rows.rate_hz);
+    let layout = Layout::new(path, rows.names.clone())?;
+    let mut tracker = Tracker::new(path, rows.names.len());
+    let mut block = Vec::new();
+    let mut row = 0u64;
+    loop {
+        let n = rows.next_block(&mut block)?;
+        if n == 0 {
+            break;
+        }
+        for r in 0..n {
+            let values = block
+                .iter()
+                .map(|c| Ok(c.get(r).copied().unwrap_or(f64::NAN)));
+            row += 1;
+            let s = tracker.fill(&layout, values, &|| format!("row {row}"))?;
+            f(&s)?;
+        }
     }
     tracker.finish(&layout, meta_rate)
 }
@@ -421,17 +729,71 @@ fn read_csv(
     opts: &ReadOptions,
     mut f: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Summary> {
+    read_csv_blocks(path, opts, crate::numcsv::threads(), |samples| {
+        samples.iter().try_for_each(&mut f)
+    })
+}
+
+/// The CSV reader, a parsed block at a time ([`crate::numcsv::Table::for_each_block`],
+/// checks in column loops by [`Tracker::fill_block`]).
+fn read_csv_blocks(
+    path: &Path,
+    opts: &ReadOptions,
+    threads: usize,
+    mut f: impl FnMut(&[Sample]) -> Result<()>,
+) -> Result<Summary> {
     let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
     let meta_rate = table.rate_hz;
     let layout = Layout::new(path, table.names.clone())?;
     let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
     let mut tracker = Tracker::new(path, layout.names.len());
-    table.for_each_row(&parse, crate::numcsv::threads(), |r| {
-        let where_ = || format!("row {} (line {})", r.row, r.line);
-        let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
-        f(&s)
+    let mut samples = Vec::new();
+    table.for_each_block(&parse, threads, |b| {
+        let err = tracker.fill_block(&layout, b, &mut samples);
+        if !samples.is_empty() {
+            f(&samples)?;
+        }
+        err.map_or(Ok(()), Err)
     })?;
     tracker.finish(&layout, opts.rate_hz.or(meta_rate))
+}
+
+/// Samples handed over at once by [`for_each_sample_block`] for NPY and MAT-files (a CSV
+/// file hands over its parsed blocks).
+const SAMPLE_CHUNK: usize = 1024;
+
+/// Stream the samples of a dataset through `f` in consecutive runs (any length >= 1), in
+/// file order: the samples, checks and errors of [`for_each_sample`] (which is this with
+/// a loop over each run), so a consumer can work on many samples at once (a CSV file hands
+/// over each parsed block, a few thousand rows; NPY and MAT-files runs of 1024).
+///
+/// # Errors
+/// As [`for_each_sample`].
+pub fn for_each_sample_block(
+    path: &Path,
+    opts: &ReadOptions,
+    mut f: impl FnMut(&[Sample]) -> Result<()>,
+) -> Result<Summary> {
+    if !is_npy(path) && !crate::mat::is_mat(path) {
+        return read_csv_blocks(path, opts, crate::numcsv::threads(), f);
+    }
+    let mut buf: Vec<Sample> = Vec::with_capacity(SAMPLE_CHUNK);
+    let mut f_failed = false;
+    let summary = for_each_sample(path, opts, |s| {
+        buf.push(*s);
+        if buf.len() == SAMPLE_CHUNK {
+            let r = f(&buf);
+            buf.clear();
+            f_failed = r.is_err();
+            r?;
+        }
+        Ok(())
+    });
+    // the samples before a bad row (or the end) reach `f` as on the row path
+    if !f_failed && !buf.is_empty() {
+        f(&buf)?;
+    }
+    summary
 }
 
 /// A six-channel excitation: the sample rate and the motor force commands `fm1..fm6`.
@@ -1755,5 +2117,161 @@ mod tests {
         std::fs::write(&p, "fm1,fm2,fm3,fm4,fm5,fm6\n1,2,3,4,5,6\n1,2,3,4,5,6\n").unwrap();
         assert_eq!(excitation_hint(&p), None);
         assert_eq!(excitation_hint(&dir.path().join("missing.csv")), None);
+    }
+
+    /// Every pass of [`TwoPass`] gives the samples of a fresh parse, bit for bit, whether
+    /// the second pass replays the spill or (the spill outgrowing the CSV: short cells)
+    /// parses again.
+    #[test]
+    fn two_pass_replays_the_parsed_samples_bit_for_bit_or_parses_again() {
+        let dir = tempfile::tempdir().unwrap();
+        let bits = |s: &Sample| -> Vec<u64> {
+            s.t.iter()
+                .chain(&s.fb)
+                .chain(&s.acc)
+                .chain(s.fm.iter().flatten())
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        let long = dir.path().join("long.csv");
+        let mut d = sample_dataset(10_000, true);
+        for (c, ch) in d.fb.iter_mut().chain(&mut d.acc).enumerate() {
+            for (k, v) in ch.iter_mut().enumerate() {
+                *v = (k as f64 * 0.37 + c as f64).sin(); // 17 significant digits
+            }
+        }
+        write_csv(&long, &d).unwrap();
+        let mut short =
+            String::from("# rate_hz=100\nfb1,fb2,fb3,fb4,fb5,fb6,acc1,acc2,acc3,acc4,acc5,acc6\n");
+        for k in 0..3000 {
+            let row: Vec<String> = (0..12)
+                .map(|c| ((k * 7 + c * 3) % 10).to_string())
+                .collect();
+            short.push_str(&row.join(","));
+            short.push('\n');
+        }
+        let short_p = dir.path().join("short.csv");
+        std::fs::write(&short_p, short).unwrap();
+        for (p, spills) in [(&long, true), (&short_p, false)] {
+            let mut want = Vec::new();
+            let sum = for_each_sample(p, &ReadOptions::default(), |s| {
+                want.push(bits(s));
+                Ok(())
+            })
+            .unwrap();
+            let mut tp = TwoPass::new(p, &ReadOptions::default());
+            for k in 0..3 {
+                let mut got = Vec::new();
+                let (s, _) = tp.pass(&mut |s| got.push(bits(s))).unwrap();
+                assert_eq!(s, sum);
+                assert_eq!(got, want, "{}: pass {}", p.display(), k + 1);
+            }
+            assert_eq!(tp.spill.is_some(), spills, "{}", p.display());
+        }
+    }
+
+    /// The reader before the block path: each row through [`Tracker::fill`] (the oracle of
+    /// [`Tracker::fill_block`]).
+    fn read_csv_rows(
+        path: &Path,
+        threads: usize,
+        mut f: impl FnMut(&Sample) -> Result<()>,
+    ) -> Result<Summary> {
+        let table = crate::numcsv::Table::open(path, format!("dataset {}", path.display()))?;
+        let meta_rate = table.rate_hz;
+        let layout = Layout::new(path, table.names.clone())?;
+        let parse: Vec<bool> = layout.slots.iter().map(|s| *s != Slot::Ignore).collect();
+        let mut tracker = Tracker::new(path, layout.names.len());
+        table.for_each_row(&parse, threads, |r| {
+            let where_ = || format!("row {} (line {})", r.row, r.line);
+            let s = tracker.fill(&layout, r.values.iter().map(|&v| Ok(v)), &where_)?;
+            f(&s)
+        })?;
+        tracker.finish(&layout, meta_rate)
+    }
+
+    /// The block path (samples, summary, errors) equals the row path on random datasets
+    /// with a bad value at a random place (not finite, time not increasing, not a number,
+    /// ragged, a constant channel), on 1 and 2 threads.
+    #[test]
+    fn block_reader_equals_row_reader_on_random_files() {
+        let dir = tempfile::tempdir().unwrap();
+        for seed in 1..=7u64 {
+            let mut x = seed.wrapping_mul(0x2545_F491_4F6C_DD1D) | 1;
+            let mut next = move || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x
+            };
+            let fm = seed % 2 == 0;
+            let mut text = String::from("# rate_hz=1000\ntime,extra,");
+            text.push_str(&FB.join(","));
+            text.push(',');
+            text.push_str(&ACC.join(","));
+            if fm {
+                text.push(',');
+                text.push_str(&FM.join(","));
+            }
+            text.push('\n');
+            let rows = 30_000 + (next() % 5000) as usize;
+            let bad = 1000 + (next() as usize) % (rows - 2000);
+            let ncols = if fm { 18 } else { 12 };
+            for k in 0..rows {
+                let mut t = k as f64 / 1000.0;
+                let mut cells: Vec<String> = (0..ncols)
+                    .map(|c| {
+                        if seed == 5 && c == 3 {
+                            // constant at zero of both signs: the message names the minimum
+                            if (k + c) % 3 == 0 { "-0" } else { "0" }.to_string()
+                        } else {
+                            format!(
+                                "{:.10}",
+                                ((next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10.0
+                            )
+                        }
+                    })
+                    .collect();
+                if k == bad {
+                    match seed {
+                        1 => cells[4] = "inf".into(),
+                        2 => t = (k as f64 - 1.5) / 1000.0,
+                        3 => cells[7] = "x".into(),
+                        4 => cells.push("1".into()),
+                        6 => cells[2] = "NaN".into(),
+                        _ => {}
+                    }
+                }
+                text.push_str(&format!("{t},q,{}\n", cells.join(",")));
+            }
+            let p = dir.path().join(format!("d{seed}.csv"));
+            std::fs::write(&p, &text).unwrap();
+            for threads in [1, 2] {
+                let mut a = Vec::new();
+                let ra = read_csv_rows(&p, threads, |s| {
+                    a.push(*s);
+                    Ok(())
+                });
+                let mut b = Vec::new();
+                let mut runs = 0;
+                let rb = read_csv_blocks(&p, &ReadOptions::default(), threads, |ss| {
+                    runs += 1;
+                    b.extend_from_slice(ss);
+                    Ok(())
+                });
+                assert!(runs > 1, "seed {seed}");
+                let bits = |v: &[Sample]| format!("{v:?}");
+                assert_eq!(a.len(), b.len(), "seed {seed}, {threads} threads");
+                assert!(bits(&a) == bits(&b), "seed {seed}, {threads} threads");
+                match (ra, rb) {
+                    (Ok(x), Ok(y)) => {
+                        assert_eq!(x, y);
+                        assert_eq!(seed, 7, "seed {seed}: no error");
+                    }
+                    (Err(x), Err(y)) => assert_eq!(x.to_string(), y.to_string()),
+                    (x, y) => panic!("seed {seed}: rows {x:?}, blocks {y:?}"),
+                }
+            }
+        }
     }
 }

@@ -25,7 +25,10 @@
 //! worker its own byte range) and parsed in parallel, round robin, and handed to the caller
 //! in file order, so the rows, their order and every error are those of a sequential read.
 //! Plain lines (numbers and commas) are parsed in one pass by a fast path that declines any
-//! other line to the general path (see the `numcsv_fast.rs` module doc).
+//! other line to the general path (see the `numcsv_fast.rs` module doc). A caller that works
+//! on many rows at once takes each parsed block whole ([`Table::for_each_block`], row-major
+//! values without a copy; the dataset reader does); [`Table::for_each_row`] is the same
+//! stream a row at a time.
 
 use crate::error::{Error, Result};
 use std::fs::File;
@@ -66,6 +69,41 @@ pub struct Row<'a> {
     pub row: u64,
     /// Physical line of the file (1-based).
     pub line: u64,
+}
+
+/// A run of consecutive data rows as the caller of [`Table::for_each_block`] sees it: the
+/// values of a parsed block, row-major, without a copy.
+#[derive(Debug, Clone, Copy)]
+pub struct Block<'a> {
+    /// Values, row-major, [`Block::ncols`] per row (shape rows x ncols); columns not asked
+    /// for are 0.0.
+    pub values: &'a [f64],
+    /// Columns per row (the header's).
+    pub ncols: usize,
+    /// Data row of the first row (1-based; header, comments and empty lines not counted).
+    pub first_row: u64,
+    /// Physical line just before the block (its lines are offsets from the next one).
+    base_line: u64,
+    /// Line offset of each row from `base_line + 1`.
+    offsets: &'a [u32],
+}
+
+impl<'a> Block<'a> {
+    /// Rows in the block.
+    pub fn rows(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// Row `k` (0-based within the block) as the row path gives it, `None` past the end.
+    pub fn row(&self, k: usize) -> Option<Row<'a>> {
+        let l = *self.offsets.get(k)?;
+        let n = self.ncols;
+        Some(Row {
+            values: self.values.get(k * n..(k + 1) * n)?,
+            row: self.first_row + k as u64,
+            line: self.base_line + 1 + u64::from(l),
+        })
+    }
 }
 
 fn read_more(file: &mut File, buf: &mut Vec<u8>, want: usize, what: &str) -> Result<bool> {
@@ -253,10 +291,34 @@ impl Table {
     /// row, invalid UTF-8, an unterminated quote, a `rate_hz` comment after the header; IO
     /// errors; any error of `f`, unchanged (the rows before it were all passed to `f`).
     pub fn for_each_row(
-        mut self,
+        self,
         parse: &[bool],
         threads: usize,
         mut f: impl FnMut(&Row) -> Result<()>,
+    ) -> Result<u64> {
+        self.for_each_block(parse, threads, |b| {
+            for k in 0..b.rows() {
+                if let Some(r) = b.row(k) {
+                    f(&r)?;
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// Stream the data rows through `f` a parsed block at a time, in file order: the same
+    /// rows, values, lines and errors as [`Table::for_each_row`] (which is this with a loop
+    /// over each block's rows), without the per-row call. Blocks hold up to [`BLOCK`] bytes
+    /// of lines; a block with a bad line is passed up to the row before it, then the error
+    /// is returned. Returns the number of data rows.
+    ///
+    /// # Errors
+    /// As [`Table::for_each_row`].
+    pub fn for_each_block(
+        mut self,
+        parse: &[bool],
+        threads: usize,
+        mut f: impl FnMut(&Block) -> Result<()>,
     ) -> Result<u64> {
         let ncols = self.names.len();
         let parse: Vec<bool> = (0..ncols)
@@ -468,55 +530,64 @@ impl Chunks {
         let hi = (lo + block).min(self.end);
         // from the byte before `lo`: whether a line begins at `lo`
         let from = if k == 0 { lo } else { lo - 1 };
-        buf.clear();
-        // bytes from + buf.len() .. from + buf.len() + want appended (fewer at the end)
-        let more = |buf: &mut Vec<u8>, want: u64| -> std::io::Result<bool> {
-            let at = from + buf.len() as u64;
+        // `buf[..len]` holds the file bytes from `from`; the buffer keeps its length from
+        // read to read (zeroed once when it grows, not on every block), bytes past `len`
+        // are stale
+        let mut len = 0usize;
+        // bytes from + len .. from + len + want read into buf (fewer at the end)
+        let more = |buf: &mut Vec<u8>, len: &mut usize, want: u64| -> std::io::Result<bool> {
+            let at = from + *len as u64;
             let want = usize::try_from(want.min(self.end.saturating_sub(at))).unwrap_or(0);
             if want == 0 {
                 return Ok(false);
             }
-            let old = buf.len();
-            buf.resize(old + want, 0);
+            let old = *len;
+            if buf.len() < old + want {
+                buf.resize(old + want, 0);
+            }
             let mut got = 0;
             while got < want {
-                match file.read_at(buf.get_mut(old + got..).unwrap_or(&mut []), at + got as u64) {
+                match file.read_at(
+                    buf.get_mut(old + got..old + want).unwrap_or(&mut []),
+                    at + got as u64,
+                ) {
                     Ok(0) => break,
                     Ok(n) => got += n,
                     Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                     Err(e) => return Err(e),
                 }
             }
-            buf.truncate(old + got);
+            *len = old + got;
             Ok(got > 0)
         };
-        // the first `\n` at or after index `i` of buf, reading on as needed
-        let find = |buf: &mut Vec<u8>, i: usize| -> std::io::Result<Option<usize>> {
-            let mut scanned = i;
-            loop {
-                if let Some(p) = buf
-                    .get(scanned..)
-                    .and_then(|rest| memchr::memchr(b'\n', rest))
-                {
-                    return Ok(Some(scanned + p));
+        // the first `\n` at or after index `i` of buf[..len], reading on as needed
+        let find =
+            |buf: &mut Vec<u8>, len: &mut usize, i: usize| -> std::io::Result<Option<usize>> {
+                let mut scanned = i;
+                loop {
+                    if let Some(p) = buf
+                        .get(scanned..*len)
+                        .and_then(|rest| memchr::memchr(b'\n', rest))
+                    {
+                        return Ok(Some(scanned + p));
+                    }
+                    scanned = scanned.max(*len);
+                    if !more(buf, len, block)? {
+                        return Ok(None);
+                    }
                 }
-                scanned = scanned.max(buf.len());
-                if !more(buf, block)? {
-                    return Ok(None);
-                }
-            }
-        };
-        more(buf, hi - from + 4096)?;
+            };
+        more(buf, &mut len, hi - from + 4096)?;
         let first = if k == 0 {
             0
         } else {
-            find(buf, 0)?.map_or(buf.len(), |p| p + 1)
+            find(buf, &mut len, 0)?.map_or(len, |p| p + 1)
         };
         let nominal = usize::try_from(hi - from).unwrap_or(usize::MAX);
         if first >= nominal {
             return Ok(0..0);
         }
-        let last = find(buf, nominal - 1)?.map_or(buf.len(), |p| p + 1);
+        let last = find(buf, &mut len, nominal - 1)?.map_or(len, |p| p + 1);
         Ok(first..last)
     }
 
@@ -794,17 +865,19 @@ impl Consumer<'_> {
         &mut self,
         out: &Parsed,
         ncols: usize,
-        f: &mut impl FnMut(&Row) -> Result<()>,
+        f: &mut impl FnMut(&Block) -> Result<()>,
     ) -> Result<()> {
         let first = self.line + 1;
-        for (k, &l) in out.lines.iter().enumerate() {
-            self.rows += 1;
-            let values = out.values.get(k * ncols..(k + 1) * ncols).unwrap_or(&[]);
-            f(&Row {
-                values,
-                row: self.rows,
-                line: first + u64::from(l),
-            })?;
+        if !out.lines.is_empty() {
+            let block = Block {
+                values: out.values.get(..out.lines.len() * ncols).unwrap_or(&[]),
+                ncols,
+                first_row: self.rows + 1,
+                base_line: self.line,
+                offsets: &out.lines,
+            };
+            self.rows += out.lines.len() as u64;
+            f(&block)?;
         }
         if let Some(stop) = &out.stop {
             let what = self.what;
@@ -1072,6 +1145,114 @@ mod tests {
         );
         for declined in ["1e23", "9007199254740993", "00000000000000000001", "", "."] {
             assert!(parse_clinger(declined.as_bytes()).is_none(), "{declined}");
+        }
+    }
+    /// A random table of about `bytes` bytes (comments, empty lines, CRLF, quoted and
+    /// spaced fields) with, unless `clean`, one bad line at a random place: a word, a
+    /// ragged row, an unterminated quote or a late `rate_hz` comment.
+    fn random_table(seed: u64, bytes: usize, clean: bool) -> Vec<u8> {
+        let mut x = seed | 1;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut text = b"# rate_hz=100\na,b,c\n".to_vec();
+        let bad_at = bytes / 4 + (next() as usize) % (bytes / 2);
+        let mut bad_done = clean;
+        while text.len() < bytes {
+            if !bad_done && text.len() >= bad_at {
+                bad_done = true;
+                let bad: &[u8] = match next() % 4 {
+                    0 => b"1,zz,3\n",
+                    1 => b"1,2\n",
+                    2 => b"1,\"2,3\n",
+                    _ => b"# rate_hz=7\n",
+                };
+                text.extend_from_slice(bad);
+                continue;
+            }
+            let r = next();
+            match r % 40 {
+                0 => text.extend_from_slice(b"# note\n"),
+                1 => text.extend_from_slice(b"\n"),
+                2 => text.extend_from_slice(
+                    format!("\"{}\", {} ,-{}e-3\r\n", r % 97, r % 13, r % 1000).as_bytes(),
+                ),
+                _ => text.extend_from_slice(
+                    format!(
+                        "{:.10},{},{:e}\n",
+                        (r % 10_000) as f64 / 7.0,
+                        r % 1000,
+                        (r >> 40) as f64 * 1e-9
+                    )
+                    .as_bytes(),
+                ),
+            }
+        }
+        text
+    }
+
+    /// The block path gives the rows, values (bits), row numbers, physical lines and error
+    /// of the row path, on 1 and 2 threads, whatever the block boundaries and wherever the
+    /// bad line falls.
+    #[test]
+    fn block_path_equals_row_path_on_random_tables() {
+        for seed in 1..=6u64 {
+            let text = random_table(
+                seed * 0x9E37_79B9,
+                3 * BLOCK + 1000 * seed as usize,
+                seed == 6,
+            );
+            let dir = tempfile::tempdir().unwrap();
+            let p = dir.path().join("t.csv");
+            std::fs::write(&p, &text).unwrap();
+            let parse = [true, seed % 2 == 0, true];
+            for threads in [1, 2] {
+                let mut by_row = Vec::new();
+                let r1 = Table::open(&p, "t".into()).and_then(|t| {
+                    t.for_each_row(&parse, threads, |r| {
+                        by_row.push((
+                            r.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                            r.row,
+                            r.line,
+                        ));
+                        Ok(())
+                    })
+                });
+                let mut by_block = Vec::new();
+                let mut blocks = 0;
+                let r2 = Table::open(&p, "t".into()).and_then(|t| {
+                    t.for_each_block(&parse, threads, |b| {
+                        blocks += 1;
+                        assert_eq!(b.values.len(), b.rows() * b.ncols);
+                        for k in 0..b.rows() {
+                            let r = b.row(k).unwrap();
+                            by_block.push((
+                                r.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                                r.row,
+                                r.line,
+                            ));
+                        }
+                        assert!(b.row(b.rows()).is_none());
+                        Ok(())
+                    })
+                });
+                assert!(
+                    blocks > if seed == 6 { 2 } else { 0 },
+                    "seed {seed}: {blocks} blocks"
+                );
+                assert_eq!(by_row, by_block, "seed {seed}, {threads} threads");
+                match (r1, r2) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(a, b);
+                        assert_eq!(seed, 6, "seed {seed}: the bad line was not reported");
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+                    (a, b) => panic!("seed {seed}: row path {a:?}, block path {b:?}"),
+                }
+            }
         }
     }
 }

@@ -173,6 +173,94 @@ impl Gram {
         self.push(&s.acc, &s.fb)
     }
 
+    /// Add consecutive samples (`n = 6`): the same sums, bit for bit, as
+    /// [`Gram::push_sample`] of each in order (the samples are copied into the same pending
+    /// buffer and folded at the same sample counts), with one finiteness check over all of
+    /// them instead of one call per sample. Does not allocate.
+    ///
+    /// # Errors
+    /// As [`Gram::push`]: for a NaN/Inf the samples before it are added, then the error
+    /// names it.
+    pub fn push_samples(&mut self, samples: &[crate::data::Sample]) -> Result<(), IdentifyError> {
+        let finite = samples.iter().fold(true, |ok, s| {
+            ok & s
+                .acc
+                .iter()
+                .chain(&s.fb)
+                .fold(true, |o, v| o & v.is_finite())
+        });
+        if self.n != 6 || !finite {
+            return samples.iter().try_for_each(|s| self.push_sample(s));
+        }
+        const M: usize = 12;
+        for s in samples {
+            let base = self.pending * M;
+            if let Some(slot) = self.buf.get_mut(base..base + M) {
+                let (a, b) = slot.split_at_mut(6);
+                a.copy_from_slice(&s.acc);
+                b.copy_from_slice(&s.fb);
+            }
+            self.pending += 1;
+            self.samples += 1;
+            if self.pending == BLOCK {
+                self.flush();
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Gram::push_samples`] of finite samples into `self` and `twin` at once, for two
+    /// accumulators (`n = 6`) holding the same pending samples (checked bit for bit; else
+    /// each is fed on its own): each full block of [`BLOCK`] samples is folded once, its
+    /// partial sums (the kernel's, added to `-0.0`, which leaves every value and sign as it
+    /// is) added to both, so each ends bit for bit as after its own `push_samples`.
+    pub(crate) fn push_samples_twin(
+        &mut self,
+        twin: &mut Gram,
+        samples: &[crate::data::Sample],
+    ) -> Result<(), IdentifyError> {
+        const M: usize = 12;
+        let same = self.n == 6
+            && twin.n == 6
+            && self.pending == twin.pending
+            && self
+                .buf
+                .iter()
+                .zip(&twin.buf)
+                .take(self.pending * M)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same {
+            self.push_samples(samples)?;
+            return twin.push_samples(samples);
+        }
+        for s in samples {
+            let base = self.pending * M;
+            if let Some(slot) = self.buf.get_mut(base..base + M) {
+                let (a, b) = slot.split_at_mut(6);
+                a.copy_from_slice(&s.acc);
+                b.copy_from_slice(&s.fb);
+            }
+            self.pending += 1;
+            self.samples += 1;
+            if self.pending == BLOCK {
+                let mut part = [-0.0f64; M * M];
+                accumulate(&mut part, M, &self.buf[..BLOCK * M]);
+                for ((x, y), p) in self.g.iter_mut().zip(twin.g.iter_mut()).zip(&part) {
+                    *x += p;
+                    *y += p;
+                }
+                self.pending = 0;
+            }
+        }
+        let k = self.pending * M;
+        if let (Some(dst), Some(src)) = (twin.buf.get_mut(..k), self.buf.get(..k)) {
+            dst.copy_from_slice(src);
+        }
+        twin.pending = self.pending;
+        twin.samples += samples.len() as u64;
+        Ok(())
+    }
+
     /// The Gram (`n = 6`) of a whole record, sample by sample as [`Gram::push_sample`].
     ///
     /// # Errors
