@@ -840,7 +840,8 @@ pub struct ExcitationInfo {
 /// Stream the rows `[fm1, ..., fm6]` (N) of an excitation CSV through `f`, in file order and
 /// constant memory (the blocks of [`crate::numcsv::Table::for_each_row`]), with every check
 /// of [`read_excitation`]; the rate is known only at the end (it comes from the time column),
-/// so a caller that needs it first makes two passes.
+/// so a caller that needs it first makes two passes, or streams on the guess of
+/// [`excitation_hint`] and redoes the run when the returned [`ExcitationInfo`] differs.
 ///
 /// # Errors
 /// As [`read_excitation`]; any error `f` returns, unchanged.
@@ -1222,6 +1223,156 @@ pub fn write_npy(path: &Path, d: &Record) -> Result<()> {
     )
 }
 
+/// Append the finite `v` to `out` exactly as Rust's `{}` (`Display`) prints it: the shortest
+/// digit string that reads back to the same `f64` (the closest such string to the exact
+/// value), in positional notation with no exponent, no trailing `.0` (`1`, `-0`, `0.00025`,
+/// `1000000000000000000000`). The digits come from `ryu` (the same shortest, closest digits
+/// as the standard library's Grisu/Dragon, and several times faster); only the notation is
+/// rewritten here. Checked against `format!("{v}")` on random bit patterns, random short
+/// decimals and the binade edges (tests below).
+fn push_display(v: f64, out: &mut Vec<u8>, buf: &mut ryu::Buffer) {
+    let s = buf.format_finite(v).as_bytes();
+    if !tie_possible(v) && memchr::memchr(b'e', s).is_none() {
+        // `0.000DDD` and `DDD.DDD` are Display's own spelling; `DDD000.0` and `0.0` lose `.0`
+        out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+        return;
+    }
+    let (neg, s) = match s.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, s),
+    };
+    // ryu prints `D.DDDeX`, `DDD.DDD`, `0.000DDD` or `DDD.0`: split off the exponent
+    let (mant, exp) = match memchr::memchr(b'e', s) {
+        Some(i) => {
+            let e = s.get(i + 1..).unwrap_or(&[]);
+            let (sign, e) = match e.split_first() {
+                Some((b'-', rest)) => (-1i32, rest),
+                _ => (1, e),
+            };
+            let mag = e
+                .iter()
+                .fold(0i32, |a, &d| a * 10 + i32::from(d.wrapping_sub(b'0')));
+            (s.get(..i).unwrap_or(&[]), sign * mag)
+        }
+        None => (s, 0),
+    };
+    // digits without the point, leading and trailing zeros; `point`: the value is
+    // 0.DIGITS * 10^point
+    let mut digits = [0u8; 24];
+    let mut n = 0usize;
+    let mut point = exp;
+    let mut seen_point = false;
+    for &c in mant {
+        if c == b'.' {
+            seen_point = true;
+            continue;
+        }
+        if n == 0 && c == b'0' {
+            if seen_point {
+                point -= 1;
+            }
+            continue;
+        }
+        if !seen_point {
+            point += 1;
+        }
+        if let Some(d) = digits.get_mut(n) {
+            *d = c;
+            n += 1;
+        }
+    }
+    while n > 0 && digits.get(n - 1) == Some(&b'0') {
+        n -= 1;
+    }
+    // ryu breaks an exact tie between two shortest candidates to even, the standard
+    // library up (dragon.rs, format_shortest): d + 1/2 exactly -> d + 1
+    if n >= 16
+        && digits.get(n - 1).is_some_and(|c| (c - b'0') % 2 == 0)
+        && tie_above(v, digits.get(..n).unwrap_or(&[]), point)
+        && let Some(last) = digits.get_mut(n - 1)
+    {
+        *last += 1;
+    }
+    if neg {
+        out.push(b'-');
+    }
+    let digits = digits.get(..n).unwrap_or(&[]);
+    if digits.is_empty() {
+        out.push(b'0');
+    } else if point <= 0 {
+        out.extend_from_slice(b"0.");
+        out.resize(out.len() + point.unsigned_abs() as usize, b'0');
+        out.extend_from_slice(digits);
+    } else if (point as usize) < n {
+        let (int, frac) = digits.split_at(point as usize);
+        out.extend_from_slice(int);
+        out.push(b'.');
+        out.extend_from_slice(frac);
+    } else {
+        out.extend_from_slice(digits);
+        out.resize(out.len() + (point as usize - n), b'0');
+    }
+}
+
+/// Whether `v` can be a tie between two shortest strings at all (a cheap necessary condition
+/// for [`tie_above`]): a tie's exact value is `D * 10^q` with `D` of `n + 1` digits ending in
+/// 5, where `n` (16 or 17) is the shortest length. With `|v| = m 2^e`, `m` odd: for `e >= 0`
+/// the exact value is an integer, `m = D 5^q < 2^53` has at most 16 digits, no tie; for
+/// `e = -k < 0` it is `m 5^k / 10^k` with `m 5^k` not divisible by 10, so it has as many
+/// significant digits as `m 5^k`, which must be 17 or 18: `10^16 <= m 5^k < 10^18` (`k <= 25`).
+fn tie_possible(v: f64) -> bool {
+    let bits = v.to_bits();
+    let (frac, exp) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), exp - 1075)
+    };
+    if m == 0 {
+        return false;
+    }
+    let tz = m.trailing_zeros();
+    let (m, e) = (u128::from(m >> tz), e + tz as i32);
+    if !(-25..0).contains(&e) {
+        return false;
+    }
+    let exact = m * 5u128.pow(e.unsigned_abs());
+    (10u128.pow(16)..10u128.pow(18)).contains(&exact)
+}
+
+/// Whether `|v|` is exactly `(DIGITS + 1/2) * 10^(point - len)`, i.e. `DIGITS5 * 10^q` with
+/// `q = point - len - 1`. With `|v| = m 2^e` (`m` odd) and `D = DIGITS5` (odd): equal iff
+/// `e == q` and `m * 5^-q == D` (`q < 0`) or `m == D * 5^q` (`q >= 0`), in exact integers.
+fn tie_above(v: f64, digits: &[u8], point: i32) -> bool {
+    let bits = v.to_bits();
+    let (frac, exp) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), exp - 1075)
+    };
+    if m == 0 {
+        return false;
+    }
+    let tz = m.trailing_zeros();
+    let (m, e) = (u128::from(m >> tz), e + tz as i32);
+    let d = digits
+        .iter()
+        .fold(0u128, |a, &c| a * 10 + u128::from(c - b'0'))
+        * 10
+        + 5;
+    let q = point - digits.len() as i32 - 1;
+    if e != q {
+        return false;
+    }
+    let pow5 = |k: u32| 5u128.checked_pow(k);
+    if q < 0 {
+        pow5(q.unsigned_abs()).and_then(|p| m.checked_mul(p)) == Some(d)
+    } else {
+        pow5(q.unsigned_abs()).and_then(|p| d.checked_mul(p)) == Some(m)
+    }
+}
+
 /// A table written row by row, in constant memory, into a staged temporary of
 /// [`crate::output::Staged`] (renamed into place by the set's commit, removed if the run
 /// fails): the streaming form of [`write_csv`] and [`write_npy`], byte for byte the same file
@@ -1242,7 +1393,7 @@ pub struct RowWriter {
     names: Vec<String>,
     npy_rows: Option<u64>,
     rows: u64,
-    line: String,
+    line: Vec<u8>,
 }
 
 impl RowWriter {
@@ -1256,7 +1407,7 @@ impl RowWriter {
             names: names.to_vec(),
             npy_rows: None,
             rows: 0,
-            line: String::new(),
+            line: Vec::new(),
         })
     }
 
@@ -1344,7 +1495,6 @@ impl RowWriter {
     /// [`Error::Input`] naming the file, row (1-based) and column when a value is not finite;
     /// [`Error::Runtime`] for a row of the wrong width or an IO failure.
     pub fn row(&mut self, values: &[f64]) -> Result<()> {
-        use std::fmt::Write as _;
         use std::io::Write as _;
         if values.len() != self.names.len() {
             return Err(Error::runtime(format!(
@@ -1371,16 +1521,25 @@ impl RowWriter {
                 .try_for_each(|v| self.w.write_all(&v.to_le_bytes()))
         } else {
             self.line.clear();
-            for (j, v) in values.iter().enumerate() {
+            let mut fmt = ryu::Buffer::new();
+            for (j, &v) in values.iter().enumerate() {
                 if j > 0 {
-                    self.line.push(',');
+                    self.line.push(b',');
                 }
-                let _ = write!(self.line, "{v}");
+                push_display(v, &mut self.line, &mut fmt);
             }
-            self.line.push('\n');
-            self.w.write_all(self.line.as_bytes())
+            self.line.push(b'\n');
+            self.w.write_all(&self.line)
         };
         res.map_err(|e| self.io(e))
+    }
+
+    /// Flush the buffer and sync the data written so far to disk (what [`RowWriter::finish`]
+    /// then has left to sync is only what came after).
+    fn sync_so_far(&mut self) -> Result<()> {
+        use std::io::Write as _;
+        self.w.flush().map_err(|e| self.io(e))?;
+        self.w.get_ref().sync_data().map_err(|e| self.io(e))
     }
 
     /// Rows written so far.
@@ -1415,6 +1574,246 @@ impl RowWriter {
         let _ = (&f).flush();
         Ok(rows)
     }
+}
+
+/// Rows per block handed from [`PipedRows::row`] to the writer thread.
+const PIPE_ROWS: usize = 512;
+
+/// Blocks in flight between [`PipedRows`] and its thread (memory: `PIPE_BLOCKS` blocks of
+/// [`PIPE_ROWS`] rows, whatever the table's length; room for the caller to go on while the
+/// thread waits for a sync).
+const PIPE_BLOCKS: usize = 16;
+
+/// Blocks between two syncs of the data written so far on the writer thread.
+const PIPE_SYNC_BLOCKS: usize = 8;
+
+/// A block of rows: `rows` rows of the writer's width, flattened.
+type PipeBlock = (Vec<f64>, usize);
+
+/// The writer thread's result: the writer, or the 1-based row that failed and its error.
+type PipeResult = std::result::Result<RowWriter, (u64, Error)>;
+
+/// A [`RowWriter`] on a thread of its own ([`RowWriter::piped`]): [`PipedRows::row`] only
+/// copies the values into a block, and full blocks go through a bounded channel to the
+/// thread that checks, formats and writes them with [`RowWriter::row`], in order. The file
+/// is byte for byte the one the writer would write on the calling thread, and memory stays
+/// constant (a few blocks in flight). The writer's errors (a non-finite value, IO) surface
+/// at [`PipedRows::finish`] or [`PipedRows::first_error`] with the row they refer to.
+#[derive(Debug)]
+pub struct PipedRows {
+    tx: Option<std::sync::mpsc::SyncSender<PipeBlock>>,
+    spare: std::sync::mpsc::Receiver<Vec<f64>>,
+    thread: Option<std::thread::JoinHandle<PipeResult>>,
+    block: Vec<f64>,
+    in_block: usize,
+    width: usize,
+    rows: u64,
+    path: PathBuf,
+}
+
+impl RowWriter {
+    /// Move this writer to a thread of its own (see [`PipedRows`]).
+    ///
+    /// # Errors
+    /// [`Error::Runtime`] when the thread cannot be started.
+    pub fn piped(self) -> Result<PipedRows> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<PipeBlock>(PIPE_BLOCKS);
+        let (back, spare) = std::sync::mpsc::sync_channel::<Vec<f64>>(PIPE_BLOCKS + 2);
+        let (width, path) = (self.names.len(), self.path.clone());
+        let mut w = self;
+        let thread = std::thread::Builder::new()
+            .name("rows".into())
+            .spawn(move || -> PipeResult {
+                let mut since_sync = 0usize;
+                while let Ok((block, rows)) = rx.recv() {
+                    for k in 0..rows {
+                        let row = block.get(k * width..(k + 1) * width).unwrap_or(&[]);
+                        w.row(row).map_err(|e| (w.rows + 1, e))?;
+                    }
+                    let _ = back.try_send(block);
+                    // start the disk writes on this thread while the caller computes, so
+                    // that the final sync of `finish` finds little left to write
+                    since_sync += 1;
+                    if since_sync == PIPE_SYNC_BLOCKS {
+                        since_sync = 0;
+                        w.sync_so_far().map_err(|e| (w.rows, e))?;
+                    }
+                }
+                Ok(w)
+            })
+            .map_err(|e| Error::runtime(format!("cannot write {}: {e}", path.display())))?;
+        Ok(PipedRows {
+            tx: Some(tx),
+            spare,
+            thread: Some(thread),
+            block: Vec::with_capacity(PIPE_ROWS * width),
+            in_block: 0,
+            width,
+            rows: 0,
+            path,
+        })
+    }
+}
+
+impl PipedRows {
+    /// Append one row (one value per column), as [`RowWriter::row`]; the values are checked
+    /// and written on the writer's thread.
+    ///
+    /// # Errors
+    /// [`Error::Runtime`] for a row of the wrong width, or when the writer's thread has
+    /// stopped (its own error, with its row, is returned by [`PipedRows::finish`] and
+    /// [`PipedRows::first_error`]).
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        if values.len() != self.width {
+            return Err(Error::runtime(format!(
+                "{}: row {} has {} values for {} columns",
+                self.path.display(),
+                self.rows + 1,
+                values.len(),
+                self.width
+            )));
+        }
+        self.block.extend_from_slice(values);
+        self.in_block += 1;
+        self.rows += 1;
+        if self.in_block == PIPE_ROWS {
+            self.send()?;
+        }
+        Ok(())
+    }
+
+    /// Hand the current block to the thread.
+    fn send(&mut self) -> Result<()> {
+        let next = self
+            .spare
+            .try_recv()
+            .map(|mut b| {
+                b.clear();
+                b
+            })
+            .unwrap_or_else(|_| Vec::with_capacity(PIPE_ROWS * self.width));
+        let block = (std::mem::replace(&mut self.block, next), self.in_block);
+        self.in_block = 0;
+        match self.tx.as_ref().map(|tx| tx.send(block)) {
+            Some(Ok(())) => Ok(()),
+            _ => Err(Error::runtime(format!(
+                "cannot write {}: the writer stopped",
+                self.path.display()
+            ))),
+        }
+    }
+
+    /// Send what is left, close the channel and wait for the thread.
+    fn join(&mut self) -> PipeResult {
+        let stopped = |path: &Path| {
+            Error::runtime(format!(
+                "cannot write {}: the writer stopped",
+                path.display()
+            ))
+        };
+        if self.in_block > 0 {
+            let _ = self.send();
+        }
+        self.tx = None;
+        match self.thread.take().map(std::thread::JoinHandle::join) {
+            Some(Ok(r)) => r,
+            _ => Err((self.rows, stopped(&self.path))),
+        }
+    }
+
+    /// Write the rows still in flight, then [`RowWriter::finish`].
+    ///
+    /// # Errors
+    /// The writer's first error, else those of [`RowWriter::finish`].
+    pub fn finish(mut self) -> Result<u64> {
+        self.join().map_err(|(_, e)| e)?.finish()
+    }
+
+    /// Write the rows still in flight and stop, without finishing the file (a run that
+    /// failed elsewhere): the writer's first error and its 1-based row, if any.
+    pub fn first_error(mut self) -> Option<(u64, Error)> {
+        self.join().err()
+    }
+}
+
+impl Drop for PipedRows {
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            let _ = self.join();
+        }
+    }
+}
+
+/// A cheap guess of what [`for_each_excitation`] will find, without parsing the numbers: the
+/// data lines counted (non-empty, not `#`), the `time` fields of the first and the last one
+/// parsed, the rate computed as [`for_each_excitation`] computes it (else the `rate_hz`
+/// comment). `None` when the file is not a regular file or the guess cannot be made. Only a
+/// guess: a caller that streams on it compares it with the pass's [`ExcitationInfo`] and
+/// falls back on a disagreement (a file the guess misreads costs a second pass, never a
+/// different result). Constant memory (blocks of [`crate::numcsv::BLOCK`] bytes).
+pub fn excitation_hint(path: &Path) -> Option<ExcitationInfo> {
+    let table = crate::numcsv::Table::open(path, String::new()).ok()?;
+    let ti = table.names.iter().position(|h| h == TIME);
+    let (header_line, meta_rate) = (table.header_line, table.rate_hz);
+    drop(table);
+    let mut file = File::open(path).ok()?;
+    if !file.metadata().ok()?.is_file() {
+        return None;
+    }
+    let mut buf = vec![0u8; crate::numcsv::BLOCK];
+    let (mut carry, mut line_no, mut rows) = (Vec::new(), 0u64, 0u64);
+    let (mut first, mut last): (Option<Vec<u8>>, Vec<u8>) = (None, Vec::new());
+    let mut on_line = |line: &[u8]| {
+        line_no += 1;
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        if line_no <= header_line || line.is_empty() || line.first() == Some(&b'#') {
+            return;
+        }
+        rows += 1;
+        if first.is_none() {
+            first = Some(line.to_vec());
+        }
+        last.clear();
+        last.extend_from_slice(line);
+    };
+    loop {
+        let n = file.read(&mut buf).ok()?;
+        let chunk = buf.get(..n)?;
+        if n == 0 {
+            if !carry.is_empty() {
+                on_line(&carry);
+            }
+            break;
+        }
+        let mut start = 0;
+        for nl in memchr::memchr_iter(b'\n', chunk) {
+            let piece = chunk.get(start..nl)?;
+            if carry.is_empty() {
+                on_line(piece);
+            } else {
+                carry.extend_from_slice(piece);
+                on_line(&carry);
+                carry.clear();
+            }
+            start = nl + 1;
+        }
+        carry.extend_from_slice(chunk.get(start..)?);
+    }
+    let time = |line: &[u8]| -> Option<f64> {
+        let field = line.split(|&b| b == b',').nth(ti?)?;
+        let field = std::str::from_utf8(field).ok()?.trim();
+        let field = field
+            .strip_prefix('"')
+            .and_then(|f| f.strip_suffix('"'))
+            .unwrap_or(field);
+        field.trim().parse().ok()
+    };
+    let rate_hz = match ti {
+        Some(_) if rows >= 2 => (rows - 1) as f64 / (time(&last)? - time(first.as_deref()?)?),
+        Some(_) => return None,
+        None => meta_rate?,
+    };
+    Some(ExcitationInfo { rate_hz, rows })
 }
 
 #[cfg(test)]
@@ -1537,6 +1936,187 @@ mod tests {
         };
         let back = read(&p, &opts).unwrap();
         assert_eq!(back, d);
+    }
+
+    /// `push_display` prints every value byte for byte as `format!("{v}")` does: random bit
+    /// patterns (every binade, subnormals), random short decimals (the values CSV files
+    /// hold), both neighbours of every power of two and of ten, small odd multiples of powers
+    /// of two (where the exact value can be a tie between two shortest strings), and the
+    /// extremes.
+    #[test]
+    fn push_display_is_byte_identical_to_display() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut vals: Vec<f64> = vec![0.0, -0.0, f64::MIN_POSITIVE, f64::MAX, f64::MIN];
+        vals.extend([
+            1.0,
+            -1.0,
+            0.1,
+            0.2,
+            0.3,
+            1e21,
+            1e22,
+            1e-7,
+            5e-324,
+            123456789012345680.0,
+        ]);
+        for e in -1074..=1023 {
+            let p = 2f64.powi(e);
+            vals.extend([
+                p,
+                f64::from_bits(p.to_bits() + 1),
+                f64::from_bits(p.to_bits() - 1),
+            ]);
+        }
+        for e in -323..=308 {
+            let p: f64 = format!("1e{e}").parse().unwrap();
+            vals.extend([
+                p,
+                f64::from_bits(p.to_bits() + 1),
+                f64::from_bits(p.to_bits() - 1),
+            ]);
+        }
+        // exact ties (17 digits + a final 5) are small odd multiples of powers of two
+        for m in (1..1u64 << 14).step_by(2) {
+            for e in -64..=80 {
+                vals.push(m as f64 * 2f64.powi(e));
+            }
+        }
+        for _ in 0..300_000 {
+            let v = f64::from_bits(next());
+            if v.is_finite() {
+                vals.push(v);
+            }
+            let digits = next() % 10_000_000;
+            let e = (next() % 40) as i32 - 25;
+            vals.push(format!("{digits}e{e}").parse().unwrap());
+            vals.push(-((next() % 100_000) as f64) * 1e-4);
+        }
+        let (mut out, mut buf) = (Vec::new(), ryu::Buffer::new());
+        for v in vals.into_iter().filter(|v| v.is_finite()) {
+            out.clear();
+            push_display(v, &mut out, &mut buf);
+            assert_eq!(
+                String::from_utf8_lossy(&out),
+                format!("{v}"),
+                "{:#x}",
+                v.to_bits()
+            );
+        }
+    }
+
+    /// A piped writer writes the bytes of the writer on the calling thread (CSV and NPY, a
+    /// row count that is not a multiple of the block), and a non-finite value comes back
+    /// with its row and the writer's own message.
+    #[test]
+    fn piped_rows_write_the_row_writers_bytes_and_name_the_failing_row() {
+        let dir = tempfile::tempdir().unwrap();
+        let names: Vec<String> = ["time", "a", "b"].map(String::from).to_vec();
+        let rows = 3 * PIPE_ROWS + 17;
+        let value = |k: usize, c: usize| (k as f64 * 0.37 + c as f64).sin() * 1e-3;
+        for npy in [false, true] {
+            let mut bytes = Vec::new();
+            for piped in [false, true] {
+                let p = dir
+                    .path()
+                    .join(format!("t{piped}.{}", if npy { "npy" } else { "csv" }));
+                let mut staged = crate::output::Staged::new();
+                let w = if npy {
+                    RowWriter::npy(&mut staged, &p, rows as u64, &names, 10.0, true).unwrap()
+                } else {
+                    RowWriter::csv(&mut staged, &p, Some(10.0), &names).unwrap()
+                };
+                if piped {
+                    let mut w = w.piped().unwrap();
+                    for k in 0..rows {
+                        w.row(&[k as f64, value(k, 0), value(k, 1)]).unwrap();
+                    }
+                    assert_eq!(w.finish().unwrap(), rows as u64);
+                } else {
+                    let mut w = w;
+                    for k in 0..rows {
+                        w.row(&[k as f64, value(k, 0), value(k, 1)]).unwrap();
+                    }
+                    assert_eq!(w.finish().unwrap(), rows as u64);
+                }
+                staged.commit().unwrap();
+                bytes.push(std::fs::read(&p).unwrap());
+            }
+            assert!(bytes[0] == bytes[1], "npy {npy}: piped bytes differ");
+        }
+        let p = dir.path().join("bad.csv");
+        let mut staged = crate::output::Staged::new();
+        let mut direct = RowWriter::csv(&mut staged, &p, None, &names).unwrap();
+        let q = dir.path().join("bad2.csv");
+        let mut piped = RowWriter::csv(&mut staged, &q, None, &names)
+            .unwrap()
+            .piped()
+            .unwrap();
+        let mut want = None;
+        for k in 0..rows {
+            let v = if k == 1000 { f64::NAN } else { 1.0 };
+            if want.is_none()
+                && let Err(e) = direct.row(&[0.0, v, 1.0])
+            {
+                want = Some(e.to_string());
+            }
+            if piped.row(&[0.0, v, 1.0]).is_err() {
+                break;
+            }
+        }
+        let (row, e) = piped.first_error().unwrap();
+        assert_eq!(row, 1001);
+        assert_eq!(Some(e.to_string().replace("bad2.csv", "bad.csv")), want);
+        assert!(want.unwrap().contains("row 1001, column 2"));
+    }
+
+    /// The hint of a one-pass read is what the pass finds, for plain files and for BOM,
+    /// CRLF, comments, empty lines, quoted times and no final line end; no hint without a
+    /// rate.
+    #[test]
+    fn excitation_hint_is_what_the_pass_finds() {
+        let dir = tempfile::tempdir().unwrap();
+        let body = |nl: &str, quote: bool| {
+            let mut t = String::new();
+            for k in 0..2500 {
+                let time = format!("{}", k as f64 / 4800.0);
+                let time = if quote { format!("\"{time}\"") } else { time };
+                t.push_str(&format!("{time},1,2,3,4,5,{k}{nl}"));
+                if k % 700 == 3 {
+                    t.push_str(&format!("# c{nl}{nl}"));
+                }
+            }
+            t
+        };
+        let head = "time,fm1,fm2,fm3,fm4,fm5,fm6";
+        let files = [
+            format!("{head}\n{}", body("\n", false)),
+            format!(
+                "\u{feff}# x\n\n# rate_hz=4800\n{head}\r\n{}",
+                body("\r\n", true)
+            ),
+            format!("{head}\n{}", body("\n", false).trim_end()),
+            format!("{head}\n{}\n\n# end\n", body("\n", false)),
+            format!(
+                "# rate_hz=4800\nfm1,fm2,fm3,fm4,fm5,fm6\n{}",
+                "1,2,3,4,5,6\n".repeat(99)
+            ),
+        ];
+        for (i, text) in files.iter().enumerate() {
+            let p = dir.path().join(format!("e{i}.csv"));
+            std::fs::write(&p, text).unwrap();
+            let info = for_each_excitation(&p, |_| Ok(())).unwrap();
+            assert_eq!(excitation_hint(&p), Some(info), "file {i}");
+        }
+        let p = dir.path().join("no_rate.csv");
+        std::fs::write(&p, "fm1,fm2,fm3,fm4,fm5,fm6\n1,2,3,4,5,6\n1,2,3,4,5,6\n").unwrap();
+        assert_eq!(excitation_hint(&p), None);
+        assert_eq!(excitation_hint(&dir.path().join("missing.csv")), None);
     }
 
     /// Every pass of [`TwoPass`] gives the samples of a fresh parse, bit for bit, whether
