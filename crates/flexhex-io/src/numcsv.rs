@@ -26,15 +26,7 @@
 //! read. A regular file is read by position, each chunk its own byte range, by that many
 //! threads in all, the calling thread one of them (it parses a chunk whenever the next one
 //! in order is not ready, so no thread only waits); a pipe is read by the caller and parsed
-//! by workers. On more than one thread a regular file is mapped in memory (`memmap2`, the
-//! maintained successor of `memmap`; one small crate over `mmap(2)`/`MapViewOfFile`) and
-//! each chunk is parsed in place, without a read copy (about 4 % less CPU on a 42 MB
-//! `%.10g` file on 2 threads; none measurable on one, which keeps reading blocks); if the
-//! map fails the chunks are read by position. A dataset is not expected to change while it
-//! is read: a file rewritten meanwhile gives mixed rows (as a read does), and a file
-//! truncated meanwhile ends the process with SIGBUS. That is accepted: the bytes of a file
-//! are input and are all checked, but another process shrinking the file under the reader
-//! is not input, and `RAYON_NUM_THREADS=1` reads without a map.
+//! by workers.
 //! Plain lines (numbers and commas) are parsed in one pass by a fast path that declines any
 //! other line to the general path (see the `numcsv_fast.rs` module doc). A caller that works
 //! on many rows at once takes each parsed block whole ([`Table::for_each_block`], row-major
@@ -360,11 +352,7 @@ impl Table {
         // here and handed to `workers` threads in blocks
         if let Some(chunks) = self.chunks()? {
             let file = &self.file;
-            // SAFETY: the map is only read; a dataset is not expected to change while it is
-            // read (see the module doc: a file truncated under us ends the process with
-            // SIGBUS, a file rewritten under us gives mixed rows, as a read would)
-            let map = unsafe { memmap2::Mmap::map(file) }.ok();
-            parse_chunks(&chunks, file, map.as_deref(), workers, parse, |out| {
+            parse_chunks(&chunks, file, workers, parse, |out| {
                 consumer.consume(out, ncols, &mut f)
             })?;
             return Ok(consumer.rows);
@@ -503,7 +491,6 @@ struct Pool {
 fn parse_chunks(
     chunks: &Chunks,
     file: &File,
-    map: Option<&[u8]>,
     threads: usize,
     parse: &[bool],
     mut consume: impl FnMut(&Parsed) -> Result<()>,
@@ -530,10 +517,6 @@ fn parse_chunks(
         Some((k, block, out))
     };
     let work = |k: u64, mut block: Vec<u8>, mut out: Parsed| -> (Vec<u8>, Parsed) {
-        if let Some(m) = map {
-            parse_block(m.get(chunks.lines_in(m, k)).unwrap_or(&[]), parse, &mut out);
-            return (block, out);
-        }
         match chunks.read(file, k, &mut block) {
             Ok(r) => parse_block(block.get(r).unwrap_or(&[]), parse, &mut out),
             Err(e) => {
@@ -708,26 +691,6 @@ impl Chunks {
         }
         let last = find(buf, &mut len, nominal - 1)?.map_or(len, |p| p + 1);
         Ok(first..last)
-    }
-
-    /// The range of chunk `k`'s lines in `m`, the file mapped in memory: the lines
-    /// [`Chunks::read`] gives, found in place (empty when no line begins in the chunk).
-    fn lines_in(&self, m: &[u8], k: u64) -> std::ops::Range<usize> {
-        let end = usize::try_from(self.end).unwrap_or(usize::MAX).min(m.len());
-        let at = |x: u64| usize::try_from(x).unwrap_or(usize::MAX).min(end);
-        let lo = at(self.start.saturating_add(k.saturating_mul(BLOCK as u64)));
-        let hi = lo.saturating_add(BLOCK).min(end);
-        // just past the first `\n` at or after `i`, else the end
-        let past_nl = |i: usize| {
-            m.get(i..end)
-                .and_then(|r| memchr::memchr(b'\n', r))
-                .map_or(end, |p| i + p + 1)
-        };
-        let first = if k == 0 { lo } else { past_nl(lo - 1) };
-        if first >= hi {
-            return 0..0;
-        }
-        first..past_nl(hi - 1)
     }
 
     /// Positional reads are Unix-only; [`Table::chunks`] gives no chunks elsewhere.
@@ -1159,43 +1122,6 @@ mod tests {
                 assert_eq!(v[0].to_bits(), w.to_bits(), "{w}");
             }
         }
-    }
-
-    /// The lines of each chunk found in the mapped file are those its positional read gives
-    /// (the fallback when the map fails), on a table with CRLF, comments, empty lines and
-    /// lines longer than two blocks at chunk boundaries.
-    #[test]
-    fn mapped_chunks_equal_positional_reads() {
-        let mut text = b"a,b\n".to_vec();
-        let mut x = 0x0123_4567_89AB_CDEFu64;
-        while text.len() < 9 * BLOCK {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            match x % 4000 {
-                0 => text.extend(std::iter::repeat_n(b'x', 2 * BLOCK + 5)),
-                1..=40 => text.extend_from_slice(b"# c\r\n"),
-                41..=80 => text.extend_from_slice(b"\n"),
-                _ => text.extend_from_slice(format!("{},{}\r\n", x % 1000, x % 7).as_bytes()),
-            }
-        }
-        text.extend_from_slice(b"1,2");
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("t.csv");
-        std::fs::write(&p, &text).unwrap();
-        let mut t = Table::open(&p, "t".to_string()).unwrap();
-        let chunks = t.chunks().unwrap().unwrap();
-        // SAFETY: the file is this test's own and does not change while mapped
-        let map = unsafe { memmap2::Mmap::map(&t.file) }.unwrap();
-        let mut buf = Vec::new();
-        let mut all = Vec::new();
-        for k in 0..chunks.count {
-            let r = chunks.read(&t.file, k, &mut buf).unwrap();
-            let mapped = map.get(chunks.lines_in(&map, k)).unwrap();
-            assert_eq!(buf.get(r).unwrap(), mapped, "chunk {k}");
-            all.extend_from_slice(mapped);
-        }
-        assert_eq!(all, text.get(4..).unwrap());
     }
 
     /// An error of the callback many chunks into a parallel read (the calling thread parses
