@@ -26,7 +26,10 @@
 //! read. A regular file is read by position, each chunk its own byte range, by that many
 //! threads in all, the calling thread one of them (it parses a chunk whenever the next one
 //! in order is not ready, so no thread only waits); a pipe is read by the caller and parsed
-//! by workers.
+//! by workers. The file is not memory-mapped: a map parsed in place saved about 4 % CPU on
+//! 2 threads, but every page of it touched stays in the process's resident set (file pages
+//! count), so peak RSS grew with the record (134 MB for a 1e6-row excitation), against the
+//! constant-memory rule (`tests/cli/stream_simulate_excite.rs`).
 //! Plain lines (numbers and commas) are parsed in one pass by a fast path that declines any
 //! other line to the general path (see the `numcsv_fast.rs` module doc). A caller that works
 //! on many rows at once takes each parsed block whole ([`Table::for_each_block`], row-major
