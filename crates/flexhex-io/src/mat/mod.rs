@@ -88,6 +88,25 @@ pub enum NumClass {
     Uint64,
 }
 
+impl NumClass {
+    /// The class of a numeric `mxCLASS` code (6 double .. 15 uint64; the caller has checked
+    /// that the code is numeric, so any other code reads as `uint64`).
+    pub(crate) fn from_mx(code: u32) -> NumClass {
+        match code {
+            6 => NumClass::Double,
+            7 => NumClass::Single,
+            8 => NumClass::Int8,
+            9 => NumClass::Uint8,
+            10 => NumClass::Int16,
+            11 => NumClass::Uint16,
+            12 => NumClass::Int32,
+            13 => NumClass::Uint32,
+            14 => NumClass::Int64,
+            _ => NumClass::Uint64,
+        }
+    }
+}
+
 /// A MATLAB value. Arrays are column-major (MATLAB order): element `(i, j)` of an `m x n`
 /// array is at `i + j m`.
 #[derive(Debug, Clone, PartialEq)]

@@ -503,18 +503,7 @@ impl<R: Fwd> Src<'_, R> {
                     }
                 }
                 self.out.locs.push(loc);
-                let class = match class {
-                    6 => NumClass::Double,
-                    7 => NumClass::Single,
-                    8 => NumClass::Int8,
-                    9 => NumClass::Uint8,
-                    10 => NumClass::Int16,
-                    11 => NumClass::Uint16,
-                    12 => NumClass::Int32,
-                    13 => NumClass::Uint32,
-                    14 => NumClass::Int64,
-                    _ => NumClass::Uint64,
-                };
+                let class = NumClass::from_mx(class);
                 Value::Num {
                     class,
                     logical,
