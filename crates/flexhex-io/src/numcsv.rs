@@ -730,9 +730,10 @@ fn parse_block(block: &[u8], parse: &[bool], out: &mut Parsed) {
     let ncols = parse.len();
     let mut pos = 0usize;
     let mut line_idx = 0u32;
+    let kernel = fast::Kernel::detect();
     while pos < block.len() {
         let base = out.values.len();
-        if let Some(next) = fast::line(block, pos, parse, &mut out.values) {
+        if let Some(next) = fast::line(block, pos, parse, &mut out.values, kernel) {
             out.lines.push(line_idx);
             line_idx += 1;
             pos = next;

@@ -103,28 +103,178 @@ fn exact_small_q(w: u64, q: i64) -> Option<f64> {
     Some(quo as f64 * pow2(-s + q))
 }
 
+/// The mantissa `[digits] [. digits]` at `b[i..]`, scanned byte by byte (eight digits at a
+/// time while it can): the digits as an integer `w` (wrapping past 19 digits; the caller
+/// bounds the count), the number of digits, the number of them after the point, and the
+/// index after the mantissa.
+#[inline(always)]
+fn mantissa_scalar(b: &[u8], i: usize) -> (u64, usize, usize, usize) {
+    let mut w = 0u64;
+    let mut end = digits(b, i, &mut w);
+    let mut nd = end - i;
+    let mut nf = 0;
+    if b.get(end) == Some(&b'.') {
+        let f0 = end + 1;
+        end = digits(b, f0, &mut w);
+        nf = end - f0;
+        nd += nf;
+    }
+    (w, nd, nf, end)
+}
+
+/// How the mantissa of a number is scanned: [`Scalar`] everywhere, [`Sse41`] where the CPU
+/// has SSSE3 and SSE4.1. Both give the same `(w, digits, fraction digits, end)` on every
+/// input (tested), so the values are the same bits either way.
+trait Scan: Copy {
+    /// As [`mantissa_scalar`].
+    fn mantissa(self, b: &[u8], i: usize) -> (u64, usize, usize, usize);
+}
+
+/// The byte-by-byte scan, on any CPU.
+#[derive(Clone, Copy)]
+struct Scalar;
+
+impl Scan for Scalar {
+    #[inline(always)]
+    fn mantissa(self, b: &[u8], i: usize) -> (u64, usize, usize, usize) {
+        mantissa_scalar(b, i)
+    }
+}
+
+/// Which scan [`line`] uses: chosen once per block by [`Kernel::detect`].
+#[derive(Clone, Copy)]
+pub(super) struct Kernel {
+    #[cfg(target_arch = "x86_64")]
+    sse41: Option<Sse41>,
+}
+
+impl Kernel {
+    /// The fastest scan this CPU runs (the SSE4.1 one on x86_64 CPUs that have it, the
+    /// detection cached by `std`).
+    pub(super) fn detect() -> Kernel {
+        Kernel {
+            #[cfg(target_arch = "x86_64")]
+            sse41: Sse41::detect(),
+        }
+    }
+
+    /// The byte-by-byte scan (for tests and comparisons).
+    #[cfg(test)]
+    fn scalar() -> Kernel {
+        Kernel {
+            #[cfg(target_arch = "x86_64")]
+            sse41: None,
+        }
+    }
+}
+
+/// The SIMD scan: proof that the CPU has SSSE3 and SSE4.1 (the only way to make one is
+/// [`Sse41::detect`]). A mantissa of up to 15 bytes (digits and at most one point) that has
+/// 16 readable bytes from its start is scanned in one 16-byte vector: digit and point masks
+/// give its length and the point's place, one byte shuffle drops the point and right-aligns
+/// the digits, and three multiply-adds turn them into the integer (the method of W. Mula and
+/// D. Lemire's SIMD number parsing, written here from the instruction semantics). Anything
+/// else (a longer mantissa, two points, the end of the block) goes to [`mantissa_scalar`].
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Sse41(());
+
+#[cfg(target_arch = "x86_64")]
+impl Sse41 {
+    fn detect() -> Option<Sse41> {
+        (std::arch::is_x86_feature_detected!("ssse3")
+            && std::arch::is_x86_feature_detected!("sse4.1"))
+        .then_some(Sse41(()))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Scan for Sse41 {
+    #[inline(always)]
+    fn mantissa(self, b: &[u8], i: usize) -> (u64, usize, usize, usize) {
+        if let Some(chunk) = b.get(i..i + 16) {
+            let mut a = [0u8; 16];
+            a.copy_from_slice(chunk);
+            // SAFETY: `self` exists only when the CPU has SSSE3 and SSE4.1 (`detect`), the
+            // only precondition of the intrinsics in `mantissa16`.
+            if let Some((w, nd, nf, len)) = unsafe { mantissa16(a) } {
+                return (w, nd, nf, i + len);
+            }
+        }
+        mantissa_scalar(b, i)
+    }
+}
+
+/// The mantissa at the start of `a` (see [`Sse41`]): `(w, digits, fraction digits, length
+/// in bytes)`, `None` when it is empty, 16 bytes or longer, or has two points.
+///
+/// # Safety
+/// The CPU must have SSSE3 and SSE4.1.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn mantissa16(a: [u8; 16]) -> Option<(u64, usize, usize, usize)> {
+    use std::arch::x86_64::*;
+    let lo = u64::from_le_bytes([a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]]);
+    let hi = u64::from_le_bytes([a[8], a[9], a[10], a[11], a[12], a[13], a[14], a[15]]);
+    // SAFETY: the caller guarantees SSSE3 and SSE4.1; no intrinsic here touches memory.
+    unsafe {
+        let v = _mm_set_epi64x(hi as i64, lo as i64);
+        let d = _mm_sub_epi8(v, _mm_set1_epi8(b'0' as i8));
+        // a digit is a byte whose distance from '0' is at most 9 (unsigned)
+        let is_digit = _mm_cmpeq_epi8(_mm_min_epu8(d, _mm_set1_epi8(9)), d);
+        let is_dot = _mm_cmpeq_epi8(v, _mm_set1_epi8(b'.' as i8));
+        let digit_bits = _mm_movemask_epi8(is_digit) as u32;
+        let dot_bits = _mm_movemask_epi8(is_dot) as u32;
+        // length: bytes before the first byte that is neither (16 when all are)
+        let len = (!(digit_bits | dot_bits) | 1 << 16).trailing_zeros();
+        let dots = dot_bits & ((1u32 << len) - 1);
+        if len == 16 || dots & dots.wrapping_sub(1) != 0 {
+            return None;
+        }
+        let nd = len - dots.count_ones();
+        if nd == 0 {
+            return None;
+        }
+        // the point's place (16: none) and the digits after it
+        let dot = if dots == 0 { 16 } else { dots.trailing_zeros() };
+        let nf = if dots == 0 { 0 } else { len - dot - 1 };
+        // lane j of the aligned digits is digit c = j + nd - 16 of the mantissa (c < 0: a
+        // leading zero), which is byte c, or c + 1 at or after the point; a negative index
+        // has its high bit set, so the shuffle writes 0 there
+        let iota = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        let c = _mm_add_epi8(iota, _mm_set1_epi8(nd as i8 - 16));
+        let after = _mm_cmpgt_epi8(c, _mm_set1_epi8(dot as i8 - 1));
+        let aligned = _mm_shuffle_epi8(d, _mm_sub_epi8(c, after));
+        // 16 digits (most significant first) -> 8 two-digit, 4 four-digit, 2 eight-digit
+        let two = _mm_maddubs_epi16(aligned, _mm_set1_epi16(0x010A));
+        let four = _mm_madd_epi16(two, _mm_set1_epi32(0x0001_0064));
+        let four = _mm_packus_epi32(four, four);
+        let eight = _mm_madd_epi16(four, _mm_set1_epi32(0x0001_2710));
+        let x = _mm_cvtsi128_si64(eight) as u64;
+        let w = (x & 0xFFFF_FFFF) * 100_000_000 + (x >> 32);
+        Some((w, nd as usize, nf as usize, len as usize))
+    }
+}
+
 /// A plain decimal number starting at `b[start]`: its correctly rounded finite value and the
 /// index after it, or `None` when there is no number there (or it is not finite).
-#[inline(always)]
+#[cfg(test)]
 pub(super) fn number(b: &[u8], start: usize) -> Option<(f64, usize)> {
+    number_with(Scalar, b, start)
+}
+
+/// [`number`] with the mantissa scanned by `scan`.
+#[inline(always)]
+fn number_with<S: Scan>(scan: S, b: &[u8], start: usize) -> Option<(f64, usize)> {
     let mut i = start;
     let first = *b.get(i)?;
     let neg = first == b'-';
     if neg || first == b'+' {
         i += 1;
     }
-    let mut w = 0u64;
-    let int_start = i;
-    i = digits(b, i, &mut w);
-    let mut nd = i - int_start;
-    let mut q = 0i64;
-    if b.get(i) == Some(&b'.') {
-        let f0 = i + 1;
-        i = digits(b, f0, &mut w);
-        let nf = i - f0;
-        nd += nf;
-        q = -(nf as i64);
-    }
+    let (w, nd, nf, end) = scan.mantissa(b, i);
+    i = end;
+    let mut q = -(nf as i64);
     if nd == 0 {
         return None;
     }
@@ -171,9 +321,47 @@ pub(super) fn number(b: &[u8], start: usize) -> Option<(f64, usize)> {
 /// Parse one whole line of `parse.len()` fields starting at `b[pos]`, pushing one value per
 /// column (0.0 for columns not parsed) and returning the index after the line end; `None`
 /// (with some values perhaps pushed: the caller truncates) when the line is not in the plain
-/// form of the module doc.
+/// form of the module doc. `kernel` picks the mantissa scan (the values do not depend on it).
 #[inline]
-pub(super) fn line(b: &[u8], pos: usize, parse: &[bool], values: &mut Vec<f64>) -> Option<usize> {
+pub(super) fn line(
+    b: &[u8],
+    pos: usize,
+    parse: &[bool],
+    values: &mut Vec<f64>,
+    kernel: Kernel,
+) -> Option<usize> {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(t) = kernel.sse41 {
+        // SAFETY: an `Sse41` exists only when the CPU has SSSE3 and SSE4.1, the features
+        // `line_sse41` is compiled for.
+        return unsafe { line_sse41(t, b, pos, parse, values) };
+    }
+    let _ = kernel;
+    line_with(Scalar, b, pos, parse, values)
+}
+
+/// [`line_with`] compiled for SSSE3 and SSE4.1, so the intrinsics of [`Sse41`] inline.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "ssse3,sse4.1")]
+fn line_sse41(
+    t: Sse41,
+    b: &[u8],
+    pos: usize,
+    parse: &[bool],
+    values: &mut Vec<f64>,
+) -> Option<usize> {
+    line_with(t, b, pos, parse, values)
+}
+
+/// [`line`] with the mantissas scanned by `scan`.
+#[inline(always)]
+fn line_with<S: Scan>(
+    scan: S,
+    b: &[u8],
+    pos: usize,
+    parse: &[bool],
+    values: &mut Vec<f64>,
+) -> Option<usize> {
     // comments and empty lines are the general path's
     if matches!(b.get(pos), None | Some(b'#' | b'\n' | b'\r')) {
         return None;
@@ -183,7 +371,7 @@ pub(super) fn line(b: &[u8], pos: usize, parse: &[bool], values: &mut Vec<f64>) 
     for (c, &want) in parse.iter().enumerate() {
         if want {
             let quoted = b.get(i) == Some(&b'"');
-            let (v, j) = number(b, i + usize::from(quoted))?;
+            let (v, j) = number_with(scan, b, i + usize::from(quoted))?;
             i = j;
             if quoted {
                 if b.get(i) != Some(&b'"') {
@@ -444,27 +632,101 @@ mod tests {
     fn fast_line_agrees_with_general_path() {
         let mut r = Rng(0x9E37_79B9_7F4A_7C15);
         let mut taken = 0;
+        // a plain line after each, so the vector scan has bytes to load past the line end
+        let after = b"1.25,2.5,3.75,4,5,6,7,8,9,10,11,12,13,14\n";
         for k in 0..200_000 {
             let ncols = 1 + (k % 13);
             let parse: Vec<bool> = (0..ncols).map(|c| c % 5 != 3).collect();
             let l = random_line(&mut r, ncols);
             let mut bytes = l.clone().into_bytes();
             bytes.push(b'\n');
-            let mut fast_v = Vec::new();
-            if let Some(next) = line(&bytes, 0, &parse, &mut fast_v) {
-                taken += 1;
-                assert_eq!(next, bytes.len(), "{l:?}");
-                let body = l.strip_suffix('\r').unwrap_or(&l);
-                let mut slow_v = Vec::new();
-                assert!(
-                    super::super::parse_line(body.as_bytes(), &parse, &mut slow_v).is_ok(),
-                    "fast path took {l:?}, the general path rejects it"
-                );
-                let fb: Vec<u64> = fast_v.iter().map(|v| v.to_bits()).collect();
-                let sb: Vec<u64> = slow_v.iter().map(|v| v.to_bits()).collect();
-                assert_eq!(fb, sb, "{l:?}");
+            let end = bytes.len();
+            for (kernel, tail) in [
+                (Kernel::scalar(), &b""[..]),
+                (Kernel::detect(), &b""[..]),
+                (Kernel::detect(), &after[..]),
+            ] {
+                let mut b = bytes.clone();
+                b.extend_from_slice(tail);
+                let mut fast_v = Vec::new();
+                if let Some(next) = line(&b, 0, &parse, &mut fast_v, kernel) {
+                    taken += 1;
+                    assert_eq!(next, end, "{l:?}");
+                    let body = l.strip_suffix('\r').unwrap_or(&l);
+                    let mut slow_v = Vec::new();
+                    assert!(
+                        super::super::parse_line(body.as_bytes(), &parse, &mut slow_v).is_ok(),
+                        "fast path took {l:?}, the general path rejects it"
+                    );
+                    let fb: Vec<u64> = fast_v.iter().map(|v| v.to_bits()).collect();
+                    let sb: Vec<u64> = slow_v.iter().map(|v| v.to_bits()).collect();
+                    assert_eq!(fb, sb, "{l:?}");
+                }
             }
         }
-        assert!(taken > 20_000, "fast path took only {taken} lines");
+        assert!(taken > 60_000, "fast path took only {taken} lines");
+    }
+
+    /// The SSE4.1 mantissa scan gives the byte-by-byte scan's `(w, digits, fraction
+    /// digits, end)` on every input: 3 million random number texts, each followed by one of
+    /// the bytes that can end a field (or more digits) and 16 random bytes, and every
+    /// mantissa shape up to 17 bytes (point at each place or none, each ending byte).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn sse41_mantissa_equals_scalar() {
+        let Some(t) = Sse41::detect() else {
+            eprintln!("this CPU has no SSE4.1: only the scalar scan runs here");
+            return;
+        };
+        // the vector path itself takes a %.10g mantissa (not only the scalar fallback)
+        // SAFETY: `t` proves SSSE3 and SSE4.1.
+        let m = unsafe { mantissa16(*b"0.4820340186,-1.") };
+        assert_eq!(m, Some((4_820_340_186, 11, 10, 12)));
+        let ends: [&[u8]; 10] = [
+            b",", b"\n", b"\r\n", b"e-05", b"E+3", b"\"", b".5", b"x", b"", b"7",
+        ];
+        let mut r = Rng(0xD1B5_4A32_D192_ED03);
+        let check = |b: &[u8], i: usize| {
+            assert_eq!(
+                t.mantissa(b, i),
+                mantissa_scalar(b, i),
+                "{:?} at {i}",
+                String::from_utf8_lossy(b)
+            );
+            let (fast, slow) = (number_with(t, b, i), number_with(Scalar, b, i));
+            assert_eq!(
+                fast.map(|(v, n)| (v.to_bits(), n)),
+                slow.map(|(v, n)| (v.to_bits(), n)),
+                "{:?} at {i}",
+                String::from_utf8_lossy(b)
+            );
+        };
+        for _ in 0..3_000_000 {
+            let mut b = text(&mut r).into_bytes();
+            b.extend_from_slice(ends[r.below(ends.len() as u64) as usize]);
+            for _ in 0..16 {
+                b.push(r.next() as u8);
+            }
+            check(&b, 0);
+            check(&b, 1.min(b.len()));
+        }
+        for len in 0..=17usize {
+            for dot in 0..=len + 1 {
+                for end in ends {
+                    let mut b: Vec<u8> = (0..len)
+                        .map(|k| {
+                            if k == dot {
+                                b'.'
+                            } else {
+                                b'0' + r.below(10) as u8
+                            }
+                        })
+                        .collect();
+                    b.extend_from_slice(end);
+                    b.extend_from_slice(b"0123456789.,,,,,");
+                    check(&b, 0);
+                }
+            }
+        }
     }
 }
