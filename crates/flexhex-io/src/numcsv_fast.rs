@@ -263,15 +263,21 @@ pub(super) fn number(b: &[u8], start: usize) -> Option<(f64, usize)> {
     number_with(Scalar, b, start)
 }
 
+/// `-v` when `neg`, else `v`, for `v` with its sign bit clear (`+0.0` included: `-0.0`),
+/// without a branch.
+#[inline(always)]
+fn with_sign(v: f64, neg: bool) -> f64 {
+    f64::from_bits(v.to_bits() | u64::from(neg) << 63)
+}
+
 /// [`number`] with the mantissa scanned by `scan`.
 #[inline(always)]
 fn number_with<S: Scan>(scan: S, b: &[u8], start: usize) -> Option<(f64, usize)> {
-    let mut i = start;
-    let first = *b.get(i)?;
+    let first = *b.get(start)?;
+    // branch-free: the signs of measured data are random, so a branch on them mispredicts
+    // about every other number
     let neg = first == b'-';
-    if neg || first == b'+' {
-        i += 1;
-    }
+    let mut i = start + usize::from(neg | (first == b'+'));
     let (w, nd, nf, end) = scan.mantissa(b, i);
     i = end;
     let mut q = -(nf as i64);
@@ -306,12 +312,12 @@ fn number_with<S: Scan>(scan: S, b: &[u8], start: usize) -> Option<(f64, usize)>
         // q is in -22..=22, so the index is in 0..=22
         let p = *POW10.get(q.unsigned_abs() as usize)?;
         let v = if q >= 0 { v * p } else { v / p };
-        return Some((if neg { -v } else { v }, i));
+        return Some((with_sign(v, neg), i));
     }
     if nd <= 19
         && let Some(v) = exact_small_q(w, q)
     {
-        return Some((if neg { -v } else { v }, i));
+        return Some((with_sign(v, neg), i));
     }
     let text = b.get(start..i)?;
     let (v, n) = fast_float2::parse_partial::<f64, _>(text).ok()?;
