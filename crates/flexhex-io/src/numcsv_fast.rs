@@ -122,12 +122,12 @@ fn mantissa_scalar(b: &[u8], i: usize) -> (u64, usize, usize, usize) {
     (w, nd, nf, end)
 }
 
-/// How the mantissa of a number is scanned: [`Scalar`] everywhere, [`Sse41`] where the CPU
-/// has SSSE3 and SSE4.1. Both give the same `(w, digits, fraction digits, end)` on every
-/// input (tested), so the values are the same bits either way.
+/// How a number is parsed: [`Scalar`] everywhere, [`Sse41`] where the CPU has SSSE3 and
+/// SSE4.1. Both give the same value and end on every input (tested), so the values are the
+/// same bits either way.
 trait Scan: Copy {
-    /// As [`mantissa_scalar`].
-    fn mantissa(self, b: &[u8], i: usize) -> (u64, usize, usize, usize);
+    /// As [`number`]: the value and end of the plain number at `b[start..]`.
+    fn number(self, b: &[u8], start: usize) -> Option<(f64, usize)>;
 }
 
 /// The byte-by-byte scan, on any CPU.
@@ -136,8 +136,10 @@ struct Scalar;
 
 impl Scan for Scalar {
     #[inline(always)]
-    fn mantissa(self, b: &[u8], i: usize) -> (u64, usize, usize, usize) {
-        mantissa_scalar(b, i)
+    fn number(self, b: &[u8], start: usize) -> Option<(f64, usize)> {
+        let (neg, i) = sign(b, start)?;
+        let (w, nd, nf, end) = mantissa_scalar(b, i);
+        finish(b, start, neg, (w, nd, nf, end))
     }
 }
 
@@ -168,13 +170,16 @@ impl Kernel {
     }
 }
 
-/// The SIMD scan: proof that the CPU has SSSE3 and SSE4.1 (the only way to make one is
-/// [`Sse41::detect`]). A mantissa of up to 15 bytes (digits and at most one point) that has
-/// 16 readable bytes from its start is scanned in one 16-byte vector: digit and point masks
-/// give its length and the point's place, one byte shuffle drops the point and right-aligns
-/// the digits, and three multiply-adds turn them into the integer (the method of W. Mula and
-/// D. Lemire's SIMD number parsing, written here from the instruction semantics). Anything
-/// else (a longer mantissa, two points, the end of the block) goes to [`mantissa_scalar`].
+/// The SIMD scan: proof that the CPU has SSSE3, SSE4.1 and BMI1/2 (the only way to make one
+/// is [`Sse41::detect`]). A mantissa of up to 15 bytes (digits and at most one point) that
+/// has 16 readable bytes from its start is scanned in one 16-byte vector: digit and point
+/// masks give its length and the point's place, one byte shuffle (from a table) drops the
+/// point and right-aligns the digits, and three multiply-adds turn them into the integer
+/// (the method of W. Mula and D. Lemire's SIMD number parsing, written here from the
+/// instruction semantics). Such a mantissa has at most 15 digits (`w < 2^53`) and at most
+/// 14 after the point, so without an exponent the value is Clinger's one division, taken
+/// directly. Anything else (an exponent, a longer mantissa, two points, the end of the
+/// block) goes on as in [`Scalar`].
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 struct Sse41(());
@@ -183,7 +188,9 @@ struct Sse41(());
 impl Sse41 {
     fn detect() -> Option<Sse41> {
         (std::arch::is_x86_feature_detected!("ssse3")
-            && std::arch::is_x86_feature_detected!("sse4.1"))
+            && std::arch::is_x86_feature_detected!("sse4.1")
+            && std::arch::is_x86_feature_detected!("bmi1")
+            && std::arch::is_x86_feature_detected!("bmi2"))
         .then_some(Sse41(()))
     }
 }
@@ -191,76 +198,124 @@ impl Sse41 {
 #[cfg(target_arch = "x86_64")]
 impl Scan for Sse41 {
     #[inline(always)]
-    fn mantissa(self, b: &[u8], i: usize) -> (u64, usize, usize, usize) {
+    fn number(self, b: &[u8], start: usize) -> Option<(f64, usize)> {
+        let (neg, i) = sign(b, start)?;
         if let Some(chunk) = b.get(i..i + 16) {
             let mut a = [0u8; 16];
             a.copy_from_slice(chunk);
-            // SAFETY: `self` exists only when the CPU has SSSE3 and SSE4.1 (`detect`), the
+            // SAFETY: `self` exists only when the CPU has the features `detect` checks, the
             // only precondition of the intrinsics in `mantissa16`.
             if let Some((w, nd, nf, len)) = unsafe { mantissa16(a) } {
-                return (w, nd, nf, i + len);
+                let end = i + len;
+                if !matches!(b.get(end), Some(b'e' | b'E')) {
+                    // `finish` on this mantissa: nd <= 15, so w < 10^15 < 2^53, and
+                    // q = -nf is in -14..=0 (q = 0 divides by 1e0, exact like its
+                    // multiplication by 1e0)
+                    let v = w as f64 / *POW10.get(nf & 15)?;
+                    return Some((with_sign(v, neg), end));
+                }
+                return finish(b, start, neg, (w, nd, nf, end));
             }
         }
-        mantissa_scalar(b, i)
+        let m = mantissa_scalar(b, i);
+        finish(b, start, neg, m)
     }
 }
+
+/// The shuffle of [`mantissa16`] for a point at byte `dot` (16: none) and `nd` digits, at
+/// `dot * 16 + nd`: lane `j` takes digit `c = j + nd - 16` (byte `c`, or `c + 1` at or
+/// after the point), and lanes with `c < 0` take 0 (index 0x80).
+#[cfg(target_arch = "x86_64")]
+static SHUFFLE: [[u8; 16]; 17 * 16] = {
+    let mut t = [[0x80u8; 16]; 17 * 16];
+    let mut dot = 0;
+    while dot <= 16 {
+        let mut nd = 0;
+        while nd < 16 {
+            let mut j = 0;
+            while j < 16 {
+                if j + nd >= 16 {
+                    let c = j + nd - 16;
+                    t[dot * 16 + nd][j] = (if c >= dot { c + 1 } else { c }) as u8;
+                }
+                j += 1;
+            }
+            nd += 1;
+        }
+        dot += 1;
+    }
+    t
+};
 
 /// The mantissa at the start of `a` (see [`Sse41`]): `(w, digits, fraction digits, length
 /// in bytes)`, `None` when it is empty, 16 bytes or longer, or has two points.
 ///
 /// # Safety
-/// The CPU must have SSSE3 and SSE4.1.
+/// The CPU must have SSSE3, SSE4.1, BMI1 and BMI2.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn mantissa16(a: [u8; 16]) -> Option<(u64, usize, usize, usize)> {
     use std::arch::x86_64::*;
     let lo = u64::from_le_bytes([a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]]);
     let hi = u64::from_le_bytes([a[8], a[9], a[10], a[11], a[12], a[13], a[14], a[15]]);
-    // SAFETY: the caller guarantees SSSE3 and SSE4.1; no intrinsic here touches memory.
-    unsafe {
+    // SAFETY: the caller guarantees the features; no intrinsic here touches memory.
+    let (d, digit_bits, dot_bits) = unsafe {
         let v = _mm_set_epi64x(hi as i64, lo as i64);
         let d = _mm_sub_epi8(v, _mm_set1_epi8(b'0' as i8));
         // a digit is a byte whose distance from '0' is at most 9 (unsigned)
         let is_digit = _mm_cmpeq_epi8(_mm_min_epu8(d, _mm_set1_epi8(9)), d);
         let is_dot = _mm_cmpeq_epi8(v, _mm_set1_epi8(b'.' as i8));
-        let digit_bits = _mm_movemask_epi8(is_digit) as u32;
-        let dot_bits = _mm_movemask_epi8(is_dot) as u32;
-        // length: bytes before the first byte that is neither (16 when all are)
-        let len = (!(digit_bits | dot_bits) | 1 << 16).trailing_zeros();
-        let dots = dot_bits & ((1u32 << len) - 1);
-        if len == 16 || dots & dots.wrapping_sub(1) != 0 {
-            return None;
-        }
-        let nd = len - dots.count_ones();
-        if nd == 0 {
-            return None;
-        }
-        // the point's place (16: none) and the digits after it
-        let dot = if dots == 0 { 16 } else { dots.trailing_zeros() };
-        let nf = if dots == 0 { 0 } else { len - dot - 1 };
-        // lane j of the aligned digits is digit c = j + nd - 16 of the mantissa (c < 0: a
-        // leading zero), which is byte c, or c + 1 at or after the point; a negative index
-        // has its high bit set, so the shuffle writes 0 there
-        let iota = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-        let c = _mm_add_epi8(iota, _mm_set1_epi8(nd as i8 - 16));
-        let after = _mm_cmpgt_epi8(c, _mm_set1_epi8(dot as i8 - 1));
-        let aligned = _mm_shuffle_epi8(d, _mm_sub_epi8(c, after));
+        (
+            d,
+            _mm_movemask_epi8(is_digit) as u32,
+            _mm_movemask_epi8(is_dot) as u32,
+        )
+    };
+    // length: bytes before the first byte that is neither (16 when all are)
+    let len = (!(digit_bits | dot_bits)).trailing_zeros().min(16) as usize;
+    let dots = dot_bits & !(u32::MAX << len);
+    if len == 16 || dots & dots.wrapping_sub(1) != 0 {
+        return None;
+    }
+    // at most one point: 0 or 1 of the bytes is not a digit
+    let has_dot = usize::from(dots != 0);
+    let nd = len - has_dot;
+    if nd == 0 {
+        return None;
+    }
+    // the point's place (16: none) and the digits after it
+    let dot = (dots | 1 << 16).trailing_zeros() as usize;
+    let nf = (len - has_dot).saturating_sub(dot);
+    let shuffle = SHUFFLE.get(dot * 16 + nd)?;
+    // SAFETY: as above; the load reads the 16 bytes of `shuffle`.
+    let x = unsafe {
+        let aligned = _mm_shuffle_epi8(d, _mm_loadu_si128(shuffle.as_ptr().cast()));
         // 16 digits (most significant first) -> 8 two-digit, 4 four-digit, 2 eight-digit
         let two = _mm_maddubs_epi16(aligned, _mm_set1_epi16(0x010A));
         let four = _mm_madd_epi16(two, _mm_set1_epi32(0x0001_0064));
         let four = _mm_packus_epi32(four, four);
         let eight = _mm_madd_epi16(four, _mm_set1_epi32(0x0001_2710));
-        let x = _mm_cvtsi128_si64(eight) as u64;
-        let w = (x & 0xFFFF_FFFF) * 100_000_000 + (x >> 32);
-        Some((w, nd as usize, nf as usize, len as usize))
-    }
+        _mm_cvtsi128_si64(eight) as u64
+    };
+    let w = (x & 0xFFFF_FFFF) * 100_000_000 + (x >> 32);
+    Some((w, nd, nf, len))
+}
+
+/// The sign of the number at `b[start]` (`-` or `+`, or none) and the index after it,
+/// branch-free: the signs of measured data are random, so a branch on them mispredicts
+/// about every other number. `None` at the end of `b`.
+#[inline(always)]
+fn sign(b: &[u8], start: usize) -> Option<(bool, usize)> {
+    let first = *b.get(start)?;
+    let neg = first == b'-';
+    Some((neg, start + usize::from(neg | (first == b'+'))))
 }
 
 /// A plain decimal number starting at `b[start]`: its correctly rounded finite value and the
 /// index after it, or `None` when there is no number there (or it is not finite).
 #[cfg(test)]
 pub(super) fn number(b: &[u8], start: usize) -> Option<(f64, usize)> {
-    number_with(Scalar, b, start)
+    Scalar.number(b, start)
 }
 
 /// `-v` when `neg`, else `v`, for `v` with its sign bit clear (`+0.0` included: `-0.0`),
@@ -270,16 +325,17 @@ fn with_sign(v: f64, neg: bool) -> f64 {
     f64::from_bits(v.to_bits() | u64::from(neg) << 63)
 }
 
-/// [`number`] with the mantissa scanned by `scan`.
+/// The number at `b[start..]` from its sign and its mantissa `(w, digits, fraction digits,
+/// end)`: the exponent, then Clinger's exact case, the exact integer quotient, or
+/// `fast_float2` on the number's bytes.
 #[inline(always)]
-fn number_with<S: Scan>(scan: S, b: &[u8], start: usize) -> Option<(f64, usize)> {
-    let first = *b.get(start)?;
-    // branch-free: the signs of measured data are random, so a branch on them mispredicts
-    // about every other number
-    let neg = first == b'-';
-    let mut i = start + usize::from(neg | (first == b'+'));
-    let (w, nd, nf, end) = scan.mantissa(b, i);
-    i = end;
+fn finish(
+    b: &[u8],
+    start: usize,
+    neg: bool,
+    (w, nd, nf, end): (u64, usize, usize, usize),
+) -> Option<(f64, usize)> {
+    let mut i = end;
     let mut q = -(nf as i64);
     if nd == 0 {
         return None;
@@ -326,7 +382,7 @@ fn number_with<S: Scan>(scan: S, b: &[u8], start: usize) -> Option<(f64, usize)>
 
 /// Parse one whole line of `parse.len()` fields starting at `b[pos]`, pushing one value per
 /// column (0.0 for columns not parsed) and returning the index after the line end; `None`
-/// (with some values perhaps pushed: the caller truncates) when the line is not in the plain
+/// (`values` unchanged) when the line is not in the plain
 /// form of the module doc. `kernel` picks the mantissa scan (the values do not depend on it).
 #[inline]
 pub(super) fn line(
@@ -348,7 +404,7 @@ pub(super) fn line(
 
 /// [`line_with`] compiled for SSSE3 and SSE4.1, so the intrinsics of [`Sse41`] inline.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "ssse3,sse4.1")]
+#[target_feature(enable = "ssse3,sse4.1,bmi1,bmi2")]
 fn line_sse41(
     t: Sse41,
     b: &[u8],
@@ -374,18 +430,20 @@ fn line_with<S: Scan>(
     }
     let ncols = parse.len();
     let mut i = pos;
-    for (c, &want) in parse.iter().enumerate() {
+    let base = values.len();
+    values.reserve(ncols);
+    // the values are written in place and the length set once the line is taken (a
+    // declined line leaves `values` as it was)
+    let out = values.spare_capacity_mut().get_mut(..ncols)?;
+    for (c, (&want, slot)) in parse.iter().zip(out.iter_mut()).enumerate() {
         if want {
-            let quoted = b.get(i) == Some(&b'"');
-            let (v, j) = number_with(scan, b, i + usize::from(quoted))?;
+            let (v, j) = if b.get(i) == Some(&b'"') {
+                quoted(b, i)?
+            } else {
+                scan.number(b, i)?
+            };
             i = j;
-            if quoted {
-                if b.get(i) != Some(&b'"') {
-                    return None;
-                }
-                i += 1;
-            }
-            values.push(v);
+            slot.write(v);
         } else {
             while let Some(&x) = b.get(i) {
                 if x == b',' || x == b'\n' || x == b'"' || x >= 0x80 {
@@ -396,7 +454,7 @@ fn line_with<S: Scan>(
             if b.get(i) == Some(&b'"') || b.get(i).is_some_and(|&x| x >= 0x80) {
                 return None;
             }
-            values.push(0.0);
+            slot.write(0.0);
         }
         if c + 1 < ncols {
             if b.get(i) != Some(&b',') {
@@ -405,13 +463,28 @@ fn line_with<S: Scan>(
             i += 1;
         }
     }
-    match b.get(i) {
-        None => Some(i),
-        Some(b'\n') => Some(i + 1),
-        Some(b'\r') if b.get(i + 1) == Some(&b'\n') => Some(i + 2),
+    let next = match b.get(i) {
+        None => i,
+        Some(b'\n') => i + 1,
+        Some(b'\r') if b.get(i + 1) == Some(&b'\n') => i + 2,
         // an unwanted last field already ran to the line end; anything else is not plain
-        _ => None,
-    }
+        _ => return None,
+    };
+    // SAFETY: the loop above wrote all `ncols` slots of `out`, the first `ncols` of the
+    // spare capacity (it returns before here otherwise), so `base + ncols` values are
+    // initialised.
+    unsafe { values.set_len(base + ncols) };
+    Some(next)
+}
+
+/// A number in double quotes at `b[i]` (`"1.5"`, nothing else inside): its value and the
+/// index after the closing quote. Rare, so out of the plain path's way (and parsed by the
+/// byte scan, which gives the same bits as the vector scan).
+#[cold]
+#[inline(never)]
+fn quoted(b: &[u8], i: usize) -> Option<(f64, usize)> {
+    let (v, j) = Scalar.number(b, i + 1)?;
+    (b.get(j) == Some(&b'"')).then_some((v, j + 1))
 }
 
 #[cfg(test)]
@@ -673,33 +746,43 @@ mod tests {
         assert!(taken > 60_000, "fast path took only {taken} lines");
     }
 
-    /// The SSE4.1 mantissa scan gives the byte-by-byte scan's `(w, digits, fraction
-    /// digits, end)` on every input: 3 million random number texts, each followed by one of
-    /// the bytes that can end a field (or more digits) and 16 random bytes, and every
-    /// mantissa shape up to 17 bytes (point at each place or none, each ending byte).
+    /// The SSE4.1 number path gives the byte-by-byte path's value bits and end on every
+    /// input, and where its vector scan takes a mantissa, the byte scan's `(w, digits,
+    /// fraction digits, end)`: 3 million random number texts, each followed by one of the
+    /// bytes that can end a field (or more digits) and 16 random bytes, and every mantissa
+    /// shape up to 17 bytes (point at each place or none, each ending byte).
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn sse41_mantissa_equals_scalar() {
+    fn sse41_number_equals_scalar() {
         let Some(t) = Sse41::detect() else {
-            eprintln!("this CPU has no SSE4.1: only the scalar scan runs here");
+            eprintln!("this CPU has no SSE4.1/BMI2: only the scalar scan runs here");
             return;
         };
         // the vector path itself takes a %.10g mantissa (not only the scalar fallback)
-        // SAFETY: `t` proves SSSE3 and SSE4.1.
+        // SAFETY: `t` proves the features `mantissa16` needs.
         let m = unsafe { mantissa16(*b"0.4820340186,-1.") };
         assert_eq!(m, Some((4_820_340_186, 11, 10, 12)));
         let ends: [&[u8]; 10] = [
             b",", b"\n", b"\r\n", b"e-05", b"E+3", b"\"", b".5", b"x", b"", b"7",
         ];
         let mut r = Rng(0xD1B5_4A32_D192_ED03);
-        let check = |b: &[u8], i: usize| {
-            assert_eq!(
-                t.mantissa(b, i),
-                mantissa_scalar(b, i),
-                "{:?} at {i}",
-                String::from_utf8_lossy(b)
-            );
-            let (fast, slow) = (number_with(t, b, i), number_with(Scalar, b, i));
+        let mut vector = 0u64;
+        let mut check = |b: &[u8], i: usize| {
+            if let Some(a) = b.get(i..i + 16) {
+                let mut a16 = [0u8; 16];
+                a16.copy_from_slice(a);
+                // SAFETY: as above.
+                if let Some((w, nd, nf, len)) = unsafe { mantissa16(a16) } {
+                    vector += 1;
+                    assert_eq!(
+                        (w, nd, nf, i + len),
+                        mantissa_scalar(b, i),
+                        "{:?} at {i}",
+                        String::from_utf8_lossy(b)
+                    );
+                }
+            }
+            let (fast, slow) = (t.number(b, i), Scalar.number(b, i));
             assert_eq!(
                 fast.map(|(v, n)| (v.to_bits(), n)),
                 slow.map(|(v, n)| (v.to_bits(), n)),
@@ -734,5 +817,9 @@ mod tests {
                 }
             }
         }
+        assert!(
+            vector > 1_000_000,
+            "the vector scan took only {vector} mantissas"
+        );
     }
 }
