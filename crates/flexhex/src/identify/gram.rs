@@ -4,8 +4,9 @@
 use super::IdentifyError;
 use nalgebra::DMatrix;
 
-/// Samples buffered before they are folded into the Gram sums. The buffer is allocated once
-/// in [`Gram::new`]; folding a full block keeps the accumulators in registers (for n = 6 with
+/// Samples buffered before they are folded into the Gram sums. The buffer is allocated at the
+/// first sample (an accumulator that only merges others, e.g. a segment total, never needs
+/// it); folding a full block keeps the accumulators in registers (for n = 6 with
 /// AVX2/FMA when the CPU has them), several times faster than a rank-one update per sample.
 const BLOCK: usize = 256;
 
@@ -17,7 +18,7 @@ const BLOCK: usize = 256;
 /// the estimators of this module need; even the residual `||A X - B||_F` follows from them:
 /// `||A X - B||_F^2 = tr(X^T P X) - 2 tr(X^T A^T B) + tr(Q)`.
 ///
-/// Feeding a sample ([`Gram::push`]) does not allocate, so a recording of any length is
+/// Feeding a sample ([`Gram::push`]) allocates only the first time, so a recording of any length is
 /// identified in constant memory (O(n^2) plus a fixed buffer of 256 samples).
 ///
 /// ```
@@ -65,9 +66,25 @@ impl Gram {
             n,
             samples: 0,
             g: vec![0.0; m * m],
-            buf: vec![0.0; m * BLOCK],
+            buf: Vec::new(),
             pending: 0,
         })
+    }
+
+    /// Allocate the pending-sample buffer if this accumulator has none yet (see [`BLOCK`]).
+    #[inline]
+    fn ensure_buf(&mut self) {
+        if self.buf.is_empty() {
+            self.buf = vec![0.0; 2 * self.n * BLOCK];
+        }
+    }
+
+    /// Give this accumulator's buffer to `other` when it holds no pending sample (so a
+    /// finished accumulator that is only kept for its sums does not keep one).
+    pub(crate) fn hand_buffer_to(&mut self, other: &mut Gram) {
+        if self.pending == 0 && other.buf.is_empty() && other.n == self.n {
+            other.buf = std::mem::take(&mut self.buf);
+        }
     }
 
     /// The Grams of whole data matrices `A`, `B` (m x n each, rows = samples).
@@ -92,6 +109,7 @@ impl Gram {
             });
         }
         let mut gram = Gram::new(n)?;
+        gram.ensure_buf();
         // nalgebra is column-major: copy blocks of rows into the sample-major buffer,
         // checking finiteness on the way (the exact entry is located only on failure).
         let rows = a.nrows();
@@ -164,7 +182,7 @@ impl Gram {
 
     /// Add one measured sample of the joint-space identification (Chen & McInroy eq. 15,
     /// `f_b = Mp p_u''`): `A` row = the strut-axis accelerations, `B` row = the base forces.
-    /// For a Gram of `n = 6`; does not allocate.
+    /// For a Gram of `n = 6`; allocates only as [`Gram::push`] does.
     ///
     /// # Errors
     /// As [`Gram::push`].
@@ -193,6 +211,7 @@ impl Gram {
             return samples.iter().try_for_each(|s| self.push_sample(s));
         }
         const M: usize = 12;
+        self.ensure_buf();
         for s in samples {
             let base = self.pending * M;
             if let Some(slot) = self.buf.get_mut(base..base + M) {
@@ -233,6 +252,8 @@ impl Gram {
             self.push_samples(samples)?;
             return twin.push_samples(samples);
         }
+        self.ensure_buf();
+        twin.ensure_buf();
         for s in samples {
             let base = self.pending * M;
             if let Some(slot) = self.buf.get_mut(base..base + M) {
@@ -313,6 +334,7 @@ impl Gram {
         }
         let m = 2 * n;
         let base = self.pending * m;
+        self.ensure_buf();
         if let Some(slot) = self.buf.get_mut(base..base + n) {
             slot.copy_from_slice(a);
         }

@@ -135,7 +135,8 @@ impl SegmentedGram {
 
     fn roll(&mut self) -> Result<(), IdentifyError> {
         if self.current.samples() >= self.chunk_len {
-            let full = std::mem::replace(&mut self.current, Gram::new(self.n)?);
+            let mut full = std::mem::replace(&mut self.current, Gram::new(self.n)?);
+            full.hand_buffer_to(&mut self.current);
             self.chunks.push(full);
             if self.chunks.len() >= 2 * MAX_CHUNKS {
                 let old = std::mem::take(&mut self.chunks);
