@@ -484,35 +484,196 @@ impl<const W: usize> Lanes<W> {
     }
 }
 
-/// Channels `0..6` of `get(sample)` over `samples` through [`Lanes`] (portable: 4 + 2
-/// lanes, vectorized as the compiler can).
-#[cfg(not(target_arch = "x86_64"))]
-fn lanes_group(
-    chans: &mut [Channel; 6],
-    samples: &[Sample],
-    get: impl Fn(&Sample) -> &[f64; 6] + Copy,
-) {
-    Lanes::<4>::run(chans, 0, samples, get);
-    Lanes::<2>::run(chans, 4, samples, get);
-}
+/// Samples per block of the interior test of [`lanes_group`].
+const INTERIOR_BLOCK: usize = 256;
 
-/// Channels `0..6` of `get(sample)` over `samples`, two lanes per SSE2 register (x86_64's
-/// baseline): the operations of [`Lanes::run`] written as intrinsics (the compiler turned
-/// the portable selects into masked stores), the same IEEE operations in the same order.
-#[cfg(target_arch = "x86_64")]
+/// Channels `0..6` of `get(sample)` over `samples`, two lanes at a time, in blocks of
+/// [`INTERIOR_BLOCK`] samples. A block whose values all lie strictly inside their channel's
+/// current range ([`interior_pair`], the common case once a record has shown its range)
+/// changes no extreme and ends every run at the extremes (`extreme` takes its last branch
+/// for each of its samples), so only the sums move ([`sums_pair`]); any other block goes
+/// through every step of [`Channel::push`] ([`full_pair`]). Either way each lane gets the
+/// same IEEE operations in the same order, so the state is bit-identical.
 fn lanes_group(
     chans: &mut [Channel; 6],
     samples: &[Sample],
     get: impl Fn(&Sample) -> &[f64; 6] + Copy,
 ) {
     for o in [0, 2, 4] {
-        // SAFETY: SSE2 is part of the x86_64 baseline (every x86_64 CPU has it), the only
-        // precondition of calling a `#[target_feature(enable = "sse2")]` function.
-        unsafe { pair_sse2(chans, o, samples, get) };
+        for block in samples.chunks(INTERIOR_BLOCK) {
+            if interior_pair(chans, o, block, get) {
+                sums_pair(chans, o, block, get);
+            } else {
+                full_pair(chans, o, block, get);
+            }
+        }
     }
 }
 
-/// Lanes `o, o + 1` of [`lanes_group`] (SSE2 is part of x86_64, so the attribute only lets
+/// Whether every value of lanes `o, o + 1` of `samples` is strictly between its channel's
+/// current minimum and maximum (false for a NaN).
+#[inline(always)]
+fn interior_pair(
+    chans: &[Channel; 6],
+    o: usize,
+    samples: &[Sample],
+    get: impl Fn(&Sample) -> &[f64; 6],
+) -> bool {
+    let (Some(a), Some(b)) = (chans.get(o), chans.get(o + 1)) else {
+        return false;
+    };
+    let (lo0, hi0, lo1, hi1) = (a.lo, a.hi, b.lo, b.hi);
+    samples.iter().fold(true, |ok, s| {
+        let g = get(s);
+        let x0 = g.get(o).copied().unwrap_or(f64::NAN);
+        let x1 = g.get(o + 1).copied().unwrap_or(f64::NAN);
+        ok & (x0 > lo0) & (x0 < hi0) & (x1 > lo1) & (x1 < hi1)
+    })
+}
+
+/// [`Channel::push`] of lanes `o, o + 1` of `samples` that are all interior
+/// ([`interior_pair`]): the sums and the previous value as there, the extremes and clip
+/// counts unchanged, the runs at the extremes ended. The sums run in [`Sums`].
+#[inline(always)]
+fn sums_pair(
+    chans: &mut [Channel; 6],
+    o: usize,
+    samples: &[Sample],
+    get: impl Fn(&Sample) -> &[f64; 6],
+) {
+    let Some(ch) = chans.get_mut(o..o + 2) else {
+        return;
+    };
+    let f =
+        |g: fn(&Channel) -> f64| -> [f64; 2] { std::array::from_fn(|c| ch.get(c).map_or(0.0, g)) };
+    let mut sums = Sums {
+        first: f(|c| c.first),
+        s1: f(|c| c.s1),
+        s2: f(|c| c.s2),
+        d1: f(|c| c.d1),
+        d2: f(|c| c.d2),
+        prev: f(|c| c.prev),
+    };
+    let lanes = |s: &Sample| match get(s).get(o..o + 2) {
+        Some(&[a, b]) => [a, b],
+        _ => [0.0; 2],
+    };
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of the x86_64 baseline, the only precondition of calling a
+    // `#[target_feature(enable = "sse2")]` function.
+    unsafe {
+        sums.run_sse2(samples, lanes)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    sums.run(samples, lanes);
+    for (c, chan) in ch.iter_mut().enumerate() {
+        chan.s1 = sums.s1[c];
+        chan.s2 = sums.s2[c];
+        chan.d1 = sums.d1[c];
+        chan.d2 = sums.d2[c];
+        chan.prev = sums.prev[c];
+        chan.n += samples.len();
+        if !samples.is_empty() {
+            chan.hi_run = 0;
+            chan.lo_run = 0;
+        }
+    }
+}
+
+/// The sums of two channels over interior samples (see [`sums_pair`]).
+#[derive(Clone, Copy)]
+struct Sums {
+    first: [f64; 2],
+    s1: [f64; 2],
+    s2: [f64; 2],
+    d1: [f64; 2],
+    d2: [f64; 2],
+    prev: [f64; 2],
+}
+
+impl Sums {
+    /// The sums' steps of [`Channel::push`] for the two lanes of each sample (portable).
+    #[cfg(any(test, not(target_arch = "x86_64")))]
+    fn run(&mut self, samples: &[Sample], lanes: impl Fn(&Sample) -> [f64; 2]) {
+        for s in samples {
+            let x2 = lanes(s);
+            for c in 0..2 {
+                let x = x2[c];
+                let d = x - self.prev[c];
+                self.d1[c] += d;
+                self.d2[c] += d * d;
+                let y = x - self.first[c];
+                self.s1[c] += y;
+                self.s2[c] += y * y;
+                self.prev[c] = x;
+            }
+        }
+    }
+
+    /// [`Sums::run`] with both lanes in one SSE2 register (the same IEEE operations in the
+    /// same order; the compiler kept them scalar).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "sse2")]
+    fn run_sse2(&mut self, samples: &[Sample], lanes: impl Fn(&Sample) -> [f64; 2]) {
+        use std::arch::x86_64::*;
+        let v = |a: [f64; 2]| _mm_set_pd(a[1], a[0]);
+        let first = v(self.first);
+        let (mut s1, mut s2) = (v(self.s1), v(self.s2));
+        let (mut d1, mut d2, mut prev) = (v(self.d1), v(self.d2), v(self.prev));
+        for s in samples {
+            let x = v(lanes(s));
+            let d = _mm_sub_pd(x, prev);
+            d1 = _mm_add_pd(d1, d);
+            d2 = _mm_add_pd(d2, _mm_mul_pd(d, d));
+            let y = _mm_sub_pd(x, first);
+            s1 = _mm_add_pd(s1, y);
+            s2 = _mm_add_pd(s2, _mm_mul_pd(y, y));
+            prev = x;
+        }
+        let a = |m: __m128d| -> [f64; 2] {
+            let mut out = [0.0; 2];
+            // SAFETY: `out` holds two f64, the 16 bytes `_mm_storeu_pd` writes (unaligned).
+            unsafe { _mm_storeu_pd(out.as_mut_ptr(), m) };
+            out
+        };
+        self.s1 = a(s1);
+        self.s2 = a(s2);
+        self.d1 = a(d1);
+        self.d2 = a(d2);
+        self.prev = a(prev);
+    }
+}
+
+/// Every step of [`Channel::push`] for lanes `o, o + 1` of `samples` ([`Lanes::run`]).
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+fn full_pair(
+    chans: &mut [Channel; 6],
+    o: usize,
+    samples: &[Sample],
+    get: impl Fn(&Sample) -> &[f64; 6],
+) {
+    Lanes::<2>::run(chans, o, samples, get);
+}
+
+/// Every step of [`Channel::push`] for lanes `o, o + 1` of `samples`, two lanes per SSE2
+/// register (x86_64's baseline): the operations of [`Lanes::run`] written as intrinsics
+/// (the compiler turned the portable selects into masked stores), the same IEEE operations
+/// in the same order.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn full_pair(
+    chans: &mut [Channel; 6],
+    o: usize,
+    samples: &[Sample],
+    get: impl Fn(&Sample) -> &[f64; 6],
+) {
+    // SAFETY: SSE2 is part of the x86_64 baseline (every x86_64 CPU has it), the only
+    // precondition of calling a `#[target_feature(enable = "sse2")]` function.
+    unsafe { pair_sse2(chans, o, samples, get) };
+}
+
+/// Lanes `o, o + 1` of [`full_pair`] (SSE2 is part of x86_64, so the attribute only lets
 /// the intrinsics be called safely).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "sse2")]
@@ -849,6 +1010,62 @@ mod tests {
         Lanes::<2>::run(&mut b.fb, 4, &samples[1..], |x| &x.fb);
         assert_eq!(format!("{:?}", a.fb), format!("{:?}", b.fb));
         assert!(a.fb.iter().all(|c| c.n == samples.len()));
+    }
+
+    /// A long record of values inside a settled range: its blocks take the sums-only path
+    /// (`interior_pair` holds), and `push_all` still gives `push`'s state bit for bit; the
+    /// SSE2 sums equal the portable ones.
+    #[test]
+    fn interior_blocks_take_the_sums_path_bit_for_bit() {
+        let samples: Vec<Sample> = awkward_samples(20_000)
+            .into_iter()
+            .map(|s| Sample {
+                fm: None,
+                // the uniform channel (c % 6 == 5) in every lane: no clipping, a settled
+                // range after the first few hundred samples
+                fb: [
+                    s.fb[5],
+                    -s.fb[5],
+                    s.fb[5] * 0.5,
+                    s.acc[5],
+                    s.fb[5] + 1.0,
+                    s.acc[5],
+                ],
+                acc: [s.acc[5]; 6],
+                ..s
+            })
+            .collect();
+        let mut one = QualityMonitor::new();
+        for s in &samples {
+            one.push(s);
+        }
+        let mut m = QualityMonitor::new();
+        m.push_all(&samples[..10_000]);
+        assert!(
+            (0..3).all(|p| interior_pair(&m.fb, 2 * p, &samples[10_000..10_256], |x| &x.fb)),
+            "the sums path is not taken"
+        );
+        m.push_all(&samples[10_000..]);
+        let state = |q: &QualityMonitor| format!("{:?}", (&q.fb, &q.acc, q.rows));
+        assert_eq!(state(&m), state(&one));
+        #[cfg(target_arch = "x86_64")]
+        {
+            let start = Sums {
+                first: [0.25, -3.0],
+                s1: [1.0, 2.0],
+                s2: [3.0, 4.0],
+                d1: [-1.0, 0.5],
+                d2: [7.0, 8.0],
+                prev: [0.1, 0.2],
+            };
+            let (mut a, mut b) = (start, Sums { ..start });
+            let lanes = |x: &Sample| [x.fb[0], x.fb[3]];
+            a.run(&samples, lanes);
+            // SAFETY: SSE2 is part of x86_64.
+            unsafe { b.run_sse2(&samples, lanes) };
+            let bits = |s: &Sums| [s.s1, s.s2, s.d1, s.d2, s.prev].map(|v| v.map(f64::to_bits));
+            assert_eq!(bits(&a), bits(&b));
+        }
     }
 
     #[test]
