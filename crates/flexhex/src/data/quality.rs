@@ -596,9 +596,7 @@ impl Sums {
     #[cfg(any(test, not(target_arch = "x86_64")))]
     fn run(&mut self, samples: &[Sample], lanes: impl Fn(&Sample) -> [f64; 2]) {
         for s in samples {
-            let x2 = lanes(s);
-            for c in 0..2 {
-                let x = x2[c];
+            for (c, x) in lanes(s).into_iter().enumerate() {
                 let d = x - self.prev[c];
                 self.d1[c] += d;
                 self.d2[c] += d * d;
