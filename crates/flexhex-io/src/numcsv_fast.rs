@@ -15,6 +15,15 @@
 //! correctly rounded operation on two exact operands), else, for up to 19 digits and
 //! `|q| <= 22`, an exact integer quotient (see `exact_small_q`), else `fast_float2`
 //! (Eisel-Lemire with a big-decimal fallback, also correctly rounded) on the same bytes.
+//!
+//! Two scans, one result: on x86_64 CPUs with SSSE3, SSE4.1, BMI1 and BMI2 (detected at run
+//! time, once per block) a mantissa of up to 15 bytes is scanned in one 16-byte vector
+//! (`Sse41`, written by hand: no crate parses a field this way), else byte by byte
+//! (`Scalar`). The vector scan is tested equal to the byte scan on every mantissa shape up to
+//! 17 bytes and on 3 million random texts, and the byte scan against `f64::from_str` (Rust's
+//! standard parser, the independent reference) on 3 million more. With the sign taken
+//! without a branch and the values written in place, the vector scan cut the parser's
+//! instructions on a 27,912-row `%.10g` file from 59.8M to 37.1M (callgrind).
 
 /// Exact powers of ten, 1e0..=1e22 (each exactly representable in binary64).
 const POW10: [f64; 23] = [
