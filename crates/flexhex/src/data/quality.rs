@@ -532,8 +532,8 @@ fn interior_pair(
 }
 
 /// [`Channel::push`] of lanes `o, o + 1` of `samples` that are all interior
-/// ([`interior_pair`]): the sums and the previous value as there, the extremes and clip
-/// counts unchanged, the runs at the extremes ended. The sums run in [`Sums`].
+/// ([`interior_pair`]): the sums and the previous value as there ([`Lanes::sums`]), the
+/// extremes and clip counts unchanged, the runs at the extremes ended.
 #[inline(always)]
 fn sums_pair(
     chans: &mut [Channel; 6],
@@ -544,16 +544,7 @@ fn sums_pair(
     let Some(ch) = chans.get_mut(o..o + 2) else {
         return;
     };
-    let f =
-        |g: fn(&Channel) -> f64| -> [f64; 2] { std::array::from_fn(|c| ch.get(c).map_or(0.0, g)) };
-    let mut sums = Sums {
-        first: f(|c| c.first),
-        s1: f(|c| c.s1),
-        s2: f(|c| c.s2),
-        d1: f(|c| c.d1),
-        d2: f(|c| c.d2),
-        prev: f(|c| c.prev),
-    };
+    let mut l = Lanes::<2>::load(ch);
     let lanes = |s: &Sample| match get(s).get(o..o + 2) {
         Some(&[a, b]) => [a, b],
         _ => [0.0; 2],
@@ -562,39 +553,24 @@ fn sums_pair(
     // SAFETY: SSE2 is part of the x86_64 baseline, the only precondition of calling a
     // `#[target_feature(enable = "sse2")]` function.
     unsafe {
-        sums.run_sse2(samples, lanes)
+        l.sums_sse2(samples, lanes)
     };
     #[cfg(not(target_arch = "x86_64"))]
-    sums.run(samples, lanes);
-    for (c, chan) in ch.iter_mut().enumerate() {
-        chan.s1 = sums.s1[c];
-        chan.s2 = sums.s2[c];
-        chan.d1 = sums.d1[c];
-        chan.d2 = sums.d2[c];
-        chan.prev = sums.prev[c];
-        chan.n += samples.len();
-        if !samples.is_empty() {
-            chan.hi_run = 0;
-            chan.lo_run = 0;
-        }
+    l.sums(samples, lanes);
+    if !samples.is_empty() {
+        // exact: the counts are integers below 2^53
+        l.n = l.n.map(|n| n + samples.len() as f64);
+        l.hi_run = [0.0; 2];
+        l.lo_run = [0.0; 2];
     }
+    l.store(ch);
 }
 
-/// The sums of two channels over interior samples (see [`sums_pair`]).
-#[derive(Clone, Copy)]
-struct Sums {
-    first: [f64; 2],
-    s1: [f64; 2],
-    s2: [f64; 2],
-    d1: [f64; 2],
-    d2: [f64; 2],
-    prev: [f64; 2],
-}
-
-impl Sums {
-    /// The sums' steps of [`Channel::push`] for the two lanes of each sample (portable).
+impl Lanes<2> {
+    /// The sums' steps of [`Channel::push`] for the two lanes of each interior sample
+    /// (portable; the count, extremes and runs are the caller's).
     #[cfg(any(test, not(target_arch = "x86_64")))]
-    fn run(&mut self, samples: &[Sample], lanes: impl Fn(&Sample) -> [f64; 2]) {
+    fn sums(&mut self, samples: &[Sample], lanes: impl Fn(&Sample) -> [f64; 2]) {
         for s in samples {
             for (c, x) in lanes(s).into_iter().enumerate() {
                 let d = x - self.prev[c];
@@ -608,11 +584,11 @@ impl Sums {
         }
     }
 
-    /// [`Sums::run`] with both lanes in one SSE2 register (the same IEEE operations in the
-    /// same order; the compiler kept them scalar).
+    /// [`Lanes::sums`] with both lanes in one SSE2 register (the same IEEE operations in
+    /// the same order; the compiler kept them scalar).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "sse2")]
-    fn run_sse2(&mut self, samples: &[Sample], lanes: impl Fn(&Sample) -> [f64; 2]) {
+    fn sums_sse2(&mut self, samples: &[Sample], lanes: impl Fn(&Sample) -> [f64; 2]) {
         use std::arch::x86_64::*;
         let v = |a: [f64; 2]| _mm_set_pd(a[1], a[0]);
         let first = v(self.first);
@@ -1048,20 +1024,12 @@ mod tests {
         assert_eq!(state(&m), state(&one));
         #[cfg(target_arch = "x86_64")]
         {
-            let start = Sums {
-                first: [0.25, -3.0],
-                s1: [1.0, 2.0],
-                s2: [3.0, 4.0],
-                d1: [-1.0, 0.5],
-                d2: [7.0, 8.0],
-                prev: [0.1, 0.2],
-            };
-            let (mut a, mut b) = (start, Sums { ..start });
+            let (mut a, mut b) = (Lanes::<2>::load(&m.fb[1..3]), Lanes::<2>::load(&m.fb[1..3]));
             let lanes = |x: &Sample| [x.fb[0], x.fb[3]];
-            a.run(&samples, lanes);
+            a.sums(&samples, lanes);
             // SAFETY: SSE2 is part of x86_64.
-            unsafe { b.run_sse2(&samples, lanes) };
-            let bits = |s: &Sums| [s.s1, s.s2, s.d1, s.d2, s.prev].map(|v| v.map(f64::to_bits));
+            unsafe { b.sums_sse2(&samples, lanes) };
+            let bits = |l: &Lanes<2>| [l.s1, l.s2, l.d1, l.d2, l.prev].map(|v| v.map(f64::to_bits));
             assert_eq!(bits(&a), bits(&b));
         }
     }
