@@ -86,9 +86,8 @@ fn frf_and_calibrate_data_peak_memory_of_1e6_rows_is_within_the_bound() {
     );
 }
 
-/// 1e7 rows (a 1.44 GB file, about a minute): run with `-- --ignored`.
+/// 1e7 rows (a 1.44 GB file written and removed, about a minute on 2 cores).
 #[test]
-#[ignore = "1e7 rows: a 1.44 GB file and about a minute; run with -- --ignored"]
 fn frf_and_calibrate_data_peak_memory_does_not_grow_from_1e6_to_1e7_rows() {
     let (f6, c6) = peaks(1_000_000);
     let (f7, c7) = peaks(10_000_000);

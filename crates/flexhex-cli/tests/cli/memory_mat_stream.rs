@@ -206,9 +206,8 @@ fn identify_frf_calibrate_peak_memory_on_1e6_row_mat_files_is_within_the_bound()
     }
 }
 
-/// 1e7 rows (a 1.44 GB file, about 2 min): ignored in CI, run with `-- --ignored`.
+/// 1e7 rows (a 1.44 GB file written and removed, about a minute on 2 cores).
 #[test]
-#[ignore = "1e7 rows: a 1.44 GB MAT-file and about 2 min; run with -- --ignored"]
 fn identify_frf_calibrate_peak_memory_does_not_grow_from_1e6_to_1e7_mat_rows() {
     let a = check(1_000_000, false);
     let b = check(10_000_000, false);

@@ -76,9 +76,9 @@ fn stream_excite_and_simulate_peak_rss_bounded_and_flat_1e5_1e6() {
 
 /// Run once (2-core machine under load, release; `/usr/bin/time -f %M`): excite 1e6 7.6 MB,
 /// 1e7 7.5 MB (78 s, 1.27 GB CSV); simulate --plant linear 1e6 rows 16.6 MB, 1e7 rows: CSV
-/// 16.6 MB (263 s, 2.9 GB), NPY 16.8 MB (120 s, 1.5 GB).
+/// 16.6 MB (263 s, 2.9 GB), NPY 16.8 MB (120 s, 1.5 GB). Since simulate streams in one pass
+/// and formats with ryu the whole test takes about a minute, so it runs with the others.
 #[test]
-#[ignore = "1e7 samples: minutes on 2 cores"]
 fn stream_peak_rss_1e7_samples() {
     let d = tmpdir("stream-rss-1e7");
     let (e6, x6) = excite(&d, 1_000_000);
