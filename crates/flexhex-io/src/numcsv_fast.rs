@@ -137,6 +137,11 @@ fn mantissa_scalar(b: &[u8], i: usize) -> (u64, usize, usize, usize) {
 trait Scan: Copy {
     /// As [`number`]: the value and end of the plain number at `b[start..]`.
     fn number(self, b: &[u8], start: usize) -> Option<(f64, usize)>;
+
+    /// A number in double quotes at `b[i]` (`"1.5"`, nothing else inside): its value and
+    /// the index after the closing quote. Out of the plain path's way (a function of its
+    /// own, so the plain loop keeps its registers), with this scan.
+    fn quoted(self, b: &[u8], i: usize) -> Option<(f64, usize)>;
 }
 
 /// The byte-by-byte scan, on any CPU.
@@ -150,6 +155,25 @@ impl Scan for Scalar {
         let (w, nd, nf, end) = mantissa_scalar(b, i);
         finish(b, start, neg, (w, nd, nf, end))
     }
+
+    #[inline(always)]
+    fn quoted(self, b: &[u8], i: usize) -> Option<(f64, usize)> {
+        quoted_scalar(b, i)
+    }
+}
+
+/// [`Scan::quoted`] of [`Scalar`].
+#[inline(never)]
+fn quoted_scalar(b: &[u8], i: usize) -> Option<(f64, usize)> {
+    unquote(Scalar.number(b, i + 1), b)
+}
+
+/// The number inside quotes, if the closing quote follows it: its value and the index
+/// after the quote.
+#[inline(always)]
+fn unquote(inner: Option<(f64, usize)>, b: &[u8]) -> Option<(f64, usize)> {
+    let (v, j) = inner?;
+    (b.get(j) == Some(&b'"')).then_some((v, j + 1))
 }
 
 /// Which scan [`line`] uses: chosen once per block by [`Kernel::detect`].
@@ -229,6 +253,21 @@ impl Scan for Sse41 {
         let m = mantissa_scalar(b, i);
         finish(b, start, neg, m)
     }
+
+    #[inline(always)]
+    fn quoted(self, b: &[u8], i: usize) -> Option<(f64, usize)> {
+        // SAFETY: `self` exists only when the CPU has the features `quoted_sse41` is
+        // compiled for.
+        unsafe { quoted_sse41(self, b, i) }
+    }
+}
+
+/// [`Scan::quoted`] of [`Sse41`], compiled for its features so its scan inlines here.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "ssse3,sse4.1,bmi1,bmi2")]
+#[inline(never)]
+fn quoted_sse41(t: Sse41, b: &[u8], i: usize) -> Option<(f64, usize)> {
+    unquote(t.number(b, i + 1), b)
 }
 
 /// The shuffle of [`mantissa16`] for a point at byte `dot` (16: none) and `nd` digits, at
@@ -447,7 +486,7 @@ fn line_with<S: Scan>(
     for (c, (&want, slot)) in parse.iter().zip(out.iter_mut()).enumerate() {
         if want {
             let (v, j) = if b.get(i) == Some(&b'"') {
-                quoted(b, i)?
+                scan.quoted(b, i)?
             } else {
                 scan.number(b, i)?
             };
@@ -484,16 +523,6 @@ fn line_with<S: Scan>(
     // initialised.
     unsafe { values.set_len(base + ncols) };
     Some(next)
-}
-
-/// A number in double quotes at `b[i]` (`"1.5"`, nothing else inside): its value and the
-/// index after the closing quote. Rare, so out of the plain path's way (and parsed by the
-/// byte scan, which gives the same bits as the vector scan).
-#[cold]
-#[inline(never)]
-fn quoted(b: &[u8], i: usize) -> Option<(f64, usize)> {
-    let (v, j) = Scalar.number(b, i + 1)?;
-    (b.get(j) == Some(&b'"')).then_some((v, j + 1))
 }
 
 #[cfg(test)]
