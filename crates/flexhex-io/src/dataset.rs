@@ -1287,7 +1287,9 @@ fn push_display(v: f64, out: &mut Vec<u8>, buf: &mut ryu::Buffer) {
     // ryu breaks an exact tie between two shortest candidates to even, the standard
     // library up (dragon.rs, format_shortest): d + 1/2 exactly -> d + 1
     if n >= 16
-        && digits.get(n - 1).is_some_and(|c| (c - b'0') % 2 == 0)
+        && digits
+            .get(n - 1)
+            .is_some_and(|c| (c - b'0').is_multiple_of(2))
         && tie_above(v, digits.get(..n).unwrap_or(&[]), point)
         && let Some(last) = digits.get_mut(n - 1)
     {

@@ -257,10 +257,10 @@ pub fn gram(a: Layout<'_>, b: Layout<'_>, n: usize, threads: usize) -> Result<Gr
             }
         }
     }
-    if (0..m).any(|i| !g[i * m + i].is_finite()) {
-        if let Some(e) = first_non_finite(a, b, n) {
-            return Err(e);
-        }
+    if (0..m).any(|i| !g[i * m + i].is_finite())
+        && let Some(e) = first_non_finite(a, b, n)
+    {
+        return Err(e);
     }
     let block = |r0: usize, c0: usize| DMatrix::from_fn(n, n, |i, j| g[(r0 + i) * m + c0 + j]);
     Gram::from_grams(

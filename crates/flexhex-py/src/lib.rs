@@ -105,10 +105,10 @@ fn to_dmat(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<DMatrix<f64>> 
 /// numeric array.
 fn c_f64<'py>(name: &str, x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray2<'py, f64>> {
     // A float64 array already in C or Fortran order is read in place (see `layout_of`).
-    if let Ok(a) = x.extract::<PyReadonlyArray2<'py, f64>>() {
-        if a.is_c_contiguous() || a.is_fortran_contiguous() {
-            return Ok(a);
-        }
+    if let Ok(a) = x.extract::<PyReadonlyArray2<'py, f64>>()
+        && (a.is_c_contiguous() || a.is_fortran_contiguous())
+    {
+        return Ok(a);
     }
     let py = x.py();
     let kw = PyDict::new(py);

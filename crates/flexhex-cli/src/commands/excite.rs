@@ -206,14 +206,14 @@ fn generate(args: &Args, samples: usize) -> CliResult<ExcitationStream> {
         Kind::Multisine => {
             let period = match args.period {
                 Some(p) => {
-                    if p < 4 || samples % p != 0 {
+                    if p < 4 || !samples.is_multiple_of(p) {
                         return Err(CliError::input(format!(
                             "--period {p}: must be at least 4 and divide the sample count {samples}"
                         )));
                     }
                     p
                 }
-                None if samples % 4096 == 0 => 4096,
+                None if samples.is_multiple_of(4096) => 4096,
                 None => samples,
             };
             ExcitationStream::multisine(&MultisineConfig {

@@ -50,11 +50,12 @@ fn set_keys(block: &str) -> Vec<(String, String)> {
     let mut out = Vec::new();
     for l in block.lines() {
         let l = l.trim();
-        if let Some(t) = l.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
-            if !t.starts_with('[') && !t.contains(',') {
-                table = t.to_string();
-                continue;
-            }
+        if let Some(t) = l.strip_prefix('[').and_then(|t| t.strip_suffix(']'))
+            && !t.starts_with('[')
+            && !t.contains(',')
+        {
+            table = t.to_string();
+            continue;
         }
         if let Some((k, _)) = l.split_once('=') {
             let k = k.trim();

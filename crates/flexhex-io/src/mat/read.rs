@@ -657,7 +657,7 @@ pub(super) fn check_numbers(
             offset()
         )));
     };
-    if len % size != 0 {
+    if !len.is_multiple_of(size) {
         return Err(MatError::new(format!(
             "{path}: {part} at {} has {len} bytes, not a multiple of {size}",
             offset()

@@ -133,7 +133,7 @@ impl Engine {
     /// except at DC and (even `nperseg`) Nyquist, where `c = 1` (as scipy).
     pub fn density_scale(&self, k: usize, rate_hz: f64) -> f64 {
         let base = 1.0 / (rate_hz * self.window_power());
-        let nyquist = self.nperseg % 2 == 0 && k == self.nperseg / 2;
+        let nyquist = self.nperseg.is_multiple_of(2) && k == self.nperseg / 2;
         if k == 0 || nyquist { base } else { 2.0 * base }
     }
 

@@ -205,7 +205,7 @@ impl StateSpace<Discrete> {
     /// [`LtiError::Shape`] for a wrong `u` or `x0` length.
     pub fn lsim(&self, u: &[f64], x0: Option<&[f64]>) -> Result<LsimResult, LtiError> {
         let m = self.ninputs();
-        if m == 0 || u.len() % m != 0 {
+        if m == 0 || !u.len().is_multiple_of(m) {
             return Err(LtiError::Shape {
                 what: format!(
                     "lsim: u has {} values, not a multiple of {m} inputs",

@@ -170,7 +170,7 @@ impl MvsParams {
     /// `120 deg * floor((i+1)/2) +- phi/2` (`+` for even `i`).
     pub fn platform_azimuth(&self, i: usize) -> f64 {
         let centre = (2.0 * std::f64::consts::PI / 3.0) * i.div_ceil(2) as f64;
-        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if i.is_multiple_of(2) { 1.0 } else { -1.0 };
         centre + sign * self.platform_angle / 2.0
     }
 

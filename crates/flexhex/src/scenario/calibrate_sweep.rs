@@ -195,16 +195,16 @@ fn check(o: &Options) -> Result<usize, ScenarioError> {
             format!("must be at least 2, got {}", o.experiments),
         ));
     }
-    if let (Some(n), Some(s)) = (o.spec.nperseg, o.spec.samples) {
-        if s < n.saturating_mul(4) {
-            return Err(ScenarioError::option(
-                "samples",
-                format!(
-                    "must be at least 4 x nperseg = {}, got {s}",
-                    n.saturating_mul(4)
-                ),
-            ));
-        }
+    if let (Some(n), Some(s)) = (o.spec.nperseg, o.spec.samples)
+        && s < n.saturating_mul(4)
+    {
+        return Err(ScenarioError::option(
+            "samples",
+            format!(
+                "must be at least 4 x nperseg = {}, got {s}",
+                n.saturating_mul(4)
+            ),
+        ));
     }
     Ok(o.experiments)
 }

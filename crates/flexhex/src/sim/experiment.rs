@@ -77,10 +77,10 @@ impl SimulateOptions {
                     requirement: "unset or zero with the linear plant (a nonlinear-plant option)",
                     value,
                 };
-                if let Some(g) = self.gravity_u {
-                    if let Some(k) = (0..3).find(|&k| g[k] != 0.0) {
-                        return Err(linear_only(&format!("gravity_u[{k}]"), g[k]));
-                    }
+                if let Some(g) = self.gravity_u
+                    && let Some(k) = (0..3).find(|&k| g[k] != 0.0)
+                {
+                    return Err(linear_only(&format!("gravity_u[{k}]"), g[k]));
                 }
                 if let Some(n) = self.substeps {
                     return Err(linear_only("substeps", n as f64));

@@ -74,7 +74,7 @@ fn spde_solves_eq3_10_equals_geometric_mean_and_attains_corollary3_5() {
             let d = spd(n, 3.0, 500 + t) * 1e-3;
             let e = DMatrix::from_fn(n, n, |i, j| {
                 d[(i, j)]
-                    * if (i + j + t as usize) % 2 == 0 {
+                    * if (i + j + t as usize).is_multiple_of(2) {
                         1.0
                     } else {
                         -1.0

@@ -191,7 +191,7 @@ fn direct_csd(x: &[f64], y: &[f64], rate: f64, cfg: &WelchConfig) -> Vec<Complex
     }
     (0..nf)
         .map(|k| {
-            let c = if k == 0 || (np % 2 == 0 && k == np / 2) {
+            let c = if k == 0 || (np.is_multiple_of(2) && k == np / 2) {
                 1.0
             } else {
                 2.0
