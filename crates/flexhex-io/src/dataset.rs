@@ -1316,13 +1316,9 @@ fn push_display(v: f64, out: &mut Vec<u8>, buf: &mut ryu::Buffer) {
     }
 }
 
-/// Whether `v` can be a tie between two shortest strings at all (a cheap necessary condition
-/// for [`tie_above`]): a tie's exact value is `D * 10^q` with `D` of `n + 1` digits ending in
-/// 5, where `n` (16 or 17) is the shortest length. With `|v| = m 2^e`, `m` odd: for `e >= 0`
-/// the exact value is an integer, `m = D 5^q < 2^53` has at most 16 digits, no tie; for
-/// `e = -k < 0` it is `m 5^k / 10^k` with `m 5^k` not divisible by 10, so it has as many
-/// significant digits as `m 5^k`, which must be 17 or 18: `10^16 <= m 5^k < 10^18` (`k <= 25`).
-fn tie_possible(v: f64) -> bool {
+/// `|v| = m 2^e` with `m` odd (exact integers), `None` for zero; the decomposition that
+/// [`tie_possible`] and [`tie_above`] work on.
+fn odd_mantissa(v: f64) -> Option<(u128, i32)> {
     let bits = v.to_bits();
     let (frac, exp) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
     let (m, e) = if exp == 0 {
@@ -1331,10 +1327,22 @@ fn tie_possible(v: f64) -> bool {
         (frac | (1 << 52), exp - 1075)
     };
     if m == 0 {
-        return false;
+        return None;
     }
     let tz = m.trailing_zeros();
-    let (m, e) = (u128::from(m >> tz), e + tz as i32);
+    Some((u128::from(m >> tz), e + tz as i32))
+}
+
+/// Whether `v` can be a tie between two shortest strings at all (a cheap necessary condition
+/// for [`tie_above`]): a tie's exact value is `D * 10^q` with `D` of `n + 1` digits ending in
+/// 5, where `n` (16 or 17) is the shortest length. With `|v| = m 2^e`, `m` odd: for `e >= 0`
+/// the exact value is an integer, `m = D 5^q < 2^53` has at most 16 digits, no tie; for
+/// `e = -k < 0` it is `m 5^k / 10^k` with `m 5^k` not divisible by 10, so it has as many
+/// significant digits as `m 5^k`, which must be 17 or 18: `10^16 <= m 5^k < 10^18` (`k <= 25`).
+fn tie_possible(v: f64) -> bool {
+    let Some((m, e)) = odd_mantissa(v) else {
+        return false;
+    };
     if !(-25..0).contains(&e) {
         return false;
     }
@@ -1346,18 +1354,9 @@ fn tie_possible(v: f64) -> bool {
 /// `q = point - len - 1`. With `|v| = m 2^e` (`m` odd) and `D = DIGITS5` (odd): equal iff
 /// `e == q` and `m * 5^-q == D` (`q < 0`) or `m == D * 5^q` (`q >= 0`), in exact integers.
 fn tie_above(v: f64, digits: &[u8], point: i32) -> bool {
-    let bits = v.to_bits();
-    let (frac, exp) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
-    let (m, e) = if exp == 0 {
-        (frac, -1074)
-    } else {
-        (frac | (1 << 52), exp - 1075)
-    };
-    if m == 0 {
+    let Some((m, e)) = odd_mantissa(v) else {
         return false;
-    }
-    let tz = m.trailing_zeros();
-    let (m, e) = (u128::from(m >> tz), e + tz as i32);
+    };
     let d = digits
         .iter()
         .fold(0u128, |a, &c| a * 10 + u128::from(c - b'0'))
